@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.25)
+project(latentslam VERSION 0.1.0 LANGUAGES CXX)
+
+# Release unless told otherwise: the SLAM core and the trainer are useless at -O0.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(LSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(LSLAM_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+option(LSLAM_USE_CCACHE "Compile through ccache when it is installed" ON)
+option(LSLAM_USE_PCH "Precompile the libtorch headers for train/ and infer/" ON)
+
+if(LSLAM_USE_CCACHE)
+  find_program(CCACHE_PROGRAM ccache)
+  if(CCACHE_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  endif()
+endif()
+
+include(GNUInstallDirs)
+include(cmake/LatentslamWarnings.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS CXX)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Torch REQUIRED)
+
+add_subdirectory(lib)
+add_subdirectory(train)
+add_subdirectory(infer)
+add_subdirectory(apps)
+
+if(LSLAM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# ---- install: apps, libraries, headers and an exported CMake package ----------------------
+include(CMakePackageConfigHelpers)
+install(EXPORT latentslamTargets
+        NAMESPACE latentslam::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/latentslam)
+configure_package_config_file(cmake/latentslamConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/latentslamConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/latentslam)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/latentslamConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/latentslamConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/latentslamConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/latentslam)
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/latentslam/configs)

@@ -1,0 +1,70 @@
+#include "app.h"
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "latentslam/errors.h"
+
+namespace lslam::app {
+
+void AddCommonFlags(CLI::App& app, CommonFlags& flags, int default_threads) {
+  flags.threads = default_threads;
+  app.add_option("--config", flags.config, "JSON config file (defaults apply to missing keys)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--set", flags.sets, "override a config value: key.path=value (repeatable)")
+      ->allow_extra_args(false)
+      ->take_all();
+  app.add_option("--threads", flags.threads,
+                 default_threads == 0 ? "compute threads (default: every core)"
+                                      : "compute threads")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error, off")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  app.add_flag("--check", flags.check,
+               "validate the config and every input, print the resolved config, write nothing");
+}
+
+int Run(CLI::App& app, int argc, char** argv, const CommonFlags& flags,
+        const std::function<int()>& body) {
+  const std::string name = app.get_name();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << name << ": error: " << e.what() << "\n(run " << name << " --help for usage)\n";
+    return kExitUsage;
+  }
+  auto logger = spdlog::stderr_color_mt(name);
+  logger->set_pattern("[%H:%M:%S.%e] %^%l%$ %v");
+  spdlog::set_default_logger(logger);
+  spdlog::set_level(spdlog::level::from_str(flags.log_level));
+
+  const auto fail = [&](int code, const char* what) {
+    std::cerr << name << ": error: " << what << "\n";
+    return code;
+  };
+  try {
+    return body();
+  } catch (const ConfigError& e) {
+    return fail(kExitUsage, e.what());
+  } catch (const DataError& e) {
+    return fail(kExitBadData, e.what());
+  } catch (const std::exception& e) {
+    return fail(kExitFailure, e.what());
+  }
+}
+
+void PrintConfig(const std::string& json_text) {
+  std::fwrite(json_text.data(), 1, json_text.size(), stdout);
+  std::fputc('\n', stdout);
+}
+
+}  // namespace lslam::app

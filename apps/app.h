@@ -1,0 +1,34 @@
+// What every lslam-* app shares: the common flags, logging set-up, and turning errors into the
+// documented exit codes. Wiring only; no algorithms here.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace lslam::app {
+
+struct CommonFlags {
+  std::string config;              // --config FILE
+  std::vector<std::string> sets;   // --set key.path=value (repeatable)
+  int threads = 0;                 // --threads N (0: every core)
+  std::string log_level = "info";  // --log-level
+  bool check = false;              // --check: validate config and inputs, print, write nothing
+};
+
+// Adds --config, --set, --threads, --log-level and --check. `default_threads` is shown in the
+// help (0 means every core).
+void AddCommonFlags(CLI::App& app, CommonFlags& flags, int default_threads);
+
+// Parses the command line, sets up logging, runs `body` and maps what it throws to an exit code:
+// 0 ok, 2 usage or config error, 3 bad input data, 1 anything else. Messages go to stderr as one
+// line "<app>: error: <message>".
+int Run(CLI::App& app, int argc, char** argv, const CommonFlags& flags,
+        const std::function<int()>& body);
+
+// Prints the resolved config (JSON) on stdout; used by --check.
+void PrintConfig(const std::string& json_text);
+
+}  // namespace lslam::app

@@ -1,0 +1,17 @@
+# latentslam::infer: loading an exported TorchScript posterior and running it as a filter,
+# the descriptor provider used onboard.
+add_library(latentslam_infer SHARED
+  latentslam/infer/torch_threads.cc
+)
+add_library(latentslam::infer ALIAS latentslam_infer)
+set_target_properties(latentslam_infer PROPERTIES EXPORT_NAME infer
+                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(latentslam_infer PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(latentslam_infer PUBLIC latentslam_core ${TORCH_LIBRARIES})
+lslam_warnings(latentslam_infer)
+
+install(TARGETS latentslam_infer EXPORT latentslamTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY latentslam DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")

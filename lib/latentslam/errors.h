@@ -1,0 +1,31 @@
+// Error kinds shared by every latentslam tool, and the process exit code each maps to.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace lslam {
+
+// Exit codes of every lslam-* app (documented in README.md).
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitFailure = 1,   // anything else: a bug, an I/O failure writing outputs, ...
+  kExitUsage = 2,     // bad command line or bad config
+  kExitBadData = 3,   // an input file (flight, model, video, ...) is missing or malformed
+};
+
+// A config file, a --set override or a command-line value is wrong. The message names the
+// origin (file or --set) and the key path.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// An input data file is unusable. The message names the file, the dataset or field, and the
+// problem.
+class DataError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace lslam

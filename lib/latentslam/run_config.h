@@ -1,0 +1,104 @@
+// The config of lslam-run: view cells, pose cells, experience map and odometry handling.
+// Defaults are OpenRatSLAM's (Ball et al. 2013) and the LatentSLAM papers' (see
+// shared/docs/REFERENCE.md); the components take these structs as their options.
+#pragma once
+
+#include <string>
+
+#include "latentslam/config.h"
+
+namespace lslam {
+
+struct ViewCellOptions {
+  std::string kind = "latent";   // latent | template
+  // Latent cells: a frame matches a cell when 1 - |cos(descriptor, cell)| is at most this.
+  double latent_threshold = 0.1;
+  // Template cells (RatSLAM's pixel baseline): mean absolute difference of the normalised
+  // intensity profile, compared under horizontal shifts.
+  double template_threshold = 0.03;
+  int template_width = 60;
+  int template_height = 10;
+  int shift_match = 25;
+  int step_match = 5;
+};
+
+struct PoseCellOptions {
+  int dim_xy = 21;
+  int dim_th = 36;
+  int excite_kernel = 7;
+  double excite_var = 1.0;
+  int inhibit_kernel = 5;
+  double inhibit_var = 2.0;
+  double global_inhibition = 0.00002;
+  double view_injection = 0.15;
+  double cell_size_m = 1.0;
+};
+
+struct ExperienceMapOptions {
+  double delta_pc_threshold = 2.0;
+  double correction = 0.5;
+  int relaxation_loops = 10;
+};
+
+struct OdometryOptions {
+  // A step longer than this (m) or a jump to within reset_radius of the origin from further
+  // away is treated as a tracking reset and bridged rather than integrated.
+  double max_step_m = 0.5;
+  double reset_radius_m = 0.05;
+  std::string bridge = "still";   // still | actions
+};
+
+struct RunConfig {
+  ViewCellOptions view_cells;
+  PoseCellOptions pose_cells;
+  ExperienceMapOptions experience_map;
+  OdometryOptions odometry;
+};
+
+template <class V>
+void Describe(V& v, ViewCellOptions& o) {
+  v("kind", o.kind, config::OneOf{{"latent", "template"}});
+  v("latent_threshold", o.latent_threshold, config::Between(0, 2));
+  v("template_threshold", o.template_threshold, config::Between(0, 1));
+  v("template_width", o.template_width, config::AtLeast(1));
+  v("template_height", o.template_height, config::AtLeast(1));
+  v("shift_match", o.shift_match, config::AtLeast(0));
+  v("step_match", o.step_match, config::AtLeast(1));
+}
+
+template <class V>
+void Describe(V& v, PoseCellOptions& o) {
+  v("dim_xy", o.dim_xy, config::AtLeast(3));
+  v("dim_th", o.dim_th, config::AtLeast(3));
+  v("excite_kernel", o.excite_kernel, config::AtLeast(1));
+  v("excite_var", o.excite_var, config::AtLeast(0));
+  v("inhibit_kernel", o.inhibit_kernel, config::AtLeast(1));
+  v("inhibit_var", o.inhibit_var, config::AtLeast(0));
+  v("global_inhibition", o.global_inhibition, config::AtLeast(0));
+  v("view_injection", o.view_injection, config::AtLeast(0));
+  v("cell_size_m", o.cell_size_m, config::AtLeast(1e-6));
+}
+
+template <class V>
+void Describe(V& v, ExperienceMapOptions& o) {
+  v("delta_pc_threshold", o.delta_pc_threshold, config::AtLeast(0));
+  v("correction", o.correction, config::Between(0, 1));
+  v("relaxation_loops", o.relaxation_loops, config::AtLeast(0));
+}
+
+template <class V>
+void Describe(V& v, OdometryOptions& o) {
+  v("max_step_m", o.max_step_m, config::AtLeast(0));
+  v("reset_radius_m", o.reset_radius_m, config::AtLeast(0));
+  v("bridge", o.bridge, config::OneOf{{"still", "actions"}});
+}
+
+template <class V>
+void Describe(V& v, RunConfig& c) {
+  v("view_cells", c.view_cells);
+  v("pose_cells", c.pose_cells);
+  v("experience_map", c.experience_map);
+  v("odometry", c.odometry);
+}
+
+}  // namespace lslam

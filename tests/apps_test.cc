@@ -1,0 +1,98 @@
+// The apps as a user meets them: --help, exit codes, one-line error messages, --check.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "flight_fixtures.h"
+
+namespace lslam {
+namespace {
+namespace fs = std::filesystem;
+
+std::string App(const std::string& name) { return std::string(LSLAM_APP_DIR) + "/lslam-" + name; }
+
+class AppsTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(AppsTest, HelpDescribesCommonFlags) {
+  const auto r = testing::RunCommand(App(GetParam()) + " --help");
+  EXPECT_EQ(r.status, 0) << r.output;
+  for (const char* flag : {"--config", "--set", "--threads", "--log-level", "--check"}) {
+    EXPECT_NE(r.output.find(flag), std::string::npos) << flag << " missing in\n" << r.output;
+  }
+}
+
+TEST_P(AppsTest, UsageAndConfigErrorsExit2) {
+  const fs::path dir = testing::TestDir("apps-config-" + GetParam());
+  std::string app = App(GetParam());
+  if (GetParam() == "train") {  // lslam-train needs its data before it gets to the config
+    testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(4, 4, 4, false));
+    app += " --data " + (dir / "f.h5").string();
+  }
+  auto r = testing::RunCommand(app + " --no-such-flag");
+  EXPECT_EQ(r.status, 2) << r.output;
+  r = testing::RunCommand(app + " --check --set no.such.key=1");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: --set no.such.key=1: no: unknown key"), std::string::npos) << r.output;
+  std::ofstream(dir / "bad.json") << "{\"oops\": 1}";
+  r = testing::RunCommand(app + " --check --config " + (dir / "bad.json").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find((dir / "bad.json").string() + ": oops: unknown key"), std::string::npos)
+      << r.output;
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryApp, AppsTest, ::testing::Values("train", "run", "synth", "eval"));
+
+TEST(AppsTest, TrainConfigTypeErrorNamesKeyPath) {
+  const fs::path dir = testing::TestDir("apps-train-type");
+  testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(4, 4, 4, false));
+  std::ofstream(dir / "c.json") << R"({"train": {"optimizer": {"lr": "fast"}}})";
+  const auto r = testing::RunCommand(App("train") + " --check --data " + (dir / "f.h5").string() +
+                                     " --config " + (dir / "c.json").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("train.optimizer.lr: expected number, got string"), std::string::npos)
+      << r.output;
+}
+
+TEST(AppsTest, BadFlightExits3WithOneLine) {
+  const fs::path dir = testing::TestDir("apps-bad-flight");
+  testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(5, 4, 4, true));
+  testing::DeleteLink(dir / "f.h5", "/odometry/pose");
+  for (const std::string& cmd : {App("train") + " --check --data ", App("run") + " --check --flight ",
+                                App("eval") + " --check --flight "}) {
+    const auto r = testing::RunCommand(cmd + (dir / "f.h5").string());
+    EXPECT_EQ(r.status, 3) << cmd << "\n" << r.output;
+    EXPECT_NE(r.output.find("error: " + (dir / "f.h5").string() + ": /odometry/pose: missing dataset"),
+              std::string::npos)
+        << r.output;
+    EXPECT_EQ(r.output.find("HDF5-DIAG"), std::string::npos) << "HDF5 error stack leaked:\n" << r.output;
+  }
+}
+
+TEST(AppsTest, CheckPrintsResolvedConfigAndWritesNothing) {
+  const fs::path dir = testing::TestDir("apps-check");
+  testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(5, 4, 4, true));
+  const auto r = testing::RunCommand(App("run") + " --log-level off --check --view-cells template --flight " +
+                                     (dir / "f.h5").string() + " --out " + (dir / "out").string() +
+                                     " --set pose_cells.dim_xy=30");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["view_cells"]["kind"], "template");
+  EXPECT_EQ(j["pose_cells"]["dim_xy"], 30);
+  EXPECT_EQ(j["experience_map"]["correction"], 0.5);
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(AppsTest, TrainRejectsFlightWithWrongActionCount) {
+  const fs::path dir = testing::TestDir("apps-actions");
+  testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(5, 4, 4, false));
+  const auto r = testing::RunCommand(App("train") + " --check --set model.action_size=3 --data " +
+                                     (dir / "f.h5").string());
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("/action: has 4 columns but model.action_size is 3"), std::string::npos)
+      << r.output;
+}
+
+}  // namespace
+}  // namespace lslam

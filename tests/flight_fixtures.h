@@ -1,0 +1,54 @@
+// Test helpers: deterministic sample flights, and ways to damage them the way real files get
+// damaged (a dataset removed, retyped or resized, an attribute wrong, the file truncated).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "latentslam/flight.h"
+
+namespace lslam::testing {
+
+// A flight held in memory, as written by WriteSampleFlight.
+struct SampleFlight {
+  int height = 0, width = 0;
+  std::vector<uint8_t> rgb;  // N * H * W * 3
+  FlightTracks tracks;
+  size_t size() const { return tracks.timestamps.size(); }
+};
+
+// Deterministic content: frames are a function of (frame, row, col, channel).
+SampleFlight MakeSampleFlight(size_t frames, int height, int width, bool groundtruth);
+void WriteSampleFlight(const std::filesystem::path& path, const SampleFlight& flight,
+                       int compression_level = 4);
+
+// A fresh, empty directory for one test.
+std::filesystem::path TestDir(const std::string& name);
+
+// Damage an existing file in place.
+void DeleteLink(const std::filesystem::path& file, const std::string& name);
+// Replaces dataset `name` with one of element type `type` (an H5::PredType id, e.g.
+// H5T_NATIVE_DOUBLE) and shape `dims`, filled from `data` (converted from double).
+void ReplaceDataset(const std::filesystem::path& file, const std::string& name, long long type,
+                    const std::vector<unsigned long long>& dims, const std::vector<double>& data);
+void SetStringAttribute(const std::filesystem::path& file, const std::string& object,
+                        const std::string& attr, const std::vector<std::string>& values);
+void SetIntAttribute(const std::filesystem::path& file, const std::string& object,
+                     const std::string& attr, int value);
+void DeleteAttribute(const std::filesystem::path& file, const std::string& object,
+                     const std::string& attr);
+void Truncate(const std::filesystem::path& file, double keep_fraction);
+
+// Runs a shell command; returns its exit status and combined stdout + stderr.
+struct CommandResult {
+  int status = -1;
+  std::string output;
+};
+CommandResult RunCommand(const std::string& command);
+
+// Debian's python3 with h5py (and torch), or "" when it is not installed.
+std::string PythonWithH5py();
+
+}  // namespace lslam::testing

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs every build, test and interoperability dependency of latentslam from Debian's
+# packages (bookworm). Idempotent: packages already present are not fetched again.
+# Run as root (or with sudo available). Nothing is downloaded from anywhere but apt.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build ccache pkg-config
+  libtorch-dev            # PyTorch 1.13 C++ frontend + TorchScript (train/, infer/)
+  libopencv-dev           # image ops, video and camera input, PNG output
+  libeigen3-dev           # SLAM core linear algebra
+  libhdf5-dev             # flight files (C++ API)
+  libspdlog-dev libcli11-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3 python3-torch python3-h5py python3-numpy   # interoperability tests only
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q '^install ok installed' || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"

@@ -1,0 +1,16 @@
+# latentslam::train: the generative model, free-energy training and TorchScript export.
+add_library(latentslam_train SHARED
+  latentslam/train/train_config.cc
+)
+add_library(latentslam::train ALIAS latentslam_train)
+set_target_properties(latentslam_train PROPERTIES EXPORT_NAME train
+                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(latentslam_train PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(latentslam_train PUBLIC latentslam_core latentslam_infer ${TORCH_LIBRARIES})
+lslam_warnings(latentslam_train)
+
+install(TARGETS latentslam_train EXPORT latentslamTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY latentslam DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")

@@ -1,0 +1,22 @@
+#include "latentslam/train/train_config.h"
+
+namespace lslam::train {
+
+void CheckTrainConfig(const TrainConfig& c, const std::string& origin) {
+  const ModelOptions& m = c.model;
+  const size_t layers = m.encoder_channels.size();
+  if (layers >= 31 || (m.image_size % (1 << layers)) != 0) {
+    throw ConfigError(origin + ": model.image_size: " + std::to_string(m.image_size) +
+                      " is not divisible by 2^" + std::to_string(layers) + " (one halving per " +
+                      "model.encoder_channels entry)");
+  }
+}
+
+TrainConfig LoadTrainConfig(const std::string& file, const std::vector<std::string>& sets) {
+  const config::Document doc = config::LoadDocument(file, sets);
+  TrainConfig c = config::Parse<TrainConfig>(doc);
+  CheckTrainConfig(c, doc.origin.Describe("model.image_size"));
+  return c;
+}
+
+}  // namespace lslam::train

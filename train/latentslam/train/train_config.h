@@ -1,0 +1,103 @@
+// The config of lslam-train: network shapes, optimiser, schedule and data. Defaults follow the
+// LatentSLAM papers (shared/docs/REFERENCE.md, "Network shapes"): 64x64 RGB, conv encoder
+// 16-32-64-128-256 with stride 2, LSTM prior of 200 units, 32-d latent, Adam lr 1e-4,
+// sequences of 10, batches of 32. No libtorch in this header.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "latentslam/config.h"
+
+namespace lslam::train {
+
+struct ModelOptions {
+  int image_size = 64;                 // square input, 32 ... 128
+  int latent_size = 32;
+  int action_size = 4;                 // yaw, pitch, roll, thrust
+  std::vector<int> encoder_channels = {16, 32, 64, 128, 256};
+  int encoder_hidden = 200;            // linear layer after the conv stack
+  int prior_hidden = 200;              // LSTM units
+  std::vector<int> decoder_channels = {128, 64, 32, 16};
+  double min_std = 1e-6;               // std = softplus(x) + min_std
+  double leaky_slope = 0.02;
+};
+
+struct OptimizerOptions {
+  double lr = 1e-4;
+  double beta1 = 0.9;
+  double beta2 = 0.999;
+  bool amsgrad = false;
+  double grad_clip = 10.0;             // max global gradient norm; 0 disables clipping
+};
+
+struct TrainOptions {
+  int epochs = 500;
+  long long max_steps = 0;             // 0: run all epochs
+  int batch_size = 32;
+  int sequence_length = 10;
+  double kl_weight = 1.0;
+  double observation_std = 1.0;        // fixed std of the Gaussian pixel likelihood
+  double val_fraction = 0.15;          // share of flights held out for validation
+  long long checkpoint_every = 500;    // steps
+  long long log_every = 10;            // steps
+  unsigned long long seed = 1;
+  OptimizerOptions optimizer;
+};
+
+struct TrainConfig {
+  ModelOptions model;
+  TrainOptions train;
+};
+
+template <class V>
+void Describe(V& v, ModelOptions& o) {
+  v("image_size", o.image_size, config::Between(32, 128));
+  v("latent_size", o.latent_size, config::AtLeast(1));
+  v("action_size", o.action_size, config::AtLeast(1));
+  v("encoder_channels", o.encoder_channels, config::AtLeast(1));
+  v("encoder_hidden", o.encoder_hidden, config::AtLeast(1));
+  v("prior_hidden", o.prior_hidden, config::AtLeast(1));
+  v("decoder_channels", o.decoder_channels, config::AtLeast(1));
+  v("min_std", o.min_std, config::AtLeast(0));
+  v("leaky_slope", o.leaky_slope, config::Between(0, 1));
+}
+
+template <class V>
+void Describe(V& v, OptimizerOptions& o) {
+  v("lr", o.lr, config::Between(0, 1));
+  v("beta1", o.beta1, config::Between(0, 1));
+  v("beta2", o.beta2, config::Between(0, 1));
+  v("amsgrad", o.amsgrad);
+  v("grad_clip", o.grad_clip, config::AtLeast(0));
+}
+
+template <class V>
+void Describe(V& v, TrainOptions& o) {
+  v("epochs", o.epochs, config::AtLeast(1));
+  v("max_steps", o.max_steps, config::AtLeast(0));
+  v("batch_size", o.batch_size, config::AtLeast(1));
+  v("sequence_length", o.sequence_length, config::AtLeast(2));
+  v("kl_weight", o.kl_weight, config::AtLeast(0));
+  v("observation_std", o.observation_std, config::AtLeast(1e-6));
+  v("val_fraction", o.val_fraction, config::Between(0, 0.9));
+  v("checkpoint_every", o.checkpoint_every, config::AtLeast(1));
+  v("log_every", o.log_every, config::AtLeast(1));
+  v("seed", o.seed);
+  v("optimizer", o.optimizer);
+}
+
+template <class V>
+void Describe(V& v, TrainConfig& c) {
+  v("model", c.model);
+  v("train", c.train);
+}
+
+// Checks what single fields cannot: the image size must halve cleanly through the encoder's
+// stride-2 convolutions. Throws ConfigError naming the key path and `origin`.
+void CheckTrainConfig(const TrainConfig& c, const std::string& origin);
+
+// Load + Parse + CheckTrainConfig.
+TrainConfig LoadTrainConfig(const std::string& file, const std::vector<std::string>& sets);
+
+}  // namespace lslam::train
