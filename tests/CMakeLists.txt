@@ -17,6 +17,7 @@ endfunction()
 
 lslam_test(flight_test)
 lslam_test(config_test latentslam_train)
+lslam_test(configs_test latentslam_train)
 lslam_test(torch_threads_test latentslam_infer)
 lslam_test(apps_test nlohmann_json::nlohmann_json)
 add_dependencies(apps_test lslam-train lslam-run lslam-synth lslam-eval)

@@ -159,6 +159,25 @@ TEST(FlightTest, PlainH5pyReadsTheFile) {
   EXPECT_NE(result.output.find("flight ok"), std::string::npos) << result.output;
 }
 
+// And the other way round: a flight another tool wrote with h5py opens in C++.
+TEST(FlightTest, ReadsWhatH5pyWrote) {
+  const std::string python = testing::PythonWithH5py();
+  if (python.empty()) GTEST_SKIP() << "/usr/bin/python3 with h5py not installed (tools/install-deps.sh)";
+  const fs::path path = testing::TestDir("flight-from-h5py") / "f.h5";
+  const auto result = testing::RunCommand(python + " " + LSLAM_SOURCE_DIR +
+                                          "/tests/python/write_flight.py " + path.string());
+  ASSERT_EQ(result.status, 0) << result.output;
+  const FlightReader r(path);
+  EXPECT_EQ(r.size(), 5u);
+  EXPECT_EQ(r.tracks().action_names, DefaultActionNames());
+  EXPECT_FLOAT_EQ(r.tracks().odometry(4, 3), 19.0f);
+  EXPECT_DOUBLE_EQ(r.tracks().timestamps[2], 5.2);
+  std::vector<uint8_t> frame(r.frame_bytes());
+  r.ReadFrames(3, 1, frame.data());
+  EXPECT_EQ(frame[0], static_cast<uint8_t>((3 * 6 * 8 * 3) % 251));
+  EXPECT_FALSE(r.tracks().has_groundtruth());
+}
+
 TEST(FlightTest, WriterLeavesNothingUntilFinish) {
   const fs::path dir = testing::TestDir("flight-atomic");
   const SampleFlight f = MakeSampleFlight(3, 4, 4, false);
