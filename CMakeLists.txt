@@ -12,9 +12,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(LSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(LSLAM_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
 option(LSLAM_USE_CCACHE "Compile through ccache when it is installed" ON)
-option(LSLAM_USE_PCH "Precompile the libtorch headers for train/ and infer/" ON)
 
 if(LSLAM_USE_CCACHE)
   find_program(CCACHE_PROGRAM ccache)
