@@ -36,6 +36,7 @@ find_package(Torch REQUIRED)
 add_subdirectory(lib)
 add_subdirectory(train)
 add_subdirectory(infer)
+add_subdirectory(tools/synth)
 add_subdirectory(apps)
 
 if(LSLAM_BUILD_TESTS)

@@ -1,22 +1,48 @@
 // lslam-synth: synthetic drone flights through a warehouse modelled on the real lab.
+#include <spdlog/spdlog.h>
+
 #include "app.h"
 #include "latentslam/errors.h"
-#include "latentslam/synth_config.h"
+#include "latentslam/synth/flight_generator.h"
+#include "latentslam/synth/scene.h"
+#include "latentslam/synth/synth_config.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Generate a synthetic warehouse flight with ground truth (HDF5, format v1).",
                "lslam-synth"};
   lslam::app::CommonFlags flags;
-  lslam::app::AddCommonFlags(app, flags, 0);
-  std::string out;
-  app.add_option("--out", out, "flight file to write");
+  lslam::app::AddCommonFlags(app, flags, 1);
+  std::string preset, out, preview;
+  long long seed = -1;
+  auto* preset_opt = app.add_option("--preset", preset, "named preset (configs/synth/NAME.json): "
+                                    "lab-train-1 ... lab-train-7, lab-test, tiny");
+  app.add_option("--seed", seed, "flight seed (overrides the preset's seed)")->check(CLI::NonNegativeNumber);
+  app.add_option("--out", out, "flight file to write (HDF5)");
+  app.add_option("--preview", preview, "also write contact_sheet.png and route.png here");
+  preset_opt->excludes(app.get_option("--config"));
 
   return lslam::app::Run(app, argc, argv, flags, [&] {
-    const auto config = lslam::config::Load<lslam::SynthConfig>(flags.config, flags.sets);
+    using namespace lslam::synth;
+    const std::string file = preset.empty() ? flags.config : PresetPath(preset).string();
+    std::vector<std::string> sets = flags.sets;
+    if (seed >= 0) sets.push_back("seed=" + std::to_string(seed));
+    const auto doc = lslam::config::LoadDocument(file, sets);
+    const auto config = lslam::config::Parse<SynthConfig>(doc);
+    CheckLayout(config.scene, doc.origin.Describe("scene"));
+    const Scene scene = BuildScene(config.scene, config.scene_seed);
+    CheckSynthConfig(config, scene, doc.origin.Describe("route"));
     if (flags.check) {
       lslam::app::PrintConfig(lslam::config::ToJson(config).dump(2));
       return lslam::kExitOk;
     }
-    throw std::runtime_error("flight generation is not implemented yet (issue #3); use --check");
+    if (out.empty()) throw lslam::ConfigError("--out: required (the flight file to write)");
+    spdlog::info("scene: {} boxes, {} lights; flying {} frames at {}x{}", scene.boxes.size(),
+                 scene.lights.size(), config.frames, config.camera.width, config.camera.height);
+    const FlightStats s = GenerateFlight(config, scene, out, preview);
+    spdlog::info("{}: {} frames, {:.1f} m flown, {} waypoints, {} odometry resets; {:.1f} s "
+                 "({:.0f} frames/s rendering)", out, s.frames, s.distance_m, s.waypoints_reached,
+                 s.resets, s.total_seconds, s.frames / std::max(1e-9, s.render_seconds));
+    if (!preview.empty()) spdlog::info("preview: {}/contact_sheet.png, {}/route.png", preview, preview);
+    return lslam::kExitOk;
   });
 }

@@ -16,10 +16,17 @@ function(lslam_test name)
 endfunction()
 
 lslam_test(flight_test)
+lslam_test(pose_cells_test)
+lslam_test(experience_map_test)
+lslam_test(odometry_filter_test)
+lslam_test(template_view_cells_test)
 lslam_test(config_test latentslam_train)
-lslam_test(configs_test latentslam_train)
+lslam_test(configs_test latentslam_train latentslam_synth)
 lslam_test(torch_threads_test latentslam_infer)
 lslam_test(apps_test nlohmann_json::nlohmann_json)
+foreach(t box_bvh_test scene_test renderer_test flight_model_test odometry_model_test synth_config_test)
+  lslam_test(${t} latentslam_synth)
+endforeach()
 add_dependencies(apps_test lslam-train lslam-run lslam-synth lslam-eval)
 
 add_test(NAME install_consumer

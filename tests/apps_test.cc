@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flight_fixtures.h"
+#include "latentslam/flight.h"
 
 namespace lslam {
 namespace {
@@ -92,6 +93,55 @@ TEST(AppsTest, TrainRejectsFlightWithWrongActionCount) {
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("/action: has 4 columns but model.action_size is 3"), std::string::npos)
       << r.output;
+}
+
+}  // namespace
+}  // namespace lslam
+
+namespace lslam {
+namespace {
+namespace fs = std::filesystem;
+
+std::string Synth() { return std::string(LSLAM_APP_DIR) + "/lslam-synth"; }
+
+std::string ReadBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(SynthAppTest, SamePresetAndSeedGiveIdenticalFiles) {
+  const fs::path dir = testing::TestDir("synth-same");
+  for (const char* name : {"a.h5", "b.h5"}) {
+    const auto r = testing::RunCommand(Synth() + " --preset tiny --log-level warn --out " + (dir / name).string());
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  const auto r = testing::RunCommand(Synth() + " --preset tiny --seed 12 --log-level warn --out " +
+                                     (dir / "c.h5").string() + " --preview " + (dir / "preview").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string a = ReadBytes(dir / "a.h5");
+  EXPECT_EQ(a, ReadBytes(dir / "b.h5"));
+  EXPECT_NE(a, ReadBytes(dir / "c.h5"));  // another seed, another flight
+  const FlightReader f(dir / "a.h5");
+  EXPECT_EQ(f.size(), 300u);
+  EXPECT_EQ(f.width(), 64);
+  EXPECT_TRUE(f.tracks().has_groundtruth());
+  EXPECT_EQ(f.tracks().groundtruth.cols(), 6);
+  for (const char* png : {"contact_sheet.png", "route.png"}) {
+    EXPECT_EQ(ReadBytes(dir / "preview" / png).substr(1, 3), "PNG") << png;
+  }
+}
+
+TEST(SynthAppTest, BadRouteOrPresetExits2AndWritesNothing) {
+  const fs::path dir = testing::TestDir("synth-bad");
+  auto r = testing::RunCommand(Synth() + " --preset tiny --set 'route.waypoints=[[4.5,13.5],[4.5,40]]' --out " +
+                               (dir / "f.h5").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("route.waypoints[1]: (4.5, 40) is outside the 10 x 30 m hall"), std::string::npos)
+      << r.output;
+  r = testing::RunCommand(Synth() + " --preset nope --out " + (dir / "f.h5").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--preset nope: unknown preset"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::is_empty(dir));
 }
 
 }  // namespace

@@ -7,7 +7,7 @@
 
 #include "latentslam/eval_config.h"
 #include "latentslam/run_config.h"
-#include "latentslam/synth_config.h"
+#include "latentslam/synth/synth_config.h"
 #include "latentslam/train/train_config.h"
 
 namespace lslam {
@@ -18,7 +18,7 @@ TEST(ShippedConfigsTest, EveryConfigParses) {
   const std::map<std::string, std::function<void(const std::string&)>> parsers = {
       {"train", [](const std::string& f) { train::LoadTrainConfig(f, {}); }},
       {"run", [](const std::string& f) { config::Load<RunConfig>(f); }},
-      {"synth", [](const std::string& f) { config::Load<SynthConfig>(f); }},
+      {"synth", [](const std::string& f) { config::Load<synth::SynthConfig>(f); }},
       {"eval", [](const std::string& f) { config::Load<EvalConfig>(f); }},
   };
   int parsed = 0;

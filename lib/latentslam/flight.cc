@@ -220,11 +220,30 @@ void WriteStringsAttr(H5::H5Object& obj, const char* name, const std::vector<std
   a.write(t, ptrs.data());
 }
 
+// Creation properties without modification times, so the same flight gives the same bytes.
+H5::DSetCreatPropList UntimedDatasetProps() {
+  H5::DSetCreatPropList props;
+  H5Pset_obj_track_times(props.getId(), false);
+  return props;
+}
+
+H5::Group CreateGroup(H5::H5File& file, const char* name) {
+  const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+  H5Pset_obj_track_times(gcpl, false);
+  const hid_t id = H5Gcreate2(file.getId(), name, H5P_DEFAULT, gcpl, H5P_DEFAULT);
+  H5Pclose(gcpl);
+  if (id < 0) throw H5::GroupIException("CreateGroup", std::string("cannot create ") + name);
+  H5::Group group(id);
+  H5Gclose(id);  // the C++ object holds its own reference
+  return group;
+}
+
 void WriteFloatMatrix(H5::Group& group, const char* name, const std::vector<float>& data,
                       hsize_t rows, hsize_t cols, const std::vector<std::string>& columns,
                       const char* columns_attr) {
   const hsize_t dims[2] = {rows, cols};
-  H5::DataSet ds = group.createDataSet(name, H5::PredType::IEEE_F32LE, H5::DataSpace(2, dims));
+  H5::DataSet ds = group.createDataSet(name, H5::PredType::IEEE_F32LE, H5::DataSpace(2, dims),
+                                       UntimedDatasetProps());
   ds.write(data.data(), H5::PredType::NATIVE_FLOAT);
   WriteStringsAttr(ds, columns_attr, columns);
 }
@@ -457,12 +476,12 @@ FlightWriter::FlightWriter(const fs::path& path, Options options) : impl_(std::m
           root.createAttribute("version", H5::PredType::STD_I32LE, H5::DataSpace(H5S_SCALAR));
       a.write(H5::PredType::NATIVE_INT, &version);
     }
-    H5::Group camera = d.file.createGroup("/camera");
+    H5::Group camera = CreateGroup(d.file, "/camera");
     const hsize_t h = hsize_t(d.options.height), w = hsize_t(d.options.width);
     const hsize_t dims[4] = {0, h, w, 3};
     const hsize_t max_dims[4] = {H5S_UNLIMITED, h, w, 3};
     const hsize_t chunk[4] = {1, h, w, 3};
-    H5::DSetCreatPropList props;
+    H5::DSetCreatPropList props = UntimedDatasetProps();
     props.setChunk(4, chunk);
     if (d.options.compression_level > 0) props.setDeflate(d.options.compression_level);
     d.rgb = camera.createDataSet("rgb", H5::PredType::STD_U8LE, H5::DataSpace(4, dims, max_dims),
@@ -520,16 +539,17 @@ void FlightWriter::Finish() {
   try {
     const hsize_t n = d.frames;
     H5::Group camera = d.file.openGroup("/camera");
-    H5::DataSet ts = camera.createDataSet("timestamp", H5::PredType::IEEE_F64LE, H5::DataSpace(1, &n));
+    H5::DataSet ts = camera.createDataSet("timestamp", H5::PredType::IEEE_F64LE, H5::DataSpace(1, &n),
+                                          UntimedDatasetProps());
     ts.write(d.timestamps.data(), H5::PredType::NATIVE_DOUBLE);
     WriteStringAttr(ts, "units", "s");
     H5::Group root = d.file.openGroup("/");
     WriteFloatMatrix(root, "action", d.actions, n, d.options.action_names.size(),
                      d.options.action_names, "names");
-    H5::Group odometry = d.file.createGroup("/odometry");
+    H5::Group odometry = CreateGroup(d.file, "/odometry");
     WriteFloatMatrix(odometry, "pose", d.odometry, n, 4, OdometryColumns(), "columns");
     if (!d.options.groundtruth_columns.empty()) {
-      H5::Group gt = d.file.createGroup("/groundtruth");
+      H5::Group gt = CreateGroup(d.file, "/groundtruth");
       WriteFloatMatrix(gt, "pose", d.groundtruth, n, d.options.groundtruth_columns.size(),
                        d.options.groundtruth_columns, "columns");
     }

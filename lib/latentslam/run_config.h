@@ -20,6 +20,9 @@ struct ViewCellOptions {
   int template_height = 10;
   int shift_match = 25;
   int step_match = 5;
+  // 0: templates are plain intensities in [0, 1]; else each is scaled so its mean is this
+  // value, clipped to [0, 1] (OpenRatSLAM's vt_normalisation; evens out exposure).
+  double template_normalisation = 0.0;
 };
 
 struct PoseCellOptions {
@@ -32,12 +35,21 @@ struct PoseCellOptions {
   double global_inhibition = 0.00002;
   double view_injection = 0.15;
   double cell_size_m = 1.0;
+  // A view cell active on consecutive frames injects less each time: its decay grows by
+  // view_decay per repeat and recovers by view_restore per frame (OpenRatSLAM vt_active_decay,
+  // pc_vt_restore). The newest view_recent cells inject nothing: they mark where we are anyway.
+  double view_decay = 1.0;
+  double view_restore = 0.05;
+  int view_recent = 10;
 };
 
 struct ExperienceMapOptions {
   double delta_pc_threshold = 2.0;
   double correction = 0.5;
   int relaxation_loops = 10;
+  // OpenRatSLAM relaxes every frame (once the graph has a loop); false relaxes only on the
+  // frames that close a loop.
+  bool relax_every_frame = true;
 };
 
 struct OdometryOptions {
@@ -64,6 +76,7 @@ void Describe(V& v, ViewCellOptions& o) {
   v("template_height", o.template_height, config::AtLeast(1));
   v("shift_match", o.shift_match, config::AtLeast(0));
   v("step_match", o.step_match, config::AtLeast(1));
+  v("template_normalisation", o.template_normalisation, config::Between(0, 1));
 }
 
 template <class V>
@@ -77,6 +90,9 @@ void Describe(V& v, PoseCellOptions& o) {
   v("global_inhibition", o.global_inhibition, config::AtLeast(0));
   v("view_injection", o.view_injection, config::AtLeast(0));
   v("cell_size_m", o.cell_size_m, config::AtLeast(1e-6));
+  v("view_decay", o.view_decay, config::AtLeast(0));
+  v("view_restore", o.view_restore, config::AtLeast(0));
+  v("view_recent", o.view_recent, config::AtLeast(0));
 }
 
 template <class V>
@@ -84,6 +100,7 @@ void Describe(V& v, ExperienceMapOptions& o) {
   v("delta_pc_threshold", o.delta_pc_threshold, config::AtLeast(0));
   v("correction", o.correction, config::Between(0, 1));
   v("relaxation_loops", o.relaxation_loops, config::AtLeast(0));
+  v("relax_every_frame", o.relax_every_frame);
 }
 
 template <class V>

@@ -1,0 +1,46 @@
+// RatSLAM's pixel-template view cells, the baseline the latent descriptors are compared with
+// (OpenRatSLAM's local view match, non-panoramic): a frame becomes a small grayscale intensity
+// profile (template_width x template_height, in [0, 1]), compared with every stored template
+// under horizontal shifts of up to shift_match columns (in steps of step_match) by mean absolute
+// difference over the columns that stay in view; above template_threshold it is a new cell.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "latentslam/run_config.h"
+#include "latentslam/view_cells.h"
+
+namespace lslam {
+
+class TemplateViewCells {
+ public:
+  // Throws std::invalid_argument when 2 * shift_match leaves no column to compare.
+  explicit TemplateViewCells(const ViewCellOptions& options);
+
+  // One frame: RGB, 8 bits per channel, rows of width * 3 bytes.
+  ViewCellMatch Observe(const std::uint8_t* rgb, int width, int height);
+
+  int size() const { return count_; }
+  // Template `id` (template_height rows of template_width values), and the last frame's profile.
+  const float* cell(int id) const { return templates_.data() + static_cast<size_t>(id) * cells_; }
+  const std::vector<float>& profile() const { return profile_; }
+
+ private:
+  void MakeProfile(const std::uint8_t* rgb, int width, int height);
+  // Best mean absolute difference of profile_ against template `t` over the shifts; gives up
+  // (returning something > bound) once the sum exceeds bound * compared cells.
+  double Compare(const float* t, double bound) const;
+
+  ViewCellOptions options_;
+  int w_ = 0;
+  int h_ = 0;
+  size_t cells_ = 0;   // w_ * h_
+  int count_ = 0;
+  std::vector<std::uint8_t> gray_;
+  std::vector<float> gray_f_;
+  std::vector<float> profile_;
+  std::vector<float> templates_;   // count_ templates, back to back
+};
+
+}  // namespace lslam

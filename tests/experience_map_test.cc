@@ -1,0 +1,184 @@
+#include "latentslam/experience_map.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+namespace lslam {
+namespace {
+
+double Distance(const Pose2& a, const Pose2& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+// Where a true pose shows in a 21 x 21 x 36 pose-cell grid with 1 m cells, offset from the
+// centre. Pose cells are faked here so the test isolates the map.
+PoseCellPosition Cells(const Pose2& p) {
+  auto ring = [](double v, int n) { return std::fmod(std::fmod(v, n) + n, n); };
+  return {ring(10 + p.x, 21), ring(10 + p.y, 21), ring(p.yaw / (2 * kPi / 36), 36)};
+}
+
+// A 10 m square flown counter-clockwise in 1 m steps, back to the start after 40 steps.
+struct Square {
+  std::vector<Pose2> truth;     // 41 poses, the last equal to the first
+  std::vector<Motion> motion;   // true motion into each pose (motion[0] = none)
+  Square() {
+    truth.push_back({});
+    motion.push_back({});
+    for (int side = 0; side < 4; ++side) {
+      for (int i = 0; i < 10; ++i) {
+        const Motion m{1.0, 0.0, i == 9 ? kPi / 2 : 0.0};
+        motion.push_back(m);
+        truth.push_back(Apply(truth.back(), m));
+      }
+    }
+  }
+};
+
+// RMS distance (m) between the first 40 experiences and the true poses scaled by `scale`, after
+// the best rigid 2-D alignment (closed-form Procrustes).
+double ShapeError(const std::vector<Experience>& e, const std::vector<Pose2>& truth,
+                  double scale) {
+  const int n = 40;
+  double ax = 0, ay = 0, bx = 0, by = 0;
+  for (int i = 0; i < n; ++i) {
+    ax += e[i].pose.x / n;
+    ay += e[i].pose.y / n;
+    bx += scale * truth[i].x / n;
+    by += scale * truth[i].y / n;
+  }
+  double dot = 0, cross = 0;
+  for (int i = 0; i < n; ++i) {
+    const double px = e[i].pose.x - ax, py = e[i].pose.y - ay;
+    const double qx = scale * truth[i].x - bx, qy = scale * truth[i].y - by;
+    dot += px * qx + py * qy;
+    cross += px * qy - py * qx;
+  }
+  const double th = std::atan2(cross, dot), c = std::cos(th), s = std::sin(th);
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const double px = e[i].pose.x - ax, py = e[i].pose.y - ay;
+    const double rx = c * px - s * py - (scale * truth[i].x - bx);
+    const double ry = s * px + c * py - (scale * truth[i].y - by);
+    sum += rx * rx + ry * ry;
+  }
+  return std::sqrt(sum / n);
+}
+
+// Odometry that overstates distance by 5% and drifts 1.5 degrees per step to the left.
+Motion Drifted(const Motion& m) { return {m.forward_m * 1.05, m.left_m, m.yaw_rad + 0.026}; }
+
+TEST(ExperienceMapTest, ExperiencesArePlacedByOdometry) {
+  ExperienceMap map(ExperienceMapOptions{}, PoseCellOptions{});
+  Pose2 truth;
+  const std::vector<Motion> motions = {{}, {1.0, 0.5, 0.3}, {2.0, -1.0, -1.2}, {0.5, 0, 3.0}};
+  for (size_t i = 0; i < motions.size(); ++i) {
+    truth = Apply(truth, motions[i]);
+    const ExperienceStep s = map.Step(motions[i], static_cast<int>(i), Cells(truth));
+    EXPECT_TRUE(s.created);
+    EXPECT_FALSE(s.loop_closure);
+    EXPECT_EQ(s.experience, static_cast<int>(i));
+    EXPECT_NEAR(map.experiences()[i].pose.x, truth.x, 1e-12);
+    EXPECT_NEAR(map.experiences()[i].pose.y, truth.y, 1e-12);
+    EXPECT_NEAR(WrapAngle(map.experiences()[i].pose.yaw - truth.yaw), 0, 1e-12);
+  }
+  ASSERT_EQ(map.links().size(), 3u);
+  EXPECT_EQ(map.links()[1].from, 1);
+  EXPECT_EQ(map.links()[1].to, 2);
+  EXPECT_NEAR(map.links()[1].distance_m, std::hypot(2.0, 1.0), 1e-12);
+  EXPECT_NEAR(map.links()[1].heading_rad, std::atan2(-1.0, 2.0), 1e-12);
+  EXPECT_NEAR(map.links()[1].facing_rad, -1.2, 1e-12);
+}
+
+TEST(ExperienceMapTest, SameViewAndPlaceKeepsTheCurrentExperience) {
+  ExperienceMap map(ExperienceMapOptions{}, PoseCellOptions{});
+  map.Step({}, 0, Cells({}));
+  // Creeping forward with the same view: no new experience until the pose cells move > 2 cells.
+  for (int i = 1; i <= 4; ++i) {
+    const ExperienceStep s = map.Step({0.5, 0, 0}, 0, Cells({0.5 * i, 0, 0}));
+    EXPECT_FALSE(s.created) << i;
+    EXPECT_EQ(s.experience, 0);
+  }
+  EXPECT_NEAR(map.pose().x, 2.0, 1e-12);
+  EXPECT_TRUE(map.Step({0.5, 0, 0}, 0, Cells({2.5, 0, 0})).created);
+  EXPECT_NEAR(map.experiences()[1].pose.x, 2.5, 1e-12);
+}
+
+// The square with drifted odometry: the start's view cell recurs at the start's pose-cell
+// position, the map links back and relaxation closes the gap that the drift left.
+TEST(ExperienceMapTest, ClosingASquareLoopPullsTheEndBackToTheStart) {
+  const Square sq;
+  ExperienceMapOptions options;
+  ExperienceMap map(options, PoseCellOptions{});
+  Pose2 odometry;
+  for (int i = 0; i < 40; ++i) {
+    odometry = Apply(odometry, Drifted(sq.motion[i]));
+    const ExperienceStep s = map.Step(Drifted(sq.motion[i]), i, Cells(sq.truth[i]));
+    ASSERT_TRUE(s.created) << i;
+  }
+  odometry = Apply(odometry, Drifted(sq.motion[40]));
+  const double gap_before = Distance(odometry, map.experiences()[0].pose);
+  EXPECT_GT(gap_before, 5.0);   // the drift leaves the loop wide open
+  const double shape_before = ShapeError(map.experiences(), sq.truth, 1.05);
+  EXPECT_GT(shape_before, 1.5);
+
+  const ExperienceStep close = map.Step(Drifted(sq.motion[40]), 0, Cells(sq.truth[40]));
+  EXPECT_FALSE(close.created);
+  EXPECT_TRUE(close.loop_closure);
+  EXPECT_EQ(close.experience, 0);
+  ASSERT_EQ(map.links().size(), 40u);
+  EXPECT_EQ(map.links().back().from, 39);
+  EXPECT_EQ(map.links().back().to, 0);
+
+  // The closing experience is pulled back to its 1 m (odometry: 1.05 m) link to the start
+  // (it was 6.5 m off), and the shape of the whole loop improves: measured RMS residual 1.79 m
+  // open, 1.14 m after the closing frame's 10 loops, 0.07 m after 100 more, 0 converged.
+  const auto& e = map.experiences();
+  const double shape_closed = ShapeError(e, sq.truth, 1.05);
+  EXPECT_NEAR(Distance(e[39].pose, e[0].pose), 1.05, 0.01);
+  map.Relax(200);
+  EXPECT_NEAR(Distance(e[39].pose, e[0].pose), 1.05, 0.01);
+  EXPECT_LT(ShapeError(e, sq.truth, 1.05), 0.05);
+  EXPECT_LT(shape_closed, shape_before);
+  for (int corner = 0; corner < 4; ++corner) {
+    EXPECT_NEAR(Distance(e[corner * 10].pose, e[(corner * 10 + 10) % 40].pose), 10.5, 0.05)
+        << corner;
+  }
+}
+
+TEST(ExperienceMapTest, RecurringViewFarAwayInPoseCellsMakesANewExperience) {
+  ExperienceMap map(ExperienceMapOptions{}, PoseCellOptions{});
+  map.Step({}, 0, Cells({}));
+  for (int i = 1; i <= 5; ++i) map.Step({1, 0, 0}, i, Cells({1.0 * i, 0, 0}));
+  // View cell 0 again (a look-alike aisle), but 6 cells from where it was learnt.
+  const ExperienceStep s = map.Step({1, 0, 0}, 0, Cells({6, 0, 0}));
+  EXPECT_TRUE(s.created);
+  EXPECT_FALSE(s.loop_closure);
+  EXPECT_EQ(s.experience, 6);
+  EXPECT_EQ(map.experiences()[6].view_cell, 0);
+  for (const ExperienceLink& l : map.links()) EXPECT_NE(l.to, 0);
+  // The same view at the start's pose-cell position (and facing) does close.
+  map.Step({1, 0, 0}, 7, Cells({7, 0, 0}));
+  const ExperienceStep back = map.Step({-7, 0, 0}, 0, Cells({0.5, 0, 0}));
+  EXPECT_TRUE(back.loop_closure);
+  EXPECT_EQ(back.experience, 0);
+}
+
+TEST(ExperienceMapTest, RetracingAKnownRouteAddsNoLinks) {
+  ExperienceMap map(ExperienceMapOptions{}, PoseCellOptions{});
+  for (int i = 0; i < 5; ++i) map.Step({i ? 1.0 : 0.0, 0, 0}, i, Cells({1.0 * i, 0, 0}));
+  ASSERT_EQ(map.links().size(), 4u);
+  // Fly back over the same places facing the same way (pose cells see the same heading).
+  const ExperienceStep back = map.Step({-4, 0, 0}, 0, Cells({0, 0, 0}));
+  EXPECT_TRUE(back.loop_closure);   // 4 -> 0 is new
+  for (int i = 1; i < 5; ++i) {
+    const ExperienceStep s = map.Step({1, 0, 0}, i, Cells({1.0 * i, 0, 0}));
+    EXPECT_FALSE(s.created) << i;
+    EXPECT_FALSE(s.loop_closure) << i;
+    EXPECT_EQ(s.experience, i);
+  }
+  EXPECT_EQ(map.links().size(), 5u);
+  EXPECT_EQ(map.experiences().size(), 5u);
+}
+
+}  // namespace
+}  // namespace lslam

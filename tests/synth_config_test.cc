@@ -1,0 +1,82 @@
+#include "latentslam/synth/synth_config.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "latentslam/errors.h"
+
+namespace lslam::synth {
+namespace {
+
+std::string CheckError(const SynthConfig& c) {
+  try {
+    CheckSynthConfig(c, BuildScene(c.scene, c.scene_seed), "cfg.json");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+SynthConfig WithRoute(std::vector<std::vector<double>> waypoints) {
+  SynthConfig c;
+  c.route.waypoints = std::move(waypoints);
+  return c;
+}
+
+TEST(SynthConfigTest, EveryPresetIsValidAndTheTestRouteIsNotATrainingRoute) {
+  const auto names = PresetNames();
+  for (const std::string want : {"lab-test", "tiny", "lab-train-1", "lab-train-7"}) {
+    EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
+  }
+  std::set<std::vector<std::vector<double>>> routes;
+  int lab_frames = 0;
+  for (const auto& n : names) {
+    const SynthConfig c = config::Load<SynthConfig>(PresetPath(n).string());
+    EXPECT_EQ(CheckError(c), "") << n;
+    EXPECT_TRUE(routes.insert(c.route.waypoints).second) << n << " repeats another preset's route";
+    EXPECT_EQ(c.scene_seed, SynthConfig{}.scene_seed) << n << ": presets share the lab";
+    if (n.rfind("lab-train-", 0) == 0) lab_frames += c.frames;
+  }
+  EXPECT_EQ(lab_frames, 7000);  // like the paper's ~7,500 training frames
+}
+
+TEST(SynthConfigTest, RouteOutsideTheHall) {
+  EXPECT_EQ(CheckError(WithRoute({{4.5, 13.5}, {4.5, 31.0}})),
+            "cfg.json: route.waypoints[1]: (4.5, 31) is outside the 10 x 30 m hall (or within 0.3 m of a wall)");
+}
+
+TEST(SynthConfigTest, RouteThroughARack) {
+  const std::string e = CheckError(WithRoute({{1.4, 20.0}, {4.5, 20.0}}));
+  EXPECT_NE(e.find("cfg.json: route.waypoints[0]: the leg (1.4, 20) -> (4.5, 20) passes through an obstacle"),
+            std::string::npos)
+      << e;
+}
+
+TEST(SynthConfigTest, MalformedRoutes) {
+  EXPECT_NE(CheckError(WithRoute({{4.5, 13.5}})).find("route.waypoints: needs at least two"), std::string::npos);
+  EXPECT_NE(CheckError(WithRoute({{4.5, 13.5}, {4.5}})).find("route.waypoints[1]: expected [x, y], got 1 numbers"),
+            std::string::npos);
+  SynthConfig c = WithRoute({{4.5, 13.5}, {4.5, 28.0}});
+  c.route.height_max = 3.5;
+  EXPECT_NE(CheckError(c).find("route.height_max: too close to the ceiling"), std::string::npos);
+}
+
+TEST(SynthConfigTest, ZeroFramesAndUnknownPreset) {
+  try {
+    config::Load<SynthConfig>("", {"frames=0"});
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "--set frames=0: frames: 0 is out of range [1, inf]");
+  }
+  try {
+    PresetPath("lab-tset");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("--preset lab-tset: unknown preset (known: lab-test, "), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace lslam::synth
