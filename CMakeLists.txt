@@ -12,6 +12,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(LSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(LSLAM_BUILD_BENCHMARKS "Build the Google Benchmark suite (tools/bench)" ON)
 option(LSLAM_USE_CCACHE "Compile through ccache when it is installed" ON)
 
 if(LSLAM_USE_CCACHE)
@@ -38,6 +39,9 @@ add_subdirectory(train)
 add_subdirectory(infer)
 add_subdirectory(tools/synth)
 add_subdirectory(apps)
+if(LSLAM_BUILD_BENCHMARKS)
+  add_subdirectory(tools/bench)
+endif()
 
 if(LSLAM_BUILD_TESTS)
   enable_testing()

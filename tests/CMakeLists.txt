@@ -16,6 +16,7 @@ function(lslam_test name)
 endfunction()
 
 lslam_test(flight_test)
+lslam_test(motion_test)
 lslam_test(pose_cells_test)
 lslam_test(experience_map_test)
 lslam_test(odometry_filter_test)

@@ -61,13 +61,73 @@ int BoxBvh::Build(std::vector<int>& idx, int begin, int end) {
     nodes_[size_t(id)] = n;
     return id;
   }
-  int axis = 0;
-  (chi - clo).maxCoeff(&axis);
-  const int mid = (begin + end) / 2;
-  std::nth_element(idx.begin() + begin, idx.begin() + mid, idx.begin() + end, [&](int a, int b) {
-    return boxes_[size_t(a)].min[axis] + boxes_[size_t(a)].max[axis] <
-           boxes_[size_t(b)].min[axis] + boxes_[size_t(b)].max[axis];
-  });
+  // Binned surface-area heuristic: of kBins candidate splits per axis, take the one that
+  // minimises (area x count) of the two children.
+  constexpr int kBins = 12;
+  const auto area = [](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+    const Eigen::Vector3f d = (b - a).cwiseMax(0.0f);
+    return d.x() * d.y() + d.y() * d.z() + d.z() * d.x();
+  };
+  const auto centre = [&](int i, int a) {
+    const Box& b = boxes_[size_t(i)];
+    return 0.5f * (b.min[a] + b.max[a]);
+  };
+  float best_cost = std::numeric_limits<float>::infinity();
+  int best_axis = -1;
+  float best_split = 0;
+  for (int a = 0; a < 3; ++a) {
+    const float extent = chi[a] - clo[a];
+    if (extent < 1e-6f) continue;
+    Eigen::Vector3f blo[kBins], bhi[kBins];
+    int count[kBins] = {};
+    for (int k = 0; k < kBins; ++k) {
+      blo[k] = Eigen::Vector3f::Constant(1e30f);
+      bhi[k] = -blo[k];
+    }
+    for (int i = begin; i < end; ++i) {
+      const int k = std::min(kBins - 1, int(float(kBins) * (centre(idx[size_t(i)], a) - clo[a]) / extent));
+      const Box& b = boxes_[size_t(idx[size_t(i)])];
+      blo[k] = blo[k].cwiseMin(b.min);
+      bhi[k] = bhi[k].cwiseMax(b.max);
+      ++count[k];
+    }
+    for (int split = 1; split < kBins; ++split) {
+      Eigen::Vector3f llo = Eigen::Vector3f::Constant(1e30f), lhi = -llo, rlo = llo, rhi = lhi;
+      int nl = 0, nr = 0;
+      for (int k = 0; k < split; ++k) {
+        if (count[k] == 0) continue;
+        llo = llo.cwiseMin(blo[k]);
+        lhi = lhi.cwiseMax(bhi[k]);
+        nl += count[k];
+      }
+      for (int k = split; k < kBins; ++k) {
+        if (count[k] == 0) continue;
+        rlo = rlo.cwiseMin(blo[k]);
+        rhi = rhi.cwiseMax(bhi[k]);
+        nr += count[k];
+      }
+      if (nl == 0 || nr == 0) continue;
+      const float cost = area(llo, lhi) * float(nl) + area(rlo, rhi) * float(nr);
+      if (cost < best_cost) {
+        best_cost = cost;
+        best_axis = a;
+        best_split = clo[a] + extent * float(split) / float(kBins);
+      }
+    }
+  }
+  int mid = (begin + end) / 2;
+  if (best_axis >= 0) {
+    mid = int(std::partition(idx.begin() + begin, idx.begin() + end,
+                             [&](int i) { return centre(i, best_axis) < best_split; }) -
+              idx.begin());
+  }
+  if (mid == begin || mid == end) {  // no useful split: halve by the centres' median
+    int axis = 0;
+    (chi - clo).maxCoeff(&axis);
+    mid = (begin + end) / 2;
+    std::nth_element(idx.begin() + begin, idx.begin() + mid, idx.begin() + end,
+                     [&](int a, int b) { return centre(a, axis) < centre(b, axis); });
+  }
   Build(idx, begin, mid);
   n.first = Build(idx, mid, end);
   n.count = 0;
@@ -76,15 +136,23 @@ int BoxBvh::Build(std::vector<int>& idx, int begin, int end) {
 }
 
 RayHit BoxBvh::Intersect(const Ray& ray, float t_max) const {
+  constexpr float kMiss = std::numeric_limits<float>::infinity();
   RayHit hit;
   hit.t = t_max;
   if (nodes_.empty()) return hit;
-  int stack[64];
+  // Each stack entry keeps the distance at which the ray enters its node, so a node is tested
+  // once and skipped when a nearer hit has been found since it was pushed.
+  struct Entry {
+    int node;
+    float t;
+  };
+  Entry stack[64];
   int top = 0;
-  stack[top++] = 0;
+  if (SlabEntry(nodes_[0].lo, nodes_[0].hi, ray, hit.t, nullptr) != kMiss) stack[top++] = {0, 0.0f};
   while (top > 0) {
-    const Node& n = nodes_[size_t(stack[--top])];
-    if (SlabEntry(n.lo, n.hi, ray, hit.t, nullptr) == std::numeric_limits<float>::infinity()) continue;
+    const Entry e = stack[--top];
+    if (e.t >= hit.t) continue;
+    const Node& n = nodes_[size_t(e.node)];
     if (n.count > 0) {
       for (int i = n.first; i < n.first + n.count; ++i) {
         const Box& b = boxes_[size_t(i)];
@@ -99,17 +167,15 @@ RayHit BoxBvh::Intersect(const Ray& ray, float t_max) const {
       continue;
     }
     // Visit the nearer child first: push the farther one below it.
-    const int left = int(&n - nodes_.data()) + 1, right = n.first;
-    const Node& l = nodes_[size_t(left)];
-    const Node& r = nodes_[size_t(right)];
-    const float tl = SlabEntry(l.lo, l.hi, ray, hit.t, nullptr);
-    const float tr = SlabEntry(r.lo, r.hi, ray, hit.t, nullptr);
+    const int left = e.node + 1, right = n.first;
+    const float tl = SlabEntry(nodes_[size_t(left)].lo, nodes_[size_t(left)].hi, ray, hit.t, nullptr);
+    const float tr = SlabEntry(nodes_[size_t(right)].lo, nodes_[size_t(right)].hi, ray, hit.t, nullptr);
     if (tl <= tr) {
-      if (tr != std::numeric_limits<float>::infinity()) stack[top++] = right;
-      if (tl != std::numeric_limits<float>::infinity()) stack[top++] = left;
+      if (tr != kMiss) stack[top++] = {right, tr};
+      if (tl != kMiss) stack[top++] = {left, tl};
     } else {
-      if (tl != std::numeric_limits<float>::infinity()) stack[top++] = left;
-      if (tr != std::numeric_limits<float>::infinity()) stack[top++] = right;
+      if (tl != kMiss) stack[top++] = {left, tl};
+      if (tr != kMiss) stack[top++] = {right, tr};
     }
   }
   return hit;
