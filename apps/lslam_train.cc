@@ -7,6 +7,7 @@
 #include "latentslam/flight.h"
 #include "latentslam/infer/torch_threads.h"
 #include "latentslam/train/train_config.h"
+#include "latentslam/train/trainer.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Train the latent state-space model on recorded flights; export TorchScript.",
@@ -15,28 +16,47 @@ int main(int argc, char** argv) {
   lslam::app::AddCommonFlags(app, flags, 0);
   std::vector<std::string> data;
   std::string out, resume;
-  app.add_option("--data", data, "flight files (HDF5, format v1)")->required()->check(CLI::ExistingFile);
-  app.add_option("--out", out, "run folder: config.json, metrics.jsonl, checkpoints/, model.pt");
-  app.add_option("--resume", resume, "continue the run in this folder from its last checkpoint");
+  app.add_option("--data", data, "flight files (HDF5, format v1); sets data.flights")->check(CLI::ExistingFile);
+  app.add_option("--out", out, "new run folder: config.json, metrics.jsonl, checkpoints/, model.pt, PNGs");
+  app.add_option("--resume", resume, "continue the run in this folder from its last checkpoint "
+                 "(its config.json, plus any --set)")
+      ->check(CLI::ExistingDirectory)
+      ->excludes(app.get_option("--out"))
+      ->excludes(app.get_option("--config"));
+  auto* export_cmd = app.add_subcommand("export", "export a checkpoint as model.pt");
+  std::string checkpoint, export_out;
+  export_cmd->add_option("--checkpoint", checkpoint, "run folder or checkpoint file")->required()->check(CLI::ExistingPath);
+  export_cmd->add_option("--out", export_out, "model file to write")->required();
 
   return lslam::app::Run(app, argc, argv, flags, [&] {
-    const auto config = lslam::train::LoadTrainConfig(flags.config, flags.sets);
-    for (const auto& path : data) {
+    lslam::infer::SetTorchThreads(flags.threads);
+    if (*export_cmd) {
+      lslam::train::ExportCheckpoint(checkpoint, export_out);
+      spdlog::info("exported {} -> {}", checkpoint, export_out);
+      return lslam::kExitOk;
+    }
+    std::vector<std::string> sets = flags.sets;
+    if (!data.empty()) sets.push_back("data.flights=" + nlohmann::json(data).dump());
+    // Resuming: the run's own config, plus any --set (e.g. more epochs).
+    const auto config = lslam::train::LoadTrainConfig(resume.empty() ? flags.config : resume + "/config.json", sets);
+    for (const auto& path : config.data.flights) {  // validate every input before any output
       const lslam::FlightReader flight(path);
       spdlog::info("{}", lslam::Summarize(flight));
-      const auto columns = flight.tracks().actions.cols();
-      if (columns != config.model.action_size) {
-        throw lslam::DataError(path + ": /action: has " + std::to_string(columns) +
-                               " columns but model.action_size is " +
-                               std::to_string(config.model.action_size));
+      if (flight.tracks().actions.cols() != config.model.action_size) {
+        throw lslam::DataError(path + ": /action: has " + std::to_string(flight.tracks().actions.cols()) +
+                               " columns but model.action_size is " + std::to_string(config.model.action_size));
       }
     }
-    spdlog::info("libtorch intra-op threads: {}", lslam::infer::SetTorchThreads(flags.threads));
+    spdlog::info("libtorch intra-op threads: {}", lslam::infer::TorchThreads());
     if (flags.check) {
       lslam::app::PrintConfig(lslam::config::ToJson(config).dump(2));
       return lslam::kExitOk;
     }
-    if (out.empty() && resume.empty()) throw lslam::ConfigError("--out: required (or --resume)");
-    throw std::runtime_error("training is not implemented yet (issue #4); use --check");
+    if (out.empty() && resume.empty()) throw lslam::ConfigError("--out: required (or --resume RUN_DIR)");
+    const auto s = lslam::train::Train(config, resume.empty() ? out : resume, !resume.empty());
+    spdlog::info("done: {} steps in {:.0f} s, {:.0f} frames/s, {:.1f} s waiting for data; validation "
+                 "free energy {:.1f} -> {:.1f}; model: {}", s.steps, s.seconds, s.frames_per_s, s.data_wait_s,
+                 s.first_val_free_energy, s.last_val_free_energy, s.model.string());
+    return lslam::kExitOk;
   });
 }

@@ -28,6 +28,19 @@ lslam_test(apps_test nlohmann_json::nlohmann_json)
 foreach(t box_bvh_test scene_test renderer_test flight_model_test odometry_model_test synth_config_test)
   lslam_test(${t} latentslam_synth)
 endforeach()
+# The libtorch tests share one precompiled <torch/torch.h>, built with their flags (-fPIE) and
+# with no definitions they lack.
+add_library(lslam_test_torch_pch OBJECT torch_pch.cc)
+target_link_libraries(lslam_test_torch_pch PRIVATE ${TORCH_LIBRARIES})
+set_target_properties(lslam_test_torch_pch PROPERTIES POSITION_INDEPENDENT_CODE OFF)
+target_compile_options(lslam_test_torch_pch PRIVATE -fPIE)
+lslam_warnings(lslam_test_torch_pch)
+target_precompile_headers(lslam_test_torch_pch PRIVATE <torch/torch.h>)
+foreach(t free_energy_test sequence_data_test export_test trainer_test)
+  lslam_test(${t} latentslam_train)
+  target_precompile_headers(${t} REUSE_FROM lslam_test_torch_pch)
+endforeach()
+add_dependencies(trainer_test lslam-train lslam-synth)
 add_dependencies(apps_test lslam-train lslam-run lslam-synth lslam-eval)
 
 add_test(NAME install_consumer

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "latentslam/synth/random.h"
+#include "latentslam/random.h"
 
 namespace lslam::synth {
 namespace {

@@ -1,6 +1,13 @@
 # latentslam::train: the generative model, free-energy training and TorchScript export.
 add_library(latentslam_train SHARED
+  latentslam/train/checkpoint.cc
+  latentslam/train/export.cc
+  latentslam/train/free_energy.cc
+  latentslam/train/networks.cc
+  latentslam/train/sequence_data.cc
   latentslam/train/train_config.cc
+  latentslam/train/trainer.cc
+  latentslam/train/training_plots.cc
 )
 add_library(latentslam::train ALIAS latentslam_train)
 set_target_properties(latentslam_train PROPERTIES EXPORT_NAME train
@@ -8,8 +15,11 @@ set_target_properties(latentslam_train PROPERTIES EXPORT_NAME train
 target_include_directories(latentslam_train PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(latentslam_train PUBLIC latentslam_core latentslam_infer ${TORCH_LIBRARIES})
+target_link_libraries(latentslam_train PUBLIC latentslam_core latentslam_infer ${TORCH_LIBRARIES}
+                      PRIVATE spdlog::spdlog opencv_imgproc opencv_imgcodecs)
 lslam_warnings(latentslam_train)
+# <torch/torch.h> costs ~25 s per translation unit here; compile it once.
+target_precompile_headers(latentslam_train PRIVATE <torch/torch.h>)
 
 install(TARGETS latentslam_train EXPORT latentslamTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -10,6 +10,12 @@ void CheckTrainConfig(const TrainConfig& c, const std::string& origin) {
                       " is not divisible by 2^" + std::to_string(layers) + " (one halving per " +
                       "model.encoder_channels entry)");
   }
+  if (m.decoder_channels.size() + 1 != layers) {
+    throw ConfigError(origin + ": model.decoder_channels: has " +
+                      std::to_string(m.decoder_channels.size()) + " entries; with " +
+                      std::to_string(layers) + " encoder layers it needs " +
+                      std::to_string(layers - 1));
+  }
 }
 
 TrainConfig LoadTrainConfig(const std::string& file, const std::vector<std::string>& sets) {

@@ -21,6 +21,10 @@ struct ModelOptions {
   std::vector<int> decoder_channels = {128, 64, 32, 16};
   double min_std = 1e-6;               // std = softplus(x) + min_std
   double leaky_slope = 0.02;
+  // Frames are resized to image_size x image_size (area averaging), scaled to [0, 1], then
+  // normalised as (x - pixel_mean) / pixel_std.
+  double pixel_mean = 0.5;
+  double pixel_std = 0.25;
 };
 
 struct OptimizerOptions {
@@ -38,16 +42,23 @@ struct TrainOptions {
   int sequence_length = 10;
   double kl_weight = 1.0;
   double observation_std = 1.0;        // fixed std of the Gaussian pixel likelihood
-  double val_fraction = 0.15;          // share of flights held out for validation
+  double val_fraction = 0.15;          // share of flights held out for validation (the last ones
+                                       // given; at least one when there are two or more)
+  int val_windows = 256;               // at most this many validation windows per epoch
   long long checkpoint_every = 500;    // steps
   long long log_every = 10;            // steps
   unsigned long long seed = 1;
   OptimizerOptions optimizer;
 };
 
+struct DataOptions {
+  std::vector<std::string> flights;    // flight files; --data on the command line sets this
+};
+
 struct TrainConfig {
   ModelOptions model;
   TrainOptions train;
+  DataOptions data;
 };
 
 template <class V>
@@ -61,6 +72,8 @@ void Describe(V& v, ModelOptions& o) {
   v("decoder_channels", o.decoder_channels, config::AtLeast(1));
   v("min_std", o.min_std, config::AtLeast(0));
   v("leaky_slope", o.leaky_slope, config::Between(0, 1));
+  v("pixel_mean", o.pixel_mean, config::Between(0, 1));
+  v("pixel_std", o.pixel_std, config::Between(1e-3, 10));
 }
 
 template <class V>
@@ -81,6 +94,7 @@ void Describe(V& v, TrainOptions& o) {
   v("kl_weight", o.kl_weight, config::AtLeast(0));
   v("observation_std", o.observation_std, config::AtLeast(1e-6));
   v("val_fraction", o.val_fraction, config::Between(0, 0.9));
+  v("val_windows", o.val_windows, config::AtLeast(1));
   v("checkpoint_every", o.checkpoint_every, config::AtLeast(1));
   v("log_every", o.log_every, config::AtLeast(1));
   v("seed", o.seed);
@@ -88,13 +102,21 @@ void Describe(V& v, TrainOptions& o) {
 }
 
 template <class V>
+void Describe(V& v, DataOptions& o) {
+  v("flights", o.flights);
+}
+
+template <class V>
 void Describe(V& v, TrainConfig& c) {
   v("model", c.model);
   v("train", c.train);
+  v("data", c.data);
 }
 
 // Checks what single fields cannot: the image size must halve cleanly through the encoder's
-// stride-2 convolutions. Throws ConfigError naming the key path and `origin`.
+// stride-2 convolutions, and the decoder needs one upsampling stage fewer than the encoder has
+// layers (its last stage makes the RGB output). Throws ConfigError naming the key path and
+// `origin`.
 void CheckTrainConfig(const TrainConfig& c, const std::string& origin);
 
 // Load + Parse + CheckTrainConfig.

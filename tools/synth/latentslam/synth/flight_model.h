@@ -7,7 +7,7 @@
 #include <Eigen/Core>
 
 #include "latentslam/config.h"
-#include "latentslam/synth/random.h"
+#include "latentslam/random.h"
 
 namespace lslam::synth {
 

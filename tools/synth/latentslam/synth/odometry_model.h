@@ -7,7 +7,7 @@
 
 #include "latentslam/config.h"
 #include "latentslam/synth/flight_model.h"
-#include "latentslam/synth/random.h"
+#include "latentslam/random.h"
 
 namespace lslam::synth {
 

@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "latentslam/errors.h"
-#include "latentslam/synth/random.h"
+#include "latentslam/random.h"
 
 namespace lslam::synth {
 namespace {

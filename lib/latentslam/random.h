@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
-namespace lslam::synth {
+namespace lslam {
 
 class Random {
  public:
@@ -17,6 +17,10 @@ class Random {
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
     return z ^ (z >> 31);
   }
+  // The whole generator state, for checkpoints.
+  uint64_t state() const { return state_; }
+  void set_state(uint64_t s) { state_ = s; }
+
   double Uniform() { return double(Next() >> 11) * 0x1.0p-53; }          // [0, 1)
   double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
   int Int(int lo, int hi) { return lo + int(Next() % uint64_t(hi - lo + 1)); }  // [lo, hi]
@@ -30,4 +34,4 @@ class Random {
   uint64_t state_;
 };
 
-}  // namespace lslam::synth
+}  // namespace lslam

@@ -1,0 +1,106 @@
+#include "latentslam/train/export.h"
+
+#include <gtest/gtest.h>
+#include <torch/script.h>
+
+#include <fstream>
+
+#include "flight_fixtures.h"
+#include "latentslam/train/sequence_data.h"
+
+namespace lslam::train {
+namespace {
+namespace fs = std::filesystem;
+
+ModelOptions Small() {
+  ModelOptions m;
+  m.image_size = 32;
+  m.latent_size = 8;
+  m.encoder_channels = {8, 16, 16, 32};
+  m.decoder_channels = {16, 16, 8};
+  m.encoder_hidden = 24;
+  m.prior_hidden = 20;
+  return m;
+}
+
+struct Expected {
+  torch::Tensor frames, actions, means;  // [T, 1, 3, S, S], [T, 1, A], [T, 1, latent]
+};
+
+// The training modules run as the filter the export describes: LSTM on (s, a), posterior, s = mean.
+Expected RunTrainingModules(StateSpaceModel& model, int steps) {
+  torch::NoGradGuard no_grad;
+  const ModelOptions& m = model->options;
+  Expected e{torch::randn({steps, 1, 3, m.image_size, m.image_size}), torch::randn({steps, 1, m.action_size}), {}};
+  RecurrentState rec = model->prior->Initial(1);
+  torch::Tensor s = torch::zeros({1, m.latent_size});
+  std::vector<torch::Tensor> means;
+  for (int t = 0; t < steps; ++t) {
+    auto [next, prior] = model->prior->forward(s, e.actions[t], rec);
+    s = model->posterior->forward(e.frames[t], s, e.actions[t], next.h).mean;
+    means.push_back(s);
+    rec = next;
+  }
+  e.means = torch::stack(means);
+  return e;
+}
+
+void WriteRaw(const fs::path& p, const torch::Tensor& t) {
+  const auto c = t.contiguous();
+  std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(c.data_ptr<float>()), std::streamsize(c.numel() * 4));
+}
+
+class ExportTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    torch::manual_seed(5);
+    dir_ = testing::TestDir("export");
+    model_ = StateSpaceModel(Small());
+    expected_ = RunTrainingModules(model_, 6);
+    ExportPosterior(model_, {{"config", {{"note", "test"}}}, {"flights", {"a.h5"}}}, dir_ / "model.pt");
+  }
+  fs::path dir_;
+  StateSpaceModel model_{nullptr};
+  Expected expected_;
+};
+
+TEST_F(ExportTest, TorchScriptGivesTheTrainingModulesMeans) {
+  torch::jit::ExtraFilesMap extra{{"metadata.json", ""}};
+  torch::jit::Module m = torch::jit::load((dir_ / "model.pt").string(), c10::nullopt, extra);
+  const auto meta = nlohmann::json::parse(extra["metadata.json"]);
+  EXPECT_EQ(meta["latent_size"], 8);
+  EXPECT_EQ(meta["image_size"], 32);
+  EXPECT_EQ(meta["action_size"], 4);
+  EXPECT_EQ(meta["flights"][0], "a.h5");
+  EXPECT_EQ(meta["normalisation"]["std"], 0.25);
+  auto state = m.get_method("initial_state")({});
+  double worst = 0;
+  for (int64_t t = 0; t < expected_.frames.size(0); ++t) {
+    const auto out = m.get_method("step")({expected_.frames[t], expected_.actions[t], state}).toTuple();
+    worst = std::max(worst, (out->elements()[0].toTensor() - expected_.means[t]).abs().max().item<double>());
+    EXPECT_GT(out->elements()[1].toTensor().min().item<double>(), 0.0) << "std is positive";
+    state = out->elements()[2];
+  }
+  EXPECT_LE(worst, 1e-5);
+  // Its preprocessing is the trainer's.
+  const auto rgb = torch::randint(0, 256, {48, 64, 3}, torch::kUInt8);
+  const auto ours = PreprocessFrames(rgb.unsqueeze(0), Small());
+  const auto theirs = m.get_method("preprocess")({rgb}).toTensor();
+  EXPECT_LE((ours - theirs).abs().max().item<double>(), 1e-6);
+}
+
+TEST_F(ExportTest, PythonTorchJitLoadGivesTheSameMeans) {
+  const std::string python = testing::PythonWithH5py();
+  if (python.empty() || testing::RunCommand(python + " -c 'import torch'").status != 0) {
+    GTEST_SKIP() << "/usr/bin/python3 with torch not installed (tools/install-deps.sh)";
+  }
+  WriteRaw(dir_ / "frames.bin", expected_.frames);
+  WriteRaw(dir_ / "actions.bin", expected_.actions);
+  WriteRaw(dir_ / "means.bin", expected_.means);
+  const auto r = testing::RunCommand(python + " " + LSLAM_SOURCE_DIR + "/tests/python/check_model.py " + dir_.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("model ok"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace lslam::train

@@ -1,0 +1,32 @@
+"""Loads an exported model.pt with Python's torch.jit.load, runs the posterior filter on the
+inputs the C++ test wrote and compares its means with the C++ training modules' (max abs
+difference <= 1e-5). Usage: check_model.py DIR (holding model.pt, frames.bin, actions.bin,
+means.bin, float32)."""
+import json
+import sys
+
+import numpy as np
+import torch
+
+
+def main(d):
+    extra = {"metadata.json": ""}
+    m = torch.jit.load(f"{d}/model.pt", _extra_files=extra)
+    meta = json.loads(extra["metadata.json"])
+    s, a, latent = meta["image_size"], meta["action_size"], meta["latent_size"]
+    frames = torch.from_numpy(np.fromfile(f"{d}/frames.bin", dtype=np.float32)).view(-1, 1, 3, s, s)
+    actions = torch.from_numpy(np.fromfile(f"{d}/actions.bin", dtype=np.float32)).view(-1, 1, a)
+    want = torch.from_numpy(np.fromfile(f"{d}/means.bin", dtype=np.float32)).view(-1, 1, latent)
+    state = m.initial_state()
+    worst = 0.0
+    with torch.no_grad():
+        for t in range(frames.shape[0]):
+            mean, std, state = m.step(frames[t], actions[t], state)
+            worst = max(worst, (mean - want[t]).abs().max().item())
+            assert (std > 0).all()
+    assert worst <= 1e-5, f"max abs difference {worst}"
+    print(f"model ok: {frames.shape[0]} steps, max abs difference {worst:.2e}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])

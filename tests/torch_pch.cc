@@ -1,0 +1,1 @@
+// Only here to build the precompiled <torch/torch.h> the libtorch tests share.

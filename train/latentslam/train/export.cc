@@ -1,0 +1,86 @@
+#include "latentslam/train/export.h"
+
+#include <torch/script.h>
+
+#include <sstream>
+
+#include "latentslam/atomic_file.h"
+
+namespace lslam::train {
+
+std::string PosteriorScriptSource(const ModelOptions& m) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "def initial_state(self) -> Tuple[Tensor, Tensor, Tensor]:\n"
+    << "    return (torch.zeros([1, " << m.latent_size << "]), torch.zeros([1, " << m.prior_hidden
+    << "]), torch.zeros([1, " << m.prior_hidden << "]))\n\n"
+    << "def preprocess(self, rgb: Tensor) -> Tensor:\n"
+    << "    x = rgb.permute([2, 0, 1]).unsqueeze(0).float() / 255.0\n"
+    << "    x = torch.adaptive_avg_pool2d(x, [" << m.image_size << ", " << m.image_size << "])\n"
+    << "    return (x - " << m.pixel_mean << ") / " << m.pixel_std << "\n\n"
+    << "def step(self, frame: Tensor, prev_action: Tensor, state: Tuple[Tensor, Tensor, Tensor]) "
+       "-> Tuple[Tensor, Tensor, Tuple[Tensor, Tensor, Tensor]]:\n"
+    << "    s, h, c = state\n"
+    << "    h, c = torch.lstm_cell(torch.cat([s, prev_action], 1), [h, c], self.lstm_w_ih, "
+       "self.lstm_w_hh, self.lstm_b_ih, self.lstm_b_hh)\n"
+    << "    x = frame\n";
+  for (size_t i = 0; i < m.encoder_channels.size(); ++i) {
+    s << "    x = torch.leaky_relu(torch.conv2d(x, self.conv" << i << "_w, self.conv" << i
+      << "_b, [2, 2], [1, 1]), " << m.leaky_slope << ")\n";
+  }
+  s << "    x = torch.leaky_relu(torch.linear(torch.flatten(x, 1), "
+       "self.features_w, self.features_b), "
+    << m.leaky_slope << ")\n"
+    << "    out = torch.linear(torch.cat([x, h, s, prev_action], 1), self.head_w, self.head_b)\n"
+    << "    mean, raw = torch.chunk(out, 2, 1)\n"
+    << "    std = torch.softplus(raw) + " << m.min_std << "\n"
+    << "    return mean, std, (mean, h, c)\n";
+  return s.str();
+}
+
+void ExportPosterior(StateSpaceModel& model, nlohmann::json metadata, const std::filesystem::path& out) {
+  torch::NoGradGuard no_grad;
+  const ModelOptions& m = model->options;
+  torch::jit::Module module("LatentPosterior");
+  const auto add = [&](const std::string& name, const torch::Tensor& t) {
+    module.register_parameter(name, t.detach().clone().contiguous(), /*is_buffer=*/false);
+  };
+  auto& cell = model->prior->cell;
+  add("lstm_w_ih", cell->weight_ih);
+  add("lstm_w_hh", cell->weight_hh);
+  add("lstm_b_ih", cell->bias_ih);
+  add("lstm_b_hh", cell->bias_hh);
+  auto& post = model->posterior;
+  for (size_t i = 0; i < post->convs->size(); ++i) {
+    auto conv = (*post->convs)[i]->as<torch::nn::Conv2d>();
+    add("conv" + std::to_string(i) + "_w", conv->weight);
+    add("conv" + std::to_string(i) + "_b", conv->bias);
+  }
+  add("features_w", post->features->weight);
+  add("features_b", post->features->bias);
+  add("head_w", post->head->weight);
+  add("head_b", post->head->bias);
+  module.define(PosteriorScriptSource(m));
+  module.eval();
+
+  metadata["format"] = "lslam-posterior";
+  metadata["version"] = 1;
+  metadata["image_size"] = m.image_size;
+  metadata["latent_size"] = m.latent_size;
+  metadata["action_size"] = m.action_size;
+  metadata["recurrent_size"] = m.prior_hidden;
+  metadata["normalisation"] = {{"scale", 1.0 / 255.0}, {"mean", m.pixel_mean}, {"std", m.pixel_std},
+                               {"resize", "adaptive_avg_pool2d"}, {"channels", "RGB"}, {"layout", "NCHW"}};
+  torch::jit::ExtraFilesMap extra{{"metadata.json", metadata.dump(2)}};
+  const auto tmp = TemporaryPathFor(out);
+  try {
+    module.save(tmp.string(), extra);
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw;
+  }
+  CommitFile(tmp, out);
+}
+
+}  // namespace lslam::train

@@ -1,0 +1,94 @@
+#include "latentslam/train/sequence_data.h"
+
+#include <algorithm>
+
+#include "latentslam/errors.h"
+#include "latentslam/flight.h"
+#include "latentslam/random.h"
+
+namespace lslam::train {
+
+torch::Tensor PreprocessFrames(const torch::Tensor& rgb_bhwc, const ModelOptions& m) {
+  const auto x = rgb_bhwc.permute({0, 3, 1, 2}).to(torch::kFloat32).div(255.0);
+  const auto resized = torch::adaptive_avg_pool2d(x, {m.image_size, m.image_size});
+  return resized.sub(m.pixel_mean).div(m.pixel_std).contiguous();
+}
+
+FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& m) {
+  const FlightReader flight(path);
+  const auto& tracks = flight.tracks();
+  if (tracks.actions.cols() != m.action_size) {
+    throw DataError(path + ": /action: has " + std::to_string(tracks.actions.cols()) +
+                    " columns but model.action_size is " + std::to_string(m.action_size));
+  }
+  const int64_t n = int64_t(flight.size());
+  FlightFrames out;
+  out.path = path;
+  out.images = torch::empty({n, 3, m.image_size, m.image_size});
+  constexpr int64_t kChunk = 64;  // read and resize a few frames at a time
+  auto raw = torch::empty({kChunk, flight.height(), flight.width(), 3}, torch::kUInt8);
+  for (int64_t first = 0; first < n; first += kChunk) {
+    const int64_t count = std::min(kChunk, n - first);
+    flight.ReadFrames(size_t(first), size_t(count), raw.data_ptr<uint8_t>());
+    out.images.narrow(0, first, count).copy_(PreprocessFrames(raw.narrow(0, 0, count), m));
+  }
+  const auto actions = torch::from_blob(const_cast<float*>(tracks.actions.data()),
+                                        {n, int64_t(m.action_size)}, torch::kFloat32);
+  out.prev_actions = torch::zeros({n, int64_t(m.action_size)});
+  if (n > 1) out.prev_actions.narrow(0, 1, n - 1).copy_(actions.narrow(0, 0, n - 1));
+  return out;
+}
+
+WindowSampler::WindowSampler(const std::vector<FlightFrames>& flights, int length, int batch_size,
+                             uint64_t seed)
+    : flights_(flights), length_(length), batch_size_(batch_size), seed_(seed) {
+  StartEpoch(0);
+}
+
+void WindowSampler::StartEpoch(int epoch) {
+  Random rng(seed_ * 0x100000001B3ull + uint64_t(epoch));
+  plan_.clear();
+  for (size_t f = 0; f < flights_.size(); ++f) {
+    const int64_t n = flights_[f].images.size(0);
+    if (n < length_) continue;
+    for (int64_t start = rng.Int(0, length_ - 1); start + length_ <= n; start += length_) {
+      plan_.emplace_back(f, start);
+    }
+  }
+  for (size_t i = plan_.size(); i > 1; --i) std::swap(plan_[i - 1], plan_[size_t(rng.Next() % i)]);
+}
+
+size_t WindowSampler::batches() const { return plan_.size() / size_t(batch_size_); }
+
+Batch WindowSampler::Assemble(const std::vector<std::pair<size_t, int64_t>>& windows) const {
+  std::vector<torch::Tensor> frames, actions;
+  for (const auto& [f, start] : windows) {
+    frames.push_back(flights_[f].images.narrow(0, start, length_));
+    actions.push_back(flights_[f].prev_actions.narrow(0, start, length_));
+  }
+  return {torch::stack(frames), torch::stack(actions)};
+}
+
+Batch WindowSampler::Get(size_t index) const {
+  const auto begin = plan_.begin() + long(index) * batch_size_;
+  return Assemble({begin, begin + batch_size_});
+}
+
+std::vector<Batch> WindowSampler::FixedBatches(int max_windows) const {
+  std::vector<std::pair<size_t, int64_t>> all;
+  for (size_t f = 0; f < flights_.size(); ++f) {
+    for (int64_t s = 0; s + length_ <= flights_[f].images.size(0); s += length_) all.emplace_back(f, s);
+  }
+  if (int(all.size()) > max_windows) {  // spread the kept windows over all of them
+    std::vector<std::pair<size_t, int64_t>> kept;
+    for (int i = 0; i < max_windows; ++i) kept.push_back(all[size_t(i) * all.size() / size_t(max_windows)]);
+    all = kept;
+  }
+  std::vector<Batch> out;
+  for (size_t i = 0; i < all.size(); i += size_t(batch_size_)) {
+    out.push_back(Assemble({all.begin() + long(i), all.begin() + long(std::min(all.size(), i + size_t(batch_size_)))}));
+  }
+  return out;
+}
+
+}  // namespace lslam::train

@@ -1,0 +1,57 @@
+// Training data: every flight's frames resized and normalised once into memory, and batches of
+// random windows of L consecutive steps drawn from them.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <string>
+#include <vector>
+
+#include "latentslam/train/train_config.h"
+
+namespace lslam::train {
+
+// One flight, ready for training.
+struct FlightFrames {
+  std::string path;
+  torch::Tensor images;        // [N, 3, S, S] float, normalised
+  torch::Tensor prev_actions;  // [N, A]: row t holds a_{t-1}, row 0 zeros
+};
+
+// Reads a flight (validated by FlightReader), resizes every frame to S x S by area averaging
+// (the same as the exported model's preprocessing) and normalises it. Throws DataError when
+// the flight's action count differs from the model's.
+FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& model);
+
+// The same transformation for a batch of raw frames [B, H, W, 3] uint8 -> [B, 3, S, S].
+torch::Tensor PreprocessFrames(const torch::Tensor& rgb_bhwc, const ModelOptions& model);
+
+struct Batch {
+  torch::Tensor frames;        // [B, L, 3, S, S]
+  torch::Tensor prev_actions;  // [B, L, A]
+};
+
+// Windows of `length` steps over a set of flights. An epoch covers every flight once, cut into
+// windows at a random offset and shuffled; the plan depends only on (seed, epoch), so a resumed
+// run sees the same batches.
+class WindowSampler {
+ public:
+  WindowSampler(const std::vector<FlightFrames>& flights, int length, int batch_size, uint64_t seed);
+
+  void StartEpoch(int epoch);
+  size_t batches() const;  // in the current epoch (the last partial batch is dropped)
+  Batch Get(size_t index) const;
+  // A fixed set of at most `max_windows` windows (offset 0, in order), for validation.
+  std::vector<Batch> FixedBatches(int max_windows) const;
+  size_t windows() const { return plan_.size(); }
+
+ private:
+  Batch Assemble(const std::vector<std::pair<size_t, int64_t>>& windows) const;
+
+  const std::vector<FlightFrames>& flights_;
+  int length_, batch_size_;
+  uint64_t seed_;
+  std::vector<std::pair<size_t, int64_t>> plan_;  // (flight, first frame)
+};
+
+}  // namespace lslam::train

@@ -1,0 +1,35 @@
+// The training loop: Adam on the free energy, gradient clipping, validation each epoch,
+// atomic checkpoints every N steps, resume after a kill, a stop on NaN/Inf, a progress line,
+// metrics.jsonl, and at the end the exported model.pt and the loss and reconstruction PNGs.
+#pragma once
+
+#include <filesystem>
+
+#include "latentslam/train/train_config.h"
+
+namespace lslam::train {
+
+struct TrainSummary {
+  int64_t steps = 0;
+  int64_t epochs = 0;
+  double first_val_free_energy = 0;   // after the first epoch (of this invocation)
+  double last_val_free_energy = 0;
+  double frames_per_s = 0;            // training frames (batch x length) per second of stepping
+  double data_wait_s = 0;             // time the loop waited for batches
+  double seconds = 0;
+  std::filesystem::path model;        // the exported model.pt
+};
+
+// Trains into `run_dir` (config.json, metrics.jsonl, checkpoints/checkpoint.pt, model.pt,
+// loss.png, reconstructions.png). With `resume`, training continues from the run's checkpoint;
+// `config` is then the run's own config.json (with any overrides, e.g. more epochs) and is
+// written back as the run's config.
+TrainSummary Train(const TrainConfig& config, const std::filesystem::path& run_dir, bool resume);
+
+// Exports a checkpoint (a run folder or a .pt checkpoint file) to `out` as model.pt.
+void ExportCheckpoint(const std::filesystem::path& checkpoint_or_run, const std::filesystem::path& out);
+
+// The run's checkpoint file.
+std::filesystem::path CheckpointPath(const std::filesystem::path& run_dir);
+
+}  // namespace lslam::train
