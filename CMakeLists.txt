@@ -62,3 +62,4 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/latentslamConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/latentslamConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/latentslam)
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/latentslam/configs)
+install(DIRECTORY data/models DESTINATION ${CMAKE_INSTALL_DATADIR}/latentslam OPTIONAL)

@@ -2,34 +2,133 @@
 // experience map, built from a flight, a video, an image folder or a live camera.
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+#include <thread>
+
 #include "app.h"
 #include "latentslam/errors.h"
-#include "latentslam/flight.h"
+#include "latentslam/frame_source.h"
+#include "latentslam/infer/posterior_filter.h"
 #include "latentslam/infer/torch_threads.h"
+#include "latentslam/latent_view_cells.h"
+#include "latentslam/map_output.h"
 #include "latentslam/run_config.h"
+#include "latentslam/slam_runtime.h"
+#include "latentslam/template_view_cells.h"
+#include "latentslam/visual_odometry.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Build a topological map from a flight, video or camera with learned view cells.",
                "lslam-run"};
   lslam::app::CommonFlags flags;
   lslam::app::AddCommonFlags(app, flags, 1);  // onboard: one inference thread by default
-  std::string model, flight_path, out, view_cells;
-  app.add_option("--model", model, "exported posterior (TorchScript model.pt)")->check(CLI::ExistingFile);
-  app.add_option("--flight", flight_path, "flight file (HDF5, format v1)")->check(CLI::ExistingFile);
-  app.add_option("--out", out, "output folder: map.json, trajectory.csv, frames.jsonl, map.png");
+  std::string model, flight_path, video, crop, images, odometry_csv, out, view_cells;
+  int camera = -1;
+  long long max_frames = 0;
+  bool realtime = false;
+  app.add_option("--model", model, "exported posterior (TorchScript model.pt; default: the shipped "
+                 "data/models/lab-quick/model.pt)")->check(CLI::ExistingFile);
+  auto* src = app.add_option_group("source", "where the frames come from (one of)");
+  src->add_option("--flight", flight_path, "flight file (HDF5, format v1)")->check(CLI::ExistingFile);
+  src->add_option("--video", video, "video file (no odometry: visual odometry is used)")->check(CLI::ExistingFile);
+  src->add_option("--images", images, "folder of .png/.jpg frames")->check(CLI::ExistingDirectory);
+  src->add_option("--camera", camera, "live camera (OpenCV device index)")->check(CLI::NonNegativeNumber);
+  src->require_option(1);
+  app.add_option("--crop", crop, "x,y,w,h: use this rectangle of each video or camera frame");
+  app.add_option("--odometry", odometry_csv, "odometry CSV for --images (columns x, y, yaw[, z, timestamp])")
+      ->check(CLI::ExistingFile);
+  app.add_option("--out", out, "output folder: map.json, trajectory.csv, frames.jsonl, summary.json, map.png");
   app.add_option("--view-cells", view_cells, "view-cell kind (overrides view_cells.kind)")
       ->check(CLI::IsMember({"latent", "template"}));
+  app.add_flag("--realtime", realtime, "pace the source at its frame rate and count frames over budget");
+  app.add_option("--max-frames", max_frames, "stop after this many frames (0: all)")->check(CLI::NonNegativeNumber);
 
   return lslam::app::Run(app, argc, argv, flags, [&] {
     std::vector<std::string> sets = flags.sets;
     if (!view_cells.empty()) sets.push_back("view_cells.kind=" + view_cells);
-    const auto config = lslam::config::Load<lslam::RunConfig>(flags.config, sets);
-    if (!flight_path.empty()) spdlog::info("{}", lslam::Summarize(lslam::FlightReader(flight_path)));
-    spdlog::info("libtorch intra-op threads: {}", lslam::infer::SetTorchThreads(flags.threads));
+    const auto doc = lslam::config::LoadDocument(flags.config, sets);
+    const auto config = lslam::config::Parse<lslam::RunConfig>(doc);
+    lslam::infer::SetTorchThreads(flags.threads);
+
+    // Every input is opened and checked before anything is written.
+    const std::optional<cv::Rect> crop_rect = crop.empty() ? std::nullopt : std::optional(lslam::ParseCrop(crop));
+    std::unique_ptr<lslam::FrameSource> source =
+        !flight_path.empty() ? lslam::OpenFlightSource(flight_path)
+        : !video.empty()     ? lslam::OpenVideoSource(video, crop_rect)
+        : !images.empty()    ? lslam::OpenImageFolderSource(images, odometry_csv)
+                             : lslam::OpenCameraSource(camera, crop_rect);
+    spdlog::info("source: {}", source->describe());
+    std::unique_ptr<lslam::infer::PosteriorFilter> posterior;
+    std::unique_ptr<lslam::ViewCells> cells;
+    if (config.view_cells.kind == "latent") {
+      if (model.empty()) model = lslam::infer::DefaultModelPath();
+      posterior = std::make_unique<lslam::infer::PosteriorFilter>(model);
+      const auto actions = source->action_names();
+      if (!actions.empty()) posterior->CheckActions(int(actions.size()), source->describe());
+      else spdlog::warn("the source gives no actions: the posterior gets zero commands");
+      spdlog::info("model: {} ({}x{} input, {}-d latent), {} inference thread(s)", model, posterior->info().image_size,
+                   posterior->info().image_size, posterior->info().latent_size, lslam::infer::TorchThreads());
+      cells = std::make_unique<lslam::LatentViewCells>(config.view_cells, *posterior);
+    } else {
+      cells = std::make_unique<lslam::TemplateViewCells>(config.view_cells);
+    }
+    const auto resolved = lslam::config::ToJson(config);
     if (flags.check) {
-      lslam::app::PrintConfig(lslam::config::ToJson(config).dump(2));
+      lslam::app::PrintConfig(resolved.dump(2));
       return lslam::kExitOk;
     }
-    throw std::runtime_error("mapping is not implemented yet (issue #5); use --check");
+    if (out.empty()) throw lslam::ConfigError("--out: required (the folder for the map)");
+
+    lslam::SlamRuntime runtime(config, std::move(cells));
+    lslam::MapOutput output(out, resolved);
+    lslam::VisualOdometry visual_odometry(config.visual_odometry);
+    lslam::Frame frame;
+    std::vector<float> prev_action;
+    const auto budget = std::chrono::duration<double>(1.0 / source->frame_rate_hz());
+    auto deadline = std::chrono::steady_clock::now();
+    int64_t overruns = 0;
+    for (long long n = 0; (max_frames == 0 || n < max_frames) && source->Next(frame); ++n) {
+      const lslam::FrameView view{frame.rgb.data, frame.rgb.cols, frame.rgb.rows,
+                                  prev_action.empty() ? nullptr : prev_action.data(), int(prev_action.size())};
+      const lslam::FrameResult r = frame.odometry
+          ? runtime.Step(view, lslam::Pose2{(*frame.odometry)[0], (*frame.odometry)[1], (*frame.odometry)[3]})
+          : runtime.StepWithMotion(view, visual_odometry.Step(frame.rgb));
+      lslam::FrameRecord record{frame.index, frame.timestamp, frame.odometry, std::nullopt};
+      if (frame.groundtruth) record.groundtruth = frame.groundtruth->head<4>();
+      output.Add(record, r);
+      prev_action = frame.action;
+      if (r.experience.loop_closure) spdlog::debug("frame {}: loop closure at experience {}", frame.index, r.experience.experience);
+      if (realtime) {
+        deadline += std::chrono::duration_cast<std::chrono::steady_clock::duration>(budget);
+        if (std::chrono::steady_clock::now() > deadline) {
+          ++overruns;
+          deadline = std::chrono::steady_clock::now();
+        } else {
+          std::this_thread::sleep_until(deadline);
+        }
+      }
+    }
+    nlohmann::json extra = {{"source", source->describe()}, {"view_cells_kind", config.view_cells.kind},
+                            {"inference_threads", lslam::infer::TorchThreads()}};
+    if (posterior) extra["model"] = model;
+    if (realtime) extra["realtime_overruns"] = overruns;
+    lslam::config::WriteResolved(out, resolved);
+    const auto s = output.Finish(runtime, extra);
+    spdlog::info("{} frames: {} view cells, {} experiences, {} links, {} loop closures", s["frames"].get<int>(),
+                 s["view_cells"].get<int>(), s["experiences"].get<int>(), s["links"].get<int>(),
+                 s["loop_closures"].get<int>());
+    for (const char* stage : {"view_cells", "pose_cells", "experience_map", "total"}) {
+      const auto& l = s["latency_ms"][stage];
+      if (!l.empty()) spdlog::info("latency {:>14}: p50 {:.3f} ms, p95 {:.3f} ms, max {:.3f} ms", stage,
+                                   l["p50"].get<double>(), l["p95"].get<double>(), l["max"].get<double>());
+    }
+    if (s.contains("map_error_m")) {
+      spdlog::info("map error after alignment: rms {:.2f} m, max {:.2f} m (raw odometry: rms {:.2f} m)",
+                   s["map_error_m"]["rms"].get<double>(), s["map_error_m"]["max"].get<double>(),
+                   s.contains("odometry_error_m") ? s["odometry_error_m"]["rms"].get<double>() : -1.0);
+    }
+    if (realtime) spdlog::info("--realtime: {} frames over their {:.1f} ms budget", overruns, 1000 * budget.count());
+    spdlog::info("outputs in {}", out);
+    return lslam::kExitOk;
   });
 }

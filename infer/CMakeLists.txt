@@ -1,6 +1,7 @@
 # latentslam::infer: loading an exported TorchScript posterior and running it as a filter,
 # the descriptor provider used onboard.
 add_library(latentslam_infer SHARED
+  latentslam/infer/posterior_filter.cc
   latentslam/infer/torch_threads.cc
 )
 add_library(latentslam::infer ALIAS latentslam_infer)
@@ -11,6 +12,7 @@ target_include_directories(latentslam_infer PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(latentslam_infer PUBLIC latentslam_core ${TORCH_LIBRARIES})
 lslam_warnings(latentslam_infer)
+target_compile_definitions(latentslam_infer PRIVATE LSLAM_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
 install(TARGETS latentslam_infer EXPORT latentslamTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

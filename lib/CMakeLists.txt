@@ -8,6 +8,12 @@ add_library(latentslam_core SHARED
   latentslam/experience_map.cc
   latentslam/odometry_filter.cc
   latentslam/template_view_cells.cc
+  latentslam/frame_source.cc
+  latentslam/visual_odometry.cc
+  latentslam/latent_view_cells.cc
+  latentslam/slam_runtime.cc
+  latentslam/alignment.cc
+  latentslam/map_output.cc
 )
 add_library(latentslam::core ALIAS latentslam_core)
 set_target_properties(latentslam_core PROPERTIES EXPORT_NAME core OUTPUT_NAME latentslam_core
@@ -17,7 +23,7 @@ target_include_directories(latentslam_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(latentslam_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json opencv_core
-  PRIVATE opencv_imgproc ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} spdlog::spdlog Threads::Threads)
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_videoio ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} spdlog::spdlog Threads::Threads)
 lslam_warnings(latentslam_core)
 
 install(TARGETS latentslam_core EXPORT latentslamTargets

@@ -27,9 +27,9 @@ TEST_P(AppsTest, HelpDescribesCommonFlags) {
 TEST_P(AppsTest, UsageAndConfigErrorsExit2) {
   const fs::path dir = testing::TestDir("apps-config-" + GetParam());
   std::string app = App(GetParam());
-  if (GetParam() == "train") {  // lslam-train needs its data before it gets to the config
+  if (GetParam() == "train" || GetParam() == "run") {  // these need their input first
     testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(4, 4, 4, false));
-    app += " --data " + (dir / "f.h5").string();
+    app += (GetParam() == "train" ? " --data " : " --flight ") + (dir / "f.h5").string();
   }
   auto r = testing::RunCommand(app + " --no-such-flag");
   EXPECT_EQ(r.status, 2) << r.output;

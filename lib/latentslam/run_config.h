@@ -11,11 +11,13 @@ namespace lslam {
 
 struct ViewCellOptions {
   std::string kind = "latent";   // latent | template
-  // Latent cells: a frame matches a cell when 1 - |cos(descriptor, cell)| is at most this.
-  double latent_threshold = 0.1;
-  // Template cells (RatSLAM's pixel baseline): mean absolute difference of the normalised
-  // intensity profile, compared under horizontal shifts.
-  double template_threshold = 0.03;
+  // Latent cells: a frame matches a cell when the cosine distance 1 - cos(descriptor, cell) is
+  // at most this. Template cells (RatSLAM's pixel baseline): mean absolute difference of the
+  // intensity profile under horizontal shifts. Both defaults were tuned for the shipped model on
+  // a lab-test flight with another seed than the test's (--seed 200; docs/runtime.md); the
+  // papers' values (0.09-0.10 latent, OpenRatSLAM's 0.03) merge the look-alike aisles here.
+  double latent_threshold = 0.02;
+  double template_threshold = 0.01;
   int template_width = 60;
   int template_height = 10;
   int shift_match = 25;
@@ -60,11 +62,38 @@ struct OdometryOptions {
   std::string bridge = "still";   // still | actions
 };
 
+// A rectangle of the image, as fractions of its width and height (x from the left, y from the
+// top).
+struct ImageRegion {
+  double x_min = 0.0;
+  double x_max = 1.0;
+  double y_min = 0.0;
+  double y_max = 1.0;
+};
+
+// RatSLAM's visual odometry, for sources without odometry (OpenRatSLAM visual_odometry): the
+// column-mean intensity profiles of two regions, each compared with the previous frame's under
+// horizontal shifts of up to max_shift_px. The rotation region's best shift gives the turn
+// (shift * field_of_view_deg / image width), the translation region's best mean absolute
+// difference the forward step (translation_scale_m * difference, at most max_translation_m).
+// Per frame, not per second. Defaults: the whole image for both, the synthetic lab camera's
+// 70 degree field of view, OpenRatSLAM's 40-pixel search, and a scale fitted to synthetic lab
+// flights (0.08 m per frame at a typical difference of 0.01), capped at 2 m/s at 10 fps.
+struct VisualOdometryOptions {
+  ImageRegion rotation_region;
+  ImageRegion translation_region;
+  double field_of_view_deg = 70.0;
+  int max_shift_px = 40;
+  double translation_scale_m = 8.0;
+  double max_translation_m = 0.2;
+};
+
 struct RunConfig {
   ViewCellOptions view_cells;
   PoseCellOptions pose_cells;
   ExperienceMapOptions experience_map;
   OdometryOptions odometry;
+  VisualOdometryOptions visual_odometry;
 };
 
 template <class V>
@@ -111,11 +140,30 @@ void Describe(V& v, OdometryOptions& o) {
 }
 
 template <class V>
+void Describe(V& v, ImageRegion& o) {
+  v("x_min", o.x_min, config::Between(0, 1));
+  v("x_max", o.x_max, config::Between(0, 1));
+  v("y_min", o.y_min, config::Between(0, 1));
+  v("y_max", o.y_max, config::Between(0, 1));
+}
+
+template <class V>
+void Describe(V& v, VisualOdometryOptions& o) {
+  v("rotation_region", o.rotation_region);
+  v("translation_region", o.translation_region);
+  v("field_of_view_deg", o.field_of_view_deg, config::Between(1, 360));
+  v("max_shift_px", o.max_shift_px, config::AtLeast(0));
+  v("translation_scale_m", o.translation_scale_m, config::AtLeast(0));
+  v("max_translation_m", o.max_translation_m, config::AtLeast(0));
+}
+
+template <class V>
 void Describe(V& v, RunConfig& c) {
   v("view_cells", c.view_cells);
   v("pose_cells", c.pose_cells);
   v("experience_map", c.experience_map);
   v("odometry", c.odometry);
+  v("visual_odometry", c.visual_odometry);
 }
 
 }  // namespace lslam

@@ -13,7 +13,7 @@
 
 namespace lslam {
 
-class TemplateViewCells {
+class TemplateViewCells : public ViewCells {
  public:
   // Throws std::invalid_argument when 2 * shift_match leaves no column to compare.
   explicit TemplateViewCells(const ViewCellOptions& options);
@@ -21,7 +21,10 @@ class TemplateViewCells {
   // One frame: RGB, 8 bits per channel, rows of width * 3 bytes.
   ViewCellMatch Observe(const std::uint8_t* rgb, int width, int height);
 
-  int size() const { return count_; }
+  ViewCellMatch Observe(const FrameView& f) override { return Observe(f.rgb, f.width, f.height); }
+  int size() const override { return count_; }
+  int descriptor_size() const override { return static_cast<int>(cells_); }
+  const float* descriptor(int id) const override { return cell(id); }
   // Template `id` (template_height rows of template_width values), and the last frame's profile.
   const float* cell(int id) const { return templates_.data() + static_cast<size_t>(id) * cells_; }
   const std::vector<float>& profile() const { return profile_; }

@@ -1,0 +1,125 @@
+#include "latentslam/infer/posterior_filter.h"
+
+#include <ATen/Parallel.h>
+#include <torch/script.h>
+
+#include <cstring>
+#include <filesystem>
+#include <optional>
+
+#include "latentslam/errors.h"
+
+namespace lslam::infer {
+
+struct PosteriorFilter::Impl {
+  ModelInfo info;
+  torch::jit::Module module;
+  std::optional<torch::jit::Method> step;
+  c10::IValue initial, state;
+  torch::Tensor action;     // [1, A], reused every frame
+  double pixel_mean = 0.5, pixel_std = 0.25;
+  std::vector<float> mean;  // the last descriptor
+};
+
+namespace {
+[[noreturn]] void Bad(const std::string& path, const std::string& problem) {
+  throw DataError(path + ": " + problem);
+}
+}  // namespace
+
+std::string DefaultModelPath() {
+  const std::string relative = "models/lab-quick/model.pt";
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto installed = exe.parent_path().parent_path() / "share/latentslam" / relative;
+    if (std::filesystem::exists(installed, ec)) return installed.string();
+  }
+  return std::string(LSLAM_SOURCE_DATA_DIR) + "/" + relative;
+}
+
+PosteriorFilter::PosteriorFilter(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  Impl& d = *impl_;
+  d.info.path = path;
+  torch::jit::ExtraFilesMap extra{{"metadata.json", ""}};
+  try {
+    d.module = torch::jit::load(path, c10::nullopt, extra);
+  } catch (const c10::Error& e) {
+    const std::string what = e.what_without_backtrace();
+    Bad(path, "not a TorchScript model (" + what.substr(0, what.find('\n')) + ")");
+  }
+  d.module.eval();
+  if (extra["metadata.json"].empty()) Bad(path, "metadata.json: missing (not exported by lslam-train?)");
+  try {
+    d.info.metadata = nlohmann::json::parse(extra["metadata.json"]);
+    const auto& m = d.info.metadata;
+    if (m.value("format", "") != "lslam-posterior") Bad(path, "metadata.json: format is not \"lslam-posterior\"");
+    d.info.image_size = m.at("image_size").get<int>();
+    d.info.latent_size = m.at("latent_size").get<int>();
+    d.info.action_size = m.at("action_size").get<int>();
+    d.pixel_mean = m.at("normalisation").at("mean").get<double>();
+    d.pixel_std = m.at("normalisation").at("std").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    Bad(path, std::string("metadata.json: ") + e.what());
+  }
+  for (const char* method : {"initial_state", "step"}) {
+    if (!d.module.find_method(method)) Bad(path, std::string("no method ") + method + "() (not a posterior filter)");
+  }
+  d.step = d.module.get_method("step");
+  d.action = torch::zeros({1, d.info.action_size});
+  // Dry run: the model must take the metadata's input and give the metadata's latent size.
+  try {
+    torch::NoGradGuard no_grad;
+    d.initial = d.module.get_method("initial_state")({});
+    const auto frame = torch::zeros({1, 3, d.info.image_size, d.info.image_size});
+    const auto out = (*d.step)({frame, d.action, d.initial}).toTuple();
+    const auto mean = out->elements()[0].toTensor();
+    if (mean.dim() != 2 || mean.size(1) != d.info.latent_size) {
+      Bad(path, "metadata.json: latent_size " + std::to_string(d.info.latent_size) +
+                    " but the model outputs " + std::to_string(mean.dim() == 2 ? mean.size(1) : -1));
+    }
+  } catch (const c10::Error& e) {
+    const std::string what = e.what_without_backtrace();
+    Bad(path, "the model does not run on a " + std::to_string(d.info.image_size) + "x" +
+                  std::to_string(d.info.image_size) + " frame with " + std::to_string(d.info.action_size) +
+                  " actions as its metadata says (" + what.substr(0, what.find('\n')) + ")");
+  }
+  d.state = d.initial;
+  d.mean.resize(size_t(d.info.latent_size));
+}
+
+PosteriorFilter::~PosteriorFilter() = default;
+
+void PosteriorFilter::CheckActions(int action_size, const std::string& source) const {
+  if (action_size != impl_->info.action_size) {
+    throw DataError(source + ": gives " + std::to_string(action_size) + " actions per frame but the model " +
+                    impl_->info.path + " expects " + std::to_string(impl_->info.action_size));
+  }
+}
+
+int PosteriorFilter::size() const { return impl_->info.latent_size; }
+const ModelInfo& PosteriorFilter::info() const { return impl_->info; }
+void PosteriorFilter::Reset() { impl_->state = impl_->initial; }
+
+const float* PosteriorFilter::Describe(const FrameView& f) {
+  Impl& d = *impl_;
+  torch::NoGradGuard no_grad;
+  // The trainer's preprocessing: area resize, scale to [0, 1], normalise.
+  const auto rgb = torch::from_blob(const_cast<uint8_t*>(f.rgb), {1, f.height, f.width, 3}, torch::kUInt8);
+  const auto frame = torch::adaptive_avg_pool2d(rgb.permute({0, 3, 1, 2}).to(torch::kFloat32).div_(255.0),
+                                                {d.info.image_size, d.info.image_size})
+                         .sub_(d.pixel_mean)
+                         .div_(d.pixel_std);
+  if (f.prev_action != nullptr && f.action_size == d.info.action_size) {
+    std::memcpy(d.action.data_ptr<float>(), f.prev_action, sizeof(float) * size_t(f.action_size));
+  } else {
+    d.action.zero_();
+  }
+  const auto out = (*d.step)({frame, d.action, d.state}).toTuple();
+  d.state = out->elements()[2];
+  const auto mean = out->elements()[0].toTensor().contiguous();
+  std::memcpy(d.mean.data(), mean.data_ptr<float>(), sizeof(float) * d.mean.size());
+  return d.mean.data();
+}
+
+}  // namespace lslam::infer

@@ -1,0 +1,48 @@
+// The exported posterior (model.pt from lslam-train) run onboard as a filter: each frame it
+// takes the previous state and command and the new frame, and its mean is the frame's place
+// descriptor. Loads the TorchScript archive, checks its metadata, and preallocates its inputs.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "latentslam/descriptor_provider.h"
+
+namespace lslam::infer {
+
+struct ModelInfo {
+  std::string path;
+  int image_size = 0;
+  int latent_size = 0;
+  int action_size = 0;
+  nlohmann::json metadata;   // the archive's metadata.json
+};
+
+// The model that ships with latentslam (data/models/lab-quick/model.pt): installed under
+// share/latentslam/models beside the executable, else in the source tree.
+std::string DefaultModelPath();
+
+class PosteriorFilter : public DescriptorProvider {
+ public:
+  // Throws DataError naming the file when it is not a TorchScript archive, lacks the metadata
+  // or the filter methods, or its metadata disagrees with what the model computes.
+  explicit PosteriorFilter(const std::string& model_path);
+  ~PosteriorFilter() override;
+
+  // Throws DataError when the frames' source gives a different number of actions.
+  void CheckActions(int action_size, const std::string& source) const;
+
+  int size() const override;
+  const float* Describe(const FrameView& frame) override;  // runs one filter step
+  void Reset();                                           // back to the initial state
+  const ModelInfo& info() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lslam::infer

@@ -1,0 +1,51 @@
+#include "latentslam/slam_runtime.h"
+
+#include <chrono>
+
+namespace lslam {
+namespace {
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+}  // namespace
+
+SlamRuntime::SlamRuntime(const RunConfig& config, std::unique_ptr<ViewCells> view_cells)
+    : config_(config),
+      view_cells_(std::move(view_cells)),
+      odometry_(config.odometry),
+      pose_cells_(config.pose_cells),
+      map_(config.experience_map, config.pose_cells) {}
+
+FrameResult SlamRuntime::Step(const FrameView& frame, const Pose2& estimate) {
+  return Run(frame, estimate, {});
+}
+
+FrameResult SlamRuntime::StepWithMotion(const FrameView& frame, const Motion& motion) {
+  return Run(frame, std::nullopt, motion);
+}
+
+FrameResult SlamRuntime::Run(const FrameView& frame, const std::optional<Pose2>& estimate,
+                             const Motion& motion) {
+  FrameResult r;
+  const auto t0 = Clock::now();
+  if (estimate) {
+    r.odometry = odometry_.Step(*estimate);
+  } else {
+    r.odometry.motion = motion;
+  }
+  r.view = view_cells_->Observe(frame);
+  const auto t1 = Clock::now();
+  r.peak = pose_cells_.Step(r.view.cell, r.odometry.motion);
+  const auto t2 = Clock::now();
+  r.experience = map_.Step(r.odometry.motion, r.view.cell, r.peak);
+  r.map_pose = map_.pose();
+  const auto t3 = Clock::now();
+  r.ms_view = Ms(t0, t1);
+  r.ms_pose_cells = Ms(t1, t2);
+  r.ms_experience = Ms(t2, t3);
+  r.ms_total = Ms(t0, t3);
+  return r;
+}
+
+}  // namespace lslam

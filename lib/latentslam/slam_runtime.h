@@ -1,0 +1,55 @@
+// One frame at a time through RatSLAM with learned (or pixel) view cells: odometry handling ->
+// view cells -> pose cells -> experience map. The per-frame call does no I/O and, after warm-up,
+// allocates only when the map grows.
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include "latentslam/experience_map.h"
+#include "latentslam/odometry_filter.h"
+#include "latentslam/pose_cells.h"
+#include "latentslam/run_config.h"
+#include "latentslam/view_cells.h"
+
+namespace lslam {
+
+// What happened at one frame, and how long each stage took.
+struct FrameResult {
+  ViewCellMatch view;
+  ExperienceStep experience;
+  OdometryStep odometry;
+  PoseCellPosition peak;
+  Pose2 map_pose;          // the current experience's pose in the map
+  double ms_view = 0;      // descriptor / template + matching
+  double ms_pose_cells = 0;
+  double ms_experience = 0;
+  double ms_total = 0;
+};
+
+class SlamRuntime {
+ public:
+  // `view_cells` is the latent or the template kind (owned).
+  SlamRuntime(const RunConfig& config, std::unique_ptr<ViewCells> view_cells);
+
+  // One frame with the platform's absolute pose estimate (x, y, yaw; may reset), or with the
+  // frame's motion when the source gives motion directly (velocity or visual odometry).
+  FrameResult Step(const FrameView& frame, const Pose2& odometry_estimate);
+  FrameResult StepWithMotion(const FrameView& frame, const Motion& motion);
+
+  const ViewCells& view_cells() const { return *view_cells_; }
+  const PoseCells& pose_cells() const { return pose_cells_; }
+  const ExperienceMap& experience_map() const { return map_; }
+  const RunConfig& config() const { return config_; }
+
+ private:
+  FrameResult Run(const FrameView& frame, const std::optional<Pose2>& estimate, const Motion& motion);
+
+  RunConfig config_;
+  std::unique_ptr<ViewCells> view_cells_;
+  OdometryFilter odometry_;
+  PoseCells pose_cells_;
+  ExperienceMap map_;
+};
+
+}  // namespace lslam

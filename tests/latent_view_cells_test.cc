@@ -1,0 +1,86 @@
+#include "latentslam/latent_view_cells.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "latentslam/random.h"
+
+namespace lslam {
+namespace {
+
+// Hands out whatever descriptor the test sets.
+class FixedProvider : public DescriptorProvider {
+ public:
+  explicit FixedProvider(int n) : d(size_t(n)) {}
+  int size() const override { return int(d.size()); }
+  const float* Describe(const FrameView&) override { return d.data(); }
+  std::vector<float> d;
+};
+
+ViewCellOptions Options(double threshold) {
+  ViewCellOptions o;
+  o.latent_threshold = threshold;
+  return o;
+}
+
+TEST(LatentViewCellsTest, CosineMatchingMakesAndReusesCells) {
+  FixedProvider p(3);
+  LatentViewCells cells(Options(0.1), p);
+  p.d = {1, 0, 0};
+  ViewCellMatch m = cells.Observe({});
+  EXPECT_TRUE(m.created);
+  EXPECT_EQ(m.cell, 0);
+  EXPECT_EQ(m.best_cell, -1);
+  p.d = {5, 0.5f, 0};  // same direction, other length: cos = 0.995, distance 0.005
+  m = cells.Observe({});
+  EXPECT_FALSE(m.created);
+  EXPECT_EQ(m.cell, 0);
+  EXPECT_NEAR(m.best_distance, 1 - 5 / std::sqrt(25.25), 1e-6);
+  p.d = {0, 1, 0};  // orthogonal: distance 1, a new cell, still reporting the nearest old one
+  m = cells.Observe({});
+  EXPECT_TRUE(m.created);
+  EXPECT_EQ(m.cell, 1);
+  EXPECT_EQ(m.best_cell, 0);
+  EXPECT_NEAR(m.best_distance, 1.0, 1e-6);
+  p.d = {-1, 0, 0};  // opposite: distance 2, not the same place
+  EXPECT_TRUE(cells.Observe({}).created);
+  EXPECT_EQ(cells.size(), 3);
+  EXPECT_FLOAT_EQ(cells.descriptor(1)[1], 1.0f);  // stored unit length
+}
+
+// With many cells the matrix-vector match finds exactly the brute-force nearest cell.
+TEST(LatentViewCellsTest, MatchesBruteForceOverManyCells) {
+  constexpr int kDim = 32, kCells = 20000;
+  FixedProvider p(kDim);
+  LatentViewCells cells(Options(0.0), p);  // threshold 0: every distinct descriptor is a cell
+  Random rng(9);
+  std::vector<std::vector<float>> stored;
+  for (int i = 0; i < kCells; ++i) {
+    for (auto& x : p.d) x = float(rng.Normal());
+    cells.Observe({});
+    double n = 0;
+    for (float x : p.d) n += double(x) * x;
+    std::vector<float> unit(p.d);
+    for (auto& x : unit) x = float(x / std::sqrt(n));
+    stored.push_back(unit);
+  }
+  ASSERT_EQ(cells.size(), kCells);
+  for (int q = 0; q < 50; ++q) {
+    for (auto& x : p.d) x = float(rng.Normal());
+    double best = -2, norm = 0;
+    int best_i = -1;
+    for (float x : p.d) norm += double(x) * x;
+    for (int i = 0; i < kCells; ++i) {
+      double dot = 0;
+      for (int k = 0; k < kDim; ++k) dot += double(stored[size_t(i)][size_t(k)]) * p.d[size_t(k)];
+      if (dot / std::sqrt(norm) > best) best = dot / std::sqrt(norm), best_i = i;
+    }
+    const ViewCellMatch m = cells.Observe({});
+    EXPECT_EQ(m.best_cell, best_i);
+    EXPECT_NEAR(m.best_distance, 1 - best, 1e-5);
+  }
+}
+
+}  // namespace
+}  // namespace lslam

@@ -1,0 +1,96 @@
+// lslam-run end to end on a real synthetic lab-test flight (resetting odometry, look-alike
+// aisles) with the shipped model: the map closes the loops and beats raw odometry, in both
+// view-cell modes; bad models and mismatched inputs give one clear message.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "flight_fixtures.h"
+
+namespace lslam {
+namespace {
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+std::string App(const std::string& name) { return std::string(LSLAM_APP_DIR) + "/lslam-" + name; }
+
+Json ReadJson(const fs::path& p) {
+  std::ifstream in(p);
+  return Json::parse(in);
+}
+
+class RunTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(testing::TestDir("run-labtest"));
+    const auto r = testing::RunCommand(App("synth") + " --preset lab-test --log-level warn --out " +
+                                       (*dir_ / "lab-test.h5").string());
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static Json Map(const std::string& kind) {
+    const fs::path out = *dir_ / kind;
+    const auto r = testing::RunCommand(App("run") + " --log-level warn --view-cells " + kind + " --flight " +
+                                       (*dir_ / "lab-test.h5").string() + " --out " + out.string());
+    EXPECT_EQ(r.status, 0) << r.output;
+    for (const char* f : {"map.json", "trajectory.csv", "frames.jsonl", "summary.json", "map.png", "config.json"}) {
+      EXPECT_TRUE(fs::exists(out / f)) << kind << ": " << f;
+    }
+    return ReadJson(out / "summary.json");
+  }
+  static fs::path* dir_;
+};
+fs::path* RunTest::dir_ = nullptr;
+
+void ExpectLoopsClosed(const Json& s, const char* kind) {
+  const double map_rms = s["map_error_m"]["rms"], odo_rms = s["odometry_error_m"]["rms"];
+  EXPECT_GT(s["loop_closures"].get<int>(), 0) << kind;
+  EXPECT_LT(map_rms, 0.6 * odo_rms) << kind << ": map rms " << map_rms << " m vs odometry " << odo_rms << " m";
+  EXPECT_GT(s["odometry_resets"].get<int>(), 0) << kind << ": the flight's odometry resets were detected";
+  EXPECT_EQ(s["frames"], 1500);
+}
+
+TEST_F(RunTest, LatentViewCellsCloseTheLoops) {
+  const Json s = Map("latent");
+  ExpectLoopsClosed(s, "latent");
+  // frames.jsonl: a row per frame with the documented keys.
+  std::ifstream in(*dir_ / "latent" / "frames.jsonl");
+  int rows = 0;
+  for (std::string line; std::getline(in, line); ++rows) {
+    const Json row = Json::parse(line);
+    for (const char* k : {"frame", "view_cell", "new_cell", "best_cell", "distance", "experience", "loop_closure", "ms"}) {
+      ASSERT_TRUE(row.contains(k)) << k;
+    }
+  }
+  EXPECT_EQ(rows, 1500);
+  const Json map = ReadJson(*dir_ / "latent" / "map.json");
+  EXPECT_EQ(map["view_cells"]["descriptor_size"], 32);
+  EXPECT_EQ(map["view_cells"]["cells"].size(), s["view_cells"].get<size_t>());
+  EXPECT_EQ(map["experiences"].size(), s["experiences"].get<size_t>());
+}
+
+TEST_F(RunTest, TemplateViewCellsCloseTheLoops) { ExpectLoopsClosed(Map("template"), "template"); }
+
+TEST(RunErrorsTest, BadModelAndMismatchedActionsExit3) {
+  const fs::path dir = testing::TestDir("run-errors");
+  testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(5, 8, 8, true));
+  std::ofstream(dir / "model.pt") << "not a model";
+  auto r = testing::RunCommand(App("run") + " --flight " + (dir / "f.h5").string() + " --model " +
+                               (dir / "model.pt").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find((dir / "model.pt").string() + ": not a TorchScript model"), std::string::npos) << r.output;
+  // A flight with three action columns against the shipped four-action model.
+  auto sample = testing::MakeSampleFlight(5, 8, 8, true);
+  sample.tracks.action_names = {"yaw", "pitch", "thrust"};
+  sample.tracks.actions.conservativeResize(5, 3);
+  testing::WriteSampleFlight(dir / "three.h5", sample);
+  r = testing::RunCommand(App("run") + " --flight " + (dir / "three.h5").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("gives 3 actions per frame but the model"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+}  // namespace
+}  // namespace lslam
