@@ -13,6 +13,7 @@ add_library(latentslam_core SHARED
   latentslam/latent_view_cells.cc
   latentslam/slam_runtime.cc
   latentslam/alignment.cc
+  latentslam/action_motion_model.cc
   latentslam/map_output.cc
 )
 add_library(latentslam::core ALIAS latentslam_core)

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -90,6 +91,32 @@ TEST(RunErrorsTest, BadModelAndMismatchedActionsExit3) {
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("gives 3 actions per frame but the model"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+}  // namespace
+}  // namespace lslam
+
+namespace lslam {
+namespace {
+
+// The real drone clip (../shared), from the video with the RGB panel's crop: it runs end to end
+// and the blank wall the drone turns in front of stays a handful of places.
+TEST(RunVideoTest, RealDroneClipFromVideo) {
+  const fs::path clip = fs::path(LSLAM_SOURCE_DIR) / "../shared/data/real/drone-clip/dataset_drone.mp4";
+  if (!fs::exists(clip)) GTEST_SKIP() << clip << " is absent (the shared data sits beside the checkout in CI)";
+  const fs::path out = testing::TestDir("run-clip") / "out";
+  const auto r = testing::RunCommand(App("run") + " --log-level warn --video " + clip.string() +
+                                     " --crop 160,174,291,218 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Json s = ReadJson(out / "summary.json");
+  EXPECT_EQ(s["frames"], 152);
+  std::ifstream in(out / "frames.jsonl");
+  std::vector<int> cells;
+  for (std::string line; std::getline(in, line);) cells.push_back(Json::parse(line)["view_cell"]);
+  ASSERT_EQ(cells.size(), 152u);
+  const std::set<int> wall(cells.begin() + 66, cells.begin() + 84);  // frames 66-84 face the wall
+  EXPECT_LE(wall.size(), 9u) << "18 frames of blank wall";
+  EXPECT_LT(s["view_cells"].get<int>(), 152);
 }
 
 }  // namespace

@@ -1,23 +1,26 @@
 #!/usr/bin/env bash
-# Quick start, command 1: set up, build, generate a synthetic lab flight with its previews, and
-# show each app. (The mapping demo replaces this once lslam-train and lslam-run exist: #4-#6.)
+# Quick start, command 1: set up and build, generate a fresh synthetic lab-test flight (look-alike
+# aisles, resetting odometry, ground truth), map it with the shipped model (latent view cells)
+# and with RatSLAM's pixel templates, and say where the figures and numbers are.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${LSLAM_BUILD_DIR:-$root/build}
+out=${LSLAM_DEMO_DIR:-$root/demo-output}
 
 "$root/tools/build.sh"
-for app in lslam-synth lslam-train lslam-run lslam-eval; do
-  echo
-  echo "==================== $app --help"
-  "$build/apps/$app" --help
-done
-
-out=${LSLAM_DEMO_DIR:-$root/demo-output}
 mkdir -p "$out"
 echo
-echo "==================== lslam-synth --preset lab-test"
-"$build/apps/lslam-synth" --preset lab-test --out "$out/lab-test.h5" --preview "$out/preview"
+echo "== lslam-synth --preset lab-test"
+"$build/apps/lslam-synth" --preset lab-test --out "$out/lab-test.h5" --preview "$out/flight"
+for kind in latent template; do
+  echo
+  echo "== lslam-run --view-cells $kind (model: data/models/lab-quick/model.pt)"
+  rm -rf "$out/map-$kind"
+  "$build/apps/lslam-run" --view-cells "$kind" --flight "$out/lab-test.h5" --out "$out/map-$kind"
+done
 echo
-echo "Flight: $out/lab-test.h5"
-echo "Look at: $out/preview/contact_sheet.png (sampled frames) and $out/preview/route.png (route,"
-echo "ground truth in green, odometry with its resets in red)"
+echo "Done. Look at:"
+echo "  $out/map-latent/map.png     ground truth | raw odometry | experience map (latent view cells)"
+echo "  $out/map-template/map.png   the same with pixel templates"
+echo "  $out/map-*/summary.json     loop closures, map error vs ground truth, per-stage latency"
+echo "  $out/flight/contact_sheet.png, $out/flight/route.png   the flight itself"

@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 
+#include "latentslam/action_motion_model.h"
 #include "latentslam/experience_map.h"
 #include "latentslam/odometry_filter.h"
 #include "latentslam/pose_cells.h"
@@ -33,7 +34,9 @@ class SlamRuntime {
   SlamRuntime(const RunConfig& config, std::unique_ptr<ViewCells> view_cells);
 
   // One frame with the platform's absolute pose estimate (x, y, yaw; may reset), or with the
-  // frame's motion when the source gives motion directly (velocity or visual odometry).
+  // frame's motion when the source gives motion directly (velocity or visual odometry). With
+  // odometry.bridge = "actions", frames whose estimate failed get the motion predicted from
+  // the frame's command (frame.prev_action), learnt from the good frames.
   FrameResult Step(const FrameView& frame, const Pose2& odometry_estimate);
   FrameResult StepWithMotion(const FrameView& frame, const Motion& motion);
 
@@ -48,6 +51,7 @@ class SlamRuntime {
   RunConfig config_;
   std::unique_ptr<ViewCells> view_cells_;
   OdometryFilter odometry_;
+  std::optional<ActionMotionModel> action_motion_;  // for odometry.bridge = "actions"
   PoseCells pose_cells_;
   ExperienceMap map_;
 };
