@@ -2,6 +2,7 @@
 
 #include <H5Cpp.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -56,7 +57,8 @@ void WriteSampleFlight(const fs::path& path, const SampleFlight& f, int compress
 }
 
 fs::path TestDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("lslam-test-" + name);
+  // Per process too: CTest runs the tests of one binary in parallel processes.
+  const fs::path dir = fs::temp_directory_path() / ("lslam-test-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

@@ -24,7 +24,7 @@ SampleFlight MakeSampleFlight(size_t frames, int height, int width, bool groundt
 void WriteSampleFlight(const std::filesystem::path& path, const SampleFlight& flight,
                        int compression_level = 4);
 
-// A fresh, empty directory for one test.
+// A fresh, empty directory for one test (and this process).
 std::filesystem::path TestDir(const std::string& name);
 
 // Damage an existing file in place.

@@ -26,10 +26,11 @@ class RunTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new fs::path(testing::TestDir("run-labtest"));
-    const auto r = testing::RunCommand(App("synth") + " --preset lab-test --log-level warn --out " +
-                                       (*dir_ / "lab-test.h5").string());
-    ASSERT_EQ(r.status, 0) << r.output;
+    synth_ = testing::RunCommand(App("synth") + " --preset lab-test --log-level warn --out " +
+                                 (*dir_ / "lab-test.h5").string());
   }
+  // A failed set-up must fail the tests, not skip them.
+  void SetUp() override { ASSERT_EQ(synth_.status, 0) << synth_.output; }
   static void TearDownTestSuite() { delete dir_; }
   static Json Map(const std::string& kind) {
     const fs::path out = *dir_ / kind;
@@ -42,8 +43,10 @@ class RunTest : public ::testing::Test {
     return ReadJson(out / "summary.json");
   }
   static fs::path* dir_;
+  static testing::CommandResult synth_;
 };
 fs::path* RunTest::dir_ = nullptr;
+testing::CommandResult RunTest::synth_;
 
 void ExpectLoopsClosed(const Json& s, const char* kind) {
   const double map_rms = s["map_error_m"]["rms"], odo_rms = s["odometry_error_m"]["rms"];
