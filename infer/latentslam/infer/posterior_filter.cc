@@ -84,6 +84,16 @@ PosteriorFilter::PosteriorFilter(const std::string& path) : impl_(std::make_uniq
                   std::to_string(d.info.image_size) + " frame with " + std::to_string(d.info.action_size) +
                   " actions as its metadata says (" + what.substr(0, what.find('\n')) + ")");
   }
+  // Freeze the weights into the graph and let libtorch fuse and pick its oneDNN kernels for
+  // inference (what torch.jit.optimize_for_inference does); keep the plain module if that fails.
+  try {
+    torch::jit::Module frozen =
+        torch::jit::freeze(d.module, std::vector<std::string>{"forward", "step", "initial_state"});
+    d.module = torch::jit::optimize_for_inference(frozen, {"step"});
+    d.step = d.module.get_method("step");
+  } catch (const c10::Error& e) {
+    d.step = d.module.get_method("step");
+  }
   d.state = d.initial;
   d.mean.resize(size_t(d.info.latent_size));
 }

@@ -34,7 +34,11 @@ std::string PosteriorScriptSource(const ModelOptions& m) {
     << "    out = torch.linear(torch.cat([x, h, s, prev_action], 1), self.head_w, self.head_b)\n"
     << "    mean, raw = torch.chunk(out, 2, 1)\n"
     << "    std = torch.softplus(raw) + " << m.min_std << "\n"
-    << "    return mean, std, (mean, h, c)\n";
+    << "    return mean, std, (mean, h, c)\n\n"
+    // forward = step, so torch.jit.optimize_for_inference (which wants a forward) applies.
+    << "def forward(self, frame: Tensor, prev_action: Tensor, state: Tuple[Tensor, Tensor, Tensor]) "
+       "-> Tuple[Tensor, Tensor, Tuple[Tensor, Tensor, Tensor]]:\n"
+    << "    return self.step(frame, prev_action, state)\n";
   return s.str();
 }
 
