@@ -11,6 +11,7 @@
 #include "latentslam/infer/posterior_filter.h"
 #include "latentslam/infer/torch_threads.h"
 #include "latentslam/latent_view_cells.h"
+#include "latentslam/map_file.h"
 #include "latentslam/map_output.h"
 #include "latentslam/run_config.h"
 #include "latentslam/slam_runtime.h"
@@ -22,9 +23,9 @@ int main(int argc, char** argv) {
                "lslam-run"};
   lslam::app::CommonFlags flags;
   lslam::app::AddCommonFlags(app, flags, 1);  // onboard: one inference thread by default
-  std::string model, flight_path, video, crop, images, odometry_csv, out, view_cells;
+  std::string model, flight_path, video, crop, images, odometry_csv, out, view_cells, load_map;
   int camera = -1;
-  long long max_frames = 0;
+  long long max_frames = 0, first_frame = 0;
   bool realtime = false;
   app.add_option("--model", model, "exported posterior (TorchScript model.pt; default: the shipped "
                  "data/models/lab-quick/model.pt)")->check(CLI::ExistingFile);
@@ -35,13 +36,16 @@ int main(int argc, char** argv) {
   src->add_option("--camera", camera, "live camera (OpenCV device index)")->check(CLI::NonNegativeNumber);
   src->require_option(1);
   app.add_option("--crop", crop, "x,y,w,h: use this rectangle of each video or camera frame");
-  app.add_option("--odometry", odometry_csv, "odometry CSV for --images (columns x, y, yaw[, z, timestamp])")
+  app.add_option("--odometry", odometry_csv, "odometry CSV for --images: columns x, y, yaw (absolute) or vx, vy, vyaw "
+                 "(body-frame velocity), optional z, timestamp")
       ->check(CLI::ExistingFile);
   app.add_option("--out", out, "output folder: map.json, trajectory.csv, frames.jsonl, summary.json, map.png");
   app.add_option("--view-cells", view_cells, "view-cell kind (overrides view_cells.kind)")
       ->check(CLI::IsMember({"latent", "template"}));
   app.add_flag("--realtime", realtime, "pace the source at its frame rate and count frames over budget");
   app.add_option("--max-frames", max_frames, "stop after this many frames (0: all)")->check(CLI::NonNegativeNumber);
+  app.add_option("--first-frame", first_frame, "skip the source's frames before this one")->check(CLI::NonNegativeNumber);
+  app.add_option("--load-map", load_map, "continue from a saved map.json (relocalising in it)")->check(CLI::ExistingFile);
 
   return lslam::app::Run(app, argc, argv, flags, [&] {
     std::vector<std::string> sets = flags.sets;
@@ -72,6 +76,7 @@ int main(int argc, char** argv) {
     } else {
       cells = std::make_unique<lslam::TemplateViewCells>(config.view_cells);
     }
+    const auto saved = load_map.empty() ? std::optional<lslam::SavedMap>() : lslam::ReadMapFile(load_map);
     const auto resolved = lslam::config::ToJson(config);
     if (flags.check) {
       lslam::app::PrintConfig(resolved.dump(2));
@@ -80,19 +85,31 @@ int main(int argc, char** argv) {
     if (out.empty()) throw lslam::ConfigError("--out: required (the folder for the map)");
 
     lslam::SlamRuntime runtime(config, std::move(cells));
+    if (saved) {
+      runtime.Restore(*saved);
+      spdlog::info("continuing from {}: {} view cells, {} experiences, {} links", load_map, saved->view_cells(),
+                   saved->experiences.size(), saved->links.size());
+    }
     lslam::MapOutput output(out, resolved);
     lslam::VisualOdometry visual_odometry(config.visual_odometry);
     lslam::Frame frame;
+    for (long long n = 0; n < first_frame && source->Next(frame); ++n) {
+    }
     std::vector<float> prev_action;
+    double last_timestamp = 0;
     const auto budget = std::chrono::duration<double>(1.0 / source->frame_rate_hz());
     auto deadline = std::chrono::steady_clock::now();
     int64_t overruns = 0;
     for (long long n = 0; (max_frames == 0 || n < max_frames) && source->Next(frame); ++n) {
       const lslam::FrameView view{frame.rgb.data, frame.rgb.cols, frame.rgb.rows,
                                   prev_action.empty() ? nullptr : prev_action.data(), int(prev_action.size())};
-      const lslam::FrameResult r = frame.odometry
-          ? runtime.Step(view, lslam::Pose2{(*frame.odometry)[0], (*frame.odometry)[1], (*frame.odometry)[3]})
-          : runtime.StepWithMotion(view, visual_odometry.Step(frame.rgb));
+      const double dt = n > 0 ? frame.timestamp - last_timestamp : 0.0;
+      last_timestamp = frame.timestamp;
+      const lslam::FrameResult r =
+          frame.odometry   ? runtime.Step(view, lslam::Pose2{(*frame.odometry)[0], (*frame.odometry)[1], (*frame.odometry)[3]})
+          : frame.velocity ? runtime.StepWithMotion(view, {(*frame.velocity)[0] * dt, (*frame.velocity)[1] * dt,
+                                                           (*frame.velocity)[2] * dt})
+                           : runtime.StepWithMotion(view, visual_odometry.Step(frame.rgb));
       lslam::FrameRecord record{frame.index, frame.timestamp, frame.odometry, std::nullopt};
       if (frame.groundtruth) record.groundtruth = frame.groundtruth->head<4>();
       output.Add(record, r);

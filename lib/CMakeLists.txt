@@ -15,6 +15,7 @@ add_library(latentslam_core SHARED
   latentslam/alignment.cc
   latentslam/action_motion_model.cc
   latentslam/map_output.cc
+  latentslam/map_file.cc
 )
 add_library(latentslam::core ALIAS latentslam_core)
 set_target_properties(latentslam_core PROPERTIES EXPORT_NAME core OUTPUT_NAME latentslam_core

@@ -251,6 +251,28 @@ TEST(FrameSourceTest, ImageFolderInNaturalOrderWithOdometry) {
   }
 }
 
+// Velocity odometry: vx, vy (m/s) and vyaw (rad/s) in the body frame instead of poses.
+TEST(FrameSourceTest, ImageFolderWithVelocityOdometry) {
+  const fs::path dir = MakeImageFolder("frame-source-velocity", 4);
+  WriteText(dir / "v.csv", "timestamp,vx,vy,vyaw\n0,0.5,0,0.1\n0.1,0.6,0.05,0.2\n0.2,0.7,0,0\n0.3,0.8,0,-0.1\n");
+  auto source = OpenImageFolderSource(dir.string(), (dir / "v.csv").string());
+  Frame frame;
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(source->Next(frame));
+    EXPECT_FALSE(frame.odometry.has_value());
+    ASSERT_TRUE(frame.velocity.has_value());
+    EXPECT_FLOAT_EQ((*frame.velocity)[0], 0.5f + 0.1f * float(i));
+  }
+  EXPECT_FLOAT_EQ((*frame.velocity)[2], -0.1f);
+  WriteText(dir / "bad.csv", "timestamp,vx,vyaw\n0,1,2\n");
+  try {
+    OpenImageFolderSource(dir.string(), (dir / "bad.csv").string());
+    FAIL();
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("column vy: missing from the header"), std::string::npos) << e.what();
+  }
+}
+
 TEST(FrameSourceTest, BadOdometryCsvsNameFileLineAndColumn) {
   const fs::path dir = MakeImageFolder("frame-source-badcsv", 3);
   const fs::path csv = dir / "odometry.csv";

@@ -77,6 +77,36 @@ TEST_F(RunTest, LatentViewCellsCloseTheLoops) {
 
 TEST_F(RunTest, TemplateViewCellsCloseTheLoops) { ExpectLoopsClosed(Map("template"), "template"); }
 
+// Mapping the first 800 frames, then continuing from that map.json with the rest: the second run
+// finds its way back onto the saved experiences when it reaches places the first one mapped.
+TEST_F(RunTest, LoadMapRelocalisesInTheSavedMap) {
+  const std::string flight = " --log-level warn --flight " + (*dir_ / "lab-test.h5").string();
+  auto r = testing::RunCommand(App("run") + flight + " --max-frames 800 --out " + (*dir_ / "first").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = testing::RunCommand(App("run") + flight + " --first-frame 800 --load-map " + (*dir_ / "first/map.json").string() +
+                          " --out " + (*dir_ / "second").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Json first = ReadJson(*dir_ / "first/summary.json"), second = ReadJson(*dir_ / "second/summary.json");
+  const int saved = first["experiences"];
+  EXPECT_GT(second["experiences"].get<int>(), saved);
+  std::ifstream in(*dir_ / "second/frames.jsonl");
+  int on_saved = 0, rows = 0, first_frame = -1;
+  for (std::string line; std::getline(in, line); ++rows) {
+    const Json row = Json::parse(line);
+    if (rows == 0) first_frame = row["frame"];
+    if (row["experience"].get<int>() < saved) ++on_saved;
+  }
+  EXPECT_EQ(rows, 700);
+  EXPECT_EQ(first_frame, 800);
+  EXPECT_GT(on_saved, 100) << "frames of the second run on experiences of the saved map";
+  // A map of the other view-cell kind is refused, naming the file and the field.
+  r = testing::RunCommand(App("run") + flight + " --view-cells template --load-map " +
+                          (*dir_ / "first/map.json").string() + " --out " + (*dir_ / "third").string());
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("map.json: view_cells.kind: the map has latent view cells"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(*dir_ / "third"));
+}
+
 TEST(RunErrorsTest, BadModelAndMismatchedActionsExit3) {
   const fs::path dir = testing::TestDir("run-errors");
   testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(5, 8, 8, true));

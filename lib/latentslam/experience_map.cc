@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace lslam {
 
@@ -105,6 +107,42 @@ bool ExperienceMap::Link(int to) {
   experiences_[to].first_link_in = id;
   links_.push_back(link);
   return true;
+}
+
+void ExperienceMap::Restore(const std::vector<Experience>& experiences,
+                            const std::vector<ExperienceLink>& links) {
+  experiences_.clear();
+  links_.clear();
+  first_of_view_.clear();
+  for (const Experience& saved : experiences) {
+    if (saved.view_cell < 0) throw std::invalid_argument("experience without a view cell");
+    Experience e;
+    e.pose_cells = saved.pose_cells;
+    e.view_cell = saved.view_cell;
+    e.pose = saved.pose;
+    if (e.view_cell >= static_cast<int>(first_of_view_.size())) first_of_view_.resize(e.view_cell + 1, -1);
+    e.next_of_view = first_of_view_[e.view_cell];
+    first_of_view_[e.view_cell] = static_cast<int>(experiences_.size());
+    experiences_.push_back(e);
+  }
+  const int n = static_cast<int>(experiences_.size());
+  for (const ExperienceLink& saved : links) {
+    if (saved.from < 0 || saved.from >= n || saved.to < 0 || saved.to >= n) {
+      throw std::invalid_argument("link " + std::to_string(saved.from) + " -> " + std::to_string(saved.to) +
+                                  " refers to no experience");
+    }
+    ExperienceLink l = saved;
+    const int id = static_cast<int>(links_.size());
+    l.next_out = experiences_[l.from].first_link_out;
+    l.next_in = experiences_[l.to].first_link_in;
+    experiences_[l.from].first_link_out = id;
+    experiences_[l.to].first_link_in = id;
+    links_.push_back(l);
+  }
+  current_ = -1;
+  last_view_ = -1;
+  since_current_ = {};
+  has_loop_ = false;
 }
 
 void ExperienceMap::Relax(int loops) {

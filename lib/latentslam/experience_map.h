@@ -58,6 +58,12 @@ class ExperienceMap {
   // `loops` passes of relaxation over every link (OpenRatSLAM's iterate).
   void Relax(int loops);
 
+  // Continues from a saved map (--load-map): its experiences (pose, view cell, pose-cell
+  // position) and links (from, to, distance, heading, facing). There is no current experience
+  // until the next frame; the saved experiences are found again through their view cells.
+  // Throws std::invalid_argument when a link or view cell refers outside the lists.
+  void Restore(const std::vector<Experience>& experiences, const std::vector<ExperienceLink>& links);
+
   const std::vector<Experience>& experiences() const { return experiences_; }
   const std::vector<ExperienceLink>& links() const { return links_; }
   int current() const { return current_; }

@@ -80,6 +80,7 @@ void ToRgb(const cv::Mat& src, cv::Mat& rgb) {
 
 void ClearExtras(Frame& f) {
   f.odometry.reset();
+  f.velocity.reset();
   f.action.clear();
   f.groundtruth.reset();
 }
@@ -351,6 +352,7 @@ std::vector<std::string> SplitCsv(const std::string& line) {
 }
 
 struct CsvOdometry {
+  bool velocity = false;            // rows are vx, vy, 0, vyaw (body frame) rather than poses
   std::vector<Eigen::Vector4f> poses;
   std::vector<double> timestamps;   // empty without a timestamp column
 };
@@ -380,7 +382,7 @@ CsvOdometry ReadOdometryCsv(const std::string& csv, size_t images, const std::st
   }
   if (header.empty()) {
     number = std::max(number, 1);
-    fail("", "no header row (expected columns x, y, yaw and optionally z, timestamp, frame)");
+    fail("", "no header row (expected columns x, y, yaw, or vx, vy, vyaw, and optionally z, timestamp, frame)");
   }
   for (std::string& h : header) {
     for (char& c : h) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -401,14 +403,18 @@ CsvOdometry ReadOdometryCsv(const std::string& csv, size_t images, const std::st
     if (i < 0) fail(", column " + name, "missing from the header (it names: " + names + ")");
     return i;
   };
-  const int cx = require("x"), cy = require("y"), cyaw = require("yaw");
-  const int cz = find("z"), cframe = find("frame");
+  CsvOdometry out;
+  // Absolute poses (x, y, yaw), or body-frame velocities (vx forward, vy left in m/s, vyaw in
+  // rad/s) when there is no x column but a vx one.
+  out.velocity = find("x") < 0 && find("vx") >= 0;
+  const int cx = require(out.velocity ? "vx" : "x"), cy = require(out.velocity ? "vy" : "y"),
+            cyaw = require(out.velocity ? "vyaw" : "yaw");
+  const int cz = out.velocity ? -1 : find("z"), cframe = find("frame");
   int ct = find("timestamp");
   const int ctime = find("time");
   if (ct >= 0 && ctime >= 0) fail(", column time", "both timestamp and time are given");
   if (ct < 0) ct = ctime;
 
-  CsvOdometry out;
   out.poses.reserve(images);
   double first_frame = 0;
   int last_line = number;
@@ -495,7 +501,12 @@ class ImageFolderSource final : public FrameSource {
     f.timestamp = odometry_.timestamps.empty() ? static_cast<double>(i) / rate_
                                                : odometry_.timestamps[i];
     ClearExtras(f);
-    if (!odometry_.poses.empty()) f.odometry = odometry_.poses[i];
+    f.velocity.reset();
+    if (!odometry_.poses.empty() && odometry_.velocity) {
+      f.velocity = Eigen::Vector3f(odometry_.poses[i][0], odometry_.poses[i][1], odometry_.poses[i][3]);
+    } else if (!odometry_.poses.empty()) {
+      f.odometry = odometry_.poses[i];
+    }
     return true;
   }
   double frame_rate_hz() const override { return rate_; }

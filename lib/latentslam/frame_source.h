@@ -19,6 +19,7 @@ struct Frame {
   double timestamp = 0;         // seconds
   cv::Mat rgb;                  // CV_8UC3, RGB order (not BGR), continuous
   std::optional<Eigen::Vector4f> odometry;     // absolute x, y, z, yaw estimate, when known
+  std::optional<Eigen::Vector3f> velocity;     // or body-frame velocity: forward, left (m/s), yaw rate (rad/s)
   std::vector<float> action;                   // the command at this frame (empty when unknown)
   std::optional<Eigen::VectorXf> groundtruth;  // x, y, z, yaw, ... when known
 };
@@ -49,7 +50,8 @@ std::unique_ptr<FrameSource> OpenVideoSource(const std::string& video,
 
 // The .png/.jpg/.jpeg files of a folder in natural name order (frame2 before frame10), all of
 // one size (DataError naming the file otherwise). `odometry_csv` ("" for none) gives each image
-// a pose: a header row naming the columns, at least x, y, yaw (optional z, timestamp or time,
+// a pose: a header row naming the columns, at least x, y, yaw, or instead vx, vy, vyaw for
+// body-frame velocities (m/s, m/s, rad/s; then frame.velocity is set) (optional z, timestamp or time,
 // frame; others are ignored), then one row per image. A `frame` column must count up by one
 // from its first value; timestamps must increase strictly and then set the frame rate (the
 // median interval), else timestamps are index / fps. A problem with the CSV is a DataError

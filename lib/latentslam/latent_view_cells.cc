@@ -16,6 +16,13 @@ void LatentViewCells::Reserve(int cells) {
   scores_.reserve(size_t(cells));
 }
 
+void LatentViewCells::Restore(const float* descriptor) {
+  Eigen::Map<const Eigen::VectorXf> d(descriptor, dim_);
+  const float norm = d.norm();
+  for (int k = 0; k < dim_; ++k) cells_.push_back(norm > 0 ? descriptor[k] / norm : descriptor[k]);
+  ++count_;
+}
+
 ViewCellMatch LatentViewCells::Observe(const FrameView& frame) {
   return ObserveDescriptor(provider_.Describe(frame));
 }

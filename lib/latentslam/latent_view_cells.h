@@ -25,6 +25,7 @@ class LatentViewCells : public ViewCells {
   int size() const override { return count_; }
   int descriptor_size() const override { return dim_; }
   const float* descriptor(int id) const override { return cells_.data() + size_t(id) * size_t(dim_); }
+  void Restore(const float* descriptor) override;
 
   // Pre-allocates room for `cells` cells.
   void Reserve(int cells);

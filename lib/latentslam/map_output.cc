@@ -135,7 +135,9 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   }
   for (int id = 0; id < vc.size(); ++id) {
     const float* d = vc.descriptor(id);
-    cells.push_back({{"id", id}, {"descriptor", std::vector<float>(d, d + vc.descriptor_size())}});
+    const PoseCellPosition& at = rt.pose_cells().view_cell_position(id);
+    cells.push_back({{"id", id}, {"pose_cell", {at.x, at.y, at.th}},
+                     {"descriptor", std::vector<float>(d, d + vc.descriptor_size())}});
   }
   const Json map = {{"format", "lslam-map"}, {"version", 1}, {"parameters", parameters_},
                     {"view_cells", {{"kind", rt.config().view_cells.kind}, {"descriptor_size", vc.descriptor_size()},

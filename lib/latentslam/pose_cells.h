@@ -56,6 +56,8 @@ class PoseCells {
   // View cells seen so far and where in the grid each was first seen.
   int view_cells() const { return static_cast<int>(views_.size()); }
   const PoseCellPosition& view_cell_position(int id) const { return views_[id].at; }
+  // Adds the next view cell as seen before (--load-map): where it belongs in the grid.
+  void RestoreViewCell(const PoseCellPosition& at) { views_.push_back({at, options_.view_decay, frame_}); }
 
  private:
   struct ViewCell {

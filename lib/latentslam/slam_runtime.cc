@@ -1,6 +1,10 @@
 #include "latentslam/slam_runtime.h"
 
 #include <chrono>
+#include <stdexcept>
+#include <string>
+
+#include "latentslam/errors.h"
 
 namespace lslam {
 namespace {
@@ -16,6 +20,24 @@ SlamRuntime::SlamRuntime(const RunConfig& config, std::unique_ptr<ViewCells> vie
       odometry_(config.odometry),
       pose_cells_(config.pose_cells),
       map_(config.experience_map, config.pose_cells) {}
+
+void SlamRuntime::Restore(const SavedMap& m) {
+  if (m.kind != config_.view_cells.kind) {
+    throw DataError(m.path + ": view_cells.kind: the map has " + m.kind + " view cells, this run uses " +
+                    config_.view_cells.kind);
+  }
+  if (m.descriptor_size != view_cells_->descriptor_size()) {
+    throw DataError(m.path + ": view_cells.descriptor_size: " + std::to_string(m.descriptor_size) +
+                    ", but this run's view cells have " + std::to_string(view_cells_->descriptor_size()) +
+                    " (another model or template size?)");
+  }
+  if (view_cells_->size() > 0) throw std::logic_error("SlamRuntime::Restore after the first frame");
+  for (int id = 0; id < m.view_cells(); ++id) {
+    view_cells_->Restore(m.descriptors.data() + size_t(id) * size_t(m.descriptor_size));
+    pose_cells_.RestoreViewCell(m.view_cell_poses[size_t(id)]);
+  }
+  map_.Restore(m.experiences, m.links);
+}
 
 FrameResult SlamRuntime::Step(const FrameView& frame, const Pose2& estimate) {
   return Run(frame, estimate, {});

@@ -8,6 +8,7 @@
 
 #include "latentslam/action_motion_model.h"
 #include "latentslam/experience_map.h"
+#include "latentslam/map_file.h"
 #include "latentslam/odometry_filter.h"
 #include "latentslam/pose_cells.h"
 #include "latentslam/run_config.h"
@@ -39,6 +40,11 @@ class SlamRuntime {
   // the frame's command (frame.prev_action), learnt from the good frames.
   FrameResult Step(const FrameView& frame, const Pose2& odometry_estimate);
   FrameResult StepWithMotion(const FrameView& frame, const Motion& motion);
+
+  // Continues from a saved map: its view cells, their places in the pose cells, experiences and
+  // links. Call before the first frame. Throws DataError when the map's view-cell kind or
+  // descriptor size differ from this runtime's.
+  void Restore(const SavedMap& map);
 
   const ViewCells& view_cells() const { return *view_cells_; }
   const PoseCells& pose_cells() const { return pose_cells_; }

@@ -25,6 +25,10 @@ class TemplateViewCells : public ViewCells {
   int size() const override { return count_; }
   int descriptor_size() const override { return static_cast<int>(cells_); }
   const float* descriptor(int id) const override { return cell(id); }
+  void Restore(const float* descriptor) override {
+    templates_.insert(templates_.end(), descriptor, descriptor + cells_);
+    ++count_;
+  }
   // Template `id` (template_height rows of template_width values), and the last frame's profile.
   const float* cell(int id) const { return templates_.data() + static_cast<size_t>(id) * cells_; }
   const std::vector<float>& profile() const { return profile_; }

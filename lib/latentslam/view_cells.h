@@ -35,6 +35,8 @@ class ViewCells {
   // Every cell's stored descriptor (for the map file): descriptor_size() floats.
   virtual int descriptor_size() const = 0;
   virtual const float* descriptor(int id) const = 0;
+  // Appends a cell with a stored descriptor (--load-map).
+  virtual void Restore(const float* descriptor) = 0;
 };
 
 }  // namespace lslam
