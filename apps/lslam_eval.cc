@@ -5,6 +5,7 @@
 #include "latentslam/errors.h"
 #include "latentslam/eval_config.h"
 #include "latentslam/flight.h"
+#include "latentslam/run_evaluation.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Evaluate lslam-run outputs against a flight's ground truth.", "lslam-eval"};
@@ -16,21 +17,33 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   app.add_option("--flight", flight_path, "the flight the runs mapped (with ground truth)")
       ->check(CLI::ExistingFile);
-  app.add_option("--out", out, "report folder: report.json, report.md, PNGs");
+  app.add_option("--out", out, "report folder: report.json, report.md, pr_curves.png, map_<run>.png");
 
   return lslam::app::Run(app, argc, argv, flags, [&] {
     const auto config = lslam::config::Load<lslam::EvalConfig>(flags.config, flags.sets);
-    if (!flight_path.empty()) {
-      const lslam::FlightReader flight(flight_path);
-      if (!flight.tracks().has_groundtruth()) {
-        throw lslam::DataError(flight_path + ": /groundtruth/pose: missing; evaluation needs it");
-      }
-      spdlog::info("{}", lslam::Summarize(flight));
+    if (flight_path.empty()) throw lslam::ConfigError("--flight: required (the flight with ground truth)");
+    const lslam::FlightReader flight(flight_path);
+    if (!flight.tracks().has_groundtruth()) {
+      throw lslam::DataError(flight_path + ": /groundtruth/pose: missing; evaluation needs it");
     }
+    spdlog::info("{}", lslam::Summarize(flight));
     if (flags.check) {
       lslam::app::PrintConfig(lslam::config::ToJson(config).dump(2));
       return lslam::kExitOk;
     }
-    throw std::runtime_error("evaluation is not implemented yet (issue #6); use --check");
+    if (runs.empty()) throw lslam::ConfigError("--run: give at least one lslam-run output folder");
+    if (out.empty()) throw lslam::ConfigError("--out: required (the report folder)");
+    std::vector<lslam::RunEvaluation> results;
+    for (const auto& r : runs) {
+      results.push_back(lslam::EvaluateRun(r, flight, config));
+      const auto& e = results.back();
+      spdlog::info("{} ({}): precision {:.3f}, recall {:.3f} at threshold {}, PR-AUC {:.3f}, {} far merges; map RMS "
+                   "{:.2f} m (raw odometry {:.2f} m)", e.name, e.kind, e.loops.precision, e.loops.recall, e.threshold,
+                   e.loops.pr_auc, e.loops.far_merges, e.map_rms, e.odometry_rms);
+    }
+    lslam::WriteReport(out, results, {{"flight", flight_path}, {"config", lslam::config::ToJson(config)}});
+    lslam::config::WriteResolved(out, lslam::config::ToJson(config));
+    spdlog::info("report: {}/report.md, {}/pr_curves.png", out, out);
+    return lslam::kExitOk;
   });
 }

@@ -16,6 +16,8 @@ add_library(latentslam_core SHARED
   latentslam/action_motion_model.cc
   latentslam/map_output.cc
   latentslam/map_file.cc
+  latentslam/loop_closure_metrics.cc
+  latentslam/run_evaluation.cc
 )
 add_library(latentslam::core ALIAS latentslam_core)
 set_target_properties(latentslam_core PROPERTIES EXPORT_NAME core OUTPUT_NAME latentslam_core

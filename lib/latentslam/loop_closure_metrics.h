@@ -1,0 +1,48 @@
+// Loop-closure precision and recall of a run against ground truth (lslam-eval).
+//
+// Each frame the runtime reports its nearest existing view cell and the distance to it. A frame
+// whose nearest cell was made within the last exclude_recent_s seconds is a local match (the same
+// place, seen on), counted apart. Otherwise, at threshold t, a frame with distance <= t is a
+// match; it is true when the ground-truth pose where that cell was made is within match_radius_m
+// and match_heading_deg of the frame's pose, false otherwise (a far merge when the two places are
+// more than far_merge_m apart). A frame is a revisit when an earlier pose, older than
+// exclude_recent_s, is within the same radius and heading: a place the run could have
+// recognised. Precision = true / matches; recall = true / revisits. Sweeping t over the logged
+// distances gives the whole precision-recall curve from one run.
+#pragma once
+
+#include <vector>
+
+#include "latentslam/eval_config.h"
+#include "latentslam/motion.h"
+
+namespace lslam {
+
+struct FrameObservation {
+  double timestamp = 0;
+  Pose2 groundtruth;
+  int view_cell = -1;       // the frame's cell
+  bool new_cell = false;
+  int best_cell = -1;       // nearest cell that existed before the frame (-1: none)
+  double distance = 0;      // to best_cell
+};
+
+struct PrPoint {
+  double threshold, precision, recall;
+};
+
+struct LoopClosureMetrics {
+  int frames = 0;
+  int revisits = 0;
+  int local_matches = 0;            // at the run's threshold
+  int matches = 0, true_matches = 0, false_matches = 0, far_merges = 0;  // at the run's threshold
+  double precision = 0, recall = 0;  // at the run's threshold (precision 1 with no match)
+  std::vector<PrPoint> curve;        // increasing threshold
+  double pr_auc = 0;                 // area under precision(recall), trapezoids from recall 0
+};
+
+// `threshold` is the run's own match threshold.
+LoopClosureMetrics EvaluateLoopClosures(const std::vector<FrameObservation>& frames, double threshold,
+                                        const EvalConfig& config);
+
+}  // namespace lslam

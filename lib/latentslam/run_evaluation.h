@@ -1,0 +1,38 @@
+// lslam-eval's work: one lslam-run output folder against the flight's ground truth (loop-closure
+// precision/recall and its curve, map and raw-odometry error after the best similarity
+// alignment, counts and latency), and the side-by-side report of several runs.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "latentslam/eval_config.h"
+#include "latentslam/flight.h"
+#include "latentslam/loop_closure_metrics.h"
+
+namespace lslam {
+
+struct RunEvaluation {
+  std::string name;            // the run folder's name
+  std::string kind;            // latent | template
+  double threshold = 0;
+  LoopClosureMetrics loops;
+  double map_rms = 0, map_max = 0, odometry_rms = 0, odometry_max = 0;
+  std::vector<Eigen::Vector2d> groundtruth, map_aligned;  // per frame, for the overlay
+  nlohmann::json summary;      // the run's summary.json (counts, latency)
+  nlohmann::json ToJson() const;
+};
+
+// Throws DataError naming the file when the run folder lacks a file or it does not fit the
+// flight (other frame count, frames outside the flight).
+RunEvaluation EvaluateRun(const std::filesystem::path& run_dir, const FlightReader& flight, const EvalConfig& config);
+
+// report.json, report.md, pr_curves.png and map_<name>.png in `out` (atomically each).
+void WriteReport(const std::filesystem::path& out, const std::vector<RunEvaluation>& runs,
+                 const nlohmann::json& context);
+
+}  // namespace lslam
