@@ -5,6 +5,8 @@
 #include "latentslam/errors.h"
 #include "latentslam/eval_config.h"
 #include "latentslam/flight.h"
+#include "latentslam/atomic_file.h"
+#include "latentslam/place_recognition.h"
 #include "latentslam/run_evaluation.h"
 
 int main(int argc, char** argv) {
@@ -18,8 +20,21 @@ int main(int argc, char** argv) {
   app.add_option("--flight", flight_path, "the flight the runs mapped (with ground truth)")
       ->check(CLI::ExistingFile);
   app.add_option("--out", out, "report folder: report.json, report.md, pr_curves.png, map_<run>.png");
+  auto* pr = app.add_subcommand("place-recognition", "score query-vs-reference matching (e.g. the corridor pair)");
+  std::string ref_run, query_run, truth, pr_out;
+  pr->add_option("--reference-run", ref_run, "lslam-run over the reference frames, threshold 0")->required()->check(CLI::ExistingDirectory);
+  pr->add_option("--query-run", query_run, "lslam-run over the queries with --load-map of the reference, every frame matched")
+      ->required()->check(CLI::ExistingDirectory);
+  pr->add_option("--ground-truth", truth, "CSV: query_index, space-separated reference indices")->required()->check(CLI::ExistingFile);
+  pr->add_option("--out", pr_out, "JSON file to write")->required();
 
   return lslam::app::Run(app, argc, argv, flags, [&] {
+    if (*pr) {
+      const auto r = lslam::EvaluatePlaceRecognition(ref_run, query_run, truth);
+      spdlog::info("{} queries: recall@1 {:.3f} ({} correct), PR-AUC {:.3f}", r.queries, r.recall_at_1, r.correct_at_1, r.pr_auc);
+      lslam::WriteFileAtomically(pr_out, r.ToJson().dump(2) + "\n");
+      return lslam::kExitOk;
+    }
     const auto config = lslam::config::Load<lslam::EvalConfig>(flags.config, flags.sets);
     if (flight_path.empty()) throw lslam::ConfigError("--flight: required (the flight with ground truth)");
     const lslam::FlightReader flight(flight_path);

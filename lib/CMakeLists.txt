@@ -18,6 +18,7 @@ add_library(latentslam_core SHARED
   latentslam/map_file.cc
   latentslam/loop_closure_metrics.cc
   latentslam/run_evaluation.cc
+  latentslam/place_recognition.cc
 )
 add_library(latentslam::core ALIAS latentslam_core)
 set_target_properties(latentslam_core PROPERTIES EXPORT_NAME core OUTPUT_NAME latentslam_core

@@ -1,0 +1,97 @@
+#include "latentslam/place_recognition.h"
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include "latentslam/errors.h"
+
+namespace lslam {
+using Json = nlohmann::json;
+
+Json PlaceRecognitionResult::ToJson() const {
+  Json c = Json::array();
+  for (const auto& p : curve) c.push_back({p.threshold, p.precision, p.recall});
+  return {{"queries", queries}, {"correct_at_1", correct_at_1}, {"recall_at_1", recall_at_1}, {"pr_auc", pr_auc},
+          {"pr_curve", c}};
+}
+
+PlaceRecognitionResult ScorePlaceRecognition(const std::vector<int>& best, const std::vector<double>& distance,
+                                             const std::vector<std::set<int>>& truth) {
+  PlaceRecognitionResult r;
+  r.queries = int(best.size());
+  std::vector<std::pair<double, bool>> scored;
+  for (size_t q = 0; q < best.size(); ++q) {
+    const bool ok = q < truth.size() && truth[q].count(best[q]) > 0;
+    r.correct_at_1 += ok;
+    if (best[q] >= 0) scored.emplace_back(distance[q], ok);
+  }
+  r.recall_at_1 = r.queries > 0 ? double(r.correct_at_1) / r.queries : 0;
+  std::sort(scored.begin(), scored.end());
+  int tp = 0, n = 0;
+  double last_recall = 0, last_precision = 1;
+  for (size_t k = 0; k < scored.size(); ++k) {
+    ++n;
+    tp += scored[k].second;
+    if (k + 1 < scored.size() && scored[k + 1].first == scored[k].first) continue;
+    const double precision = double(tp) / n, recall = double(tp) / r.queries;
+    r.pr_auc += (recall - last_recall) * 0.5 * (precision + last_precision);
+    r.curve.push_back({scored[k].first, precision, recall});
+    last_recall = recall, last_precision = precision;
+  }
+  return r;
+}
+
+namespace {
+
+std::vector<Json> ReadFrames(const std::filesystem::path& run) {
+  const auto path = run / "frames.jsonl";
+  std::ifstream in(path);
+  if (!in) throw DataError(path.string() + ": missing (not an lslam-run output folder?)");
+  std::vector<Json> rows;
+  int n = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++n;
+    Json j = Json::parse(line, nullptr, false);
+    if (j.is_discarded()) throw DataError(path.string() + ": line " + std::to_string(n) + ": not valid JSON");
+    rows.push_back(std::move(j));
+  }
+  return rows;
+}
+
+}  // namespace
+
+PlaceRecognitionResult EvaluatePlaceRecognition(const std::filesystem::path& reference_run,
+                                                const std::filesystem::path& query_run,
+                                                const std::filesystem::path& gt_csv) {
+  // Reference: which frame made each view cell.
+  std::vector<int> frame_of_cell;
+  for (const Json& row : ReadFrames(reference_run)) {
+    if (row.value("new_cell", false)) frame_of_cell.push_back(row.value("frame", -1));
+  }
+  std::vector<int> best;
+  std::vector<double> distance;
+  for (const Json& row : ReadFrames(query_run)) {
+    const int cell = row.value("best_cell", -1);
+    best.push_back(cell >= 0 && cell < int(frame_of_cell.size()) ? frame_of_cell[size_t(cell)] : -1);
+    distance.push_back(row["distance"].is_number() ? row["distance"].get<double>() : 1e300);
+  }
+  std::ifstream in(gt_csv);
+  if (!in) throw DataError(gt_csv.string() + ": cannot open ground truth");
+  std::vector<std::set<int>> truth(best.size());
+  std::string line;
+  std::getline(in, line);  // header
+  for (int n = 2; std::getline(in, line); ++n) {
+    std::istringstream s(line);
+    int q = -1;
+    char comma = 0;
+    if (!(s >> q >> comma) || comma != ',' || q < 0) {
+      throw DataError(gt_csv.string() + ": line " + std::to_string(n) + ": expected query_index,reference indices");
+    }
+    if (size_t(q) >= truth.size()) continue;  // queries the run did not reach
+    for (int ref = 0; s >> ref;) truth[size_t(q)].insert(ref);
+  }
+  return ScorePlaceRecognition(best, distance, truth);
+}
+
+}  // namespace lslam
