@@ -93,9 +93,8 @@ int main(int argc, char** argv) {
     lslam::MapOutput output(out, resolved);
     lslam::VisualOdometry visual_odometry(config.visual_odometry);
     lslam::Frame frame;
-    for (long long n = 0; n < first_frame && source->Next(frame); ++n) {
-    }
     std::vector<float> prev_action;
+    for (long long n = 0; n < first_frame && source->Next(frame); ++n) prev_action = frame.action;
     double last_timestamp = 0;
     const auto budget = std::chrono::duration<double>(1.0 / source->frame_rate_hz());
     auto deadline = std::chrono::steady_clock::now();

@@ -14,6 +14,24 @@ bool SamePlace(const Pose2& a, const Pose2& b, const EvalConfig& c) {
 
 }  // namespace
 
+double PrecisionRecallCurve(std::vector<std::pair<double, bool>> scored, int positives, std::vector<PrPoint>& curve) {
+  std::sort(scored.begin(), scored.end());
+  curve.clear();
+  int tp = 0, n = 0;
+  double auc = 0, last_recall = 0, last_precision = 1;
+  for (size_t k = 0; k < scored.size(); ++k) {
+    ++n;
+    tp += scored[k].second;
+    if (k + 1 < scored.size() && scored[k + 1].first == scored[k].first) continue;
+    const double precision = double(tp) / n, recall = positives > 0 ? double(tp) / positives : 0.0;
+    auc += (recall - last_recall) * 0.5 * (precision + last_precision);
+    curve.push_back({scored[k].first, precision, recall});
+    last_recall = recall;
+    last_precision = precision;
+  }
+  return auc;
+}
+
 LoopClosureMetrics EvaluateLoopClosures(const std::vector<FrameObservation>& f, double threshold,
                                         const EvalConfig& c) {
   LoopClosureMetrics m;
@@ -62,19 +80,9 @@ LoopClosureMetrics EvaluateLoopClosures(const std::vector<FrameObservation>& f, 
   m.precision = m.matches > 0 ? double(m.true_matches) / m.matches : 1.0;
   m.recall = m.revisits > 0 ? double(m.true_matches) / m.revisits : 0.0;
 
-  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.distance < b.distance; });
-  int tp = 0, fp = 0;
-  double last_recall = 0, last_precision = 1;
-  for (size_t k = 0; k < candidates.size(); ++k) {
-    candidates[k].correct ? ++tp : ++fp;
-    if (k + 1 < candidates.size() && candidates[k + 1].distance == candidates[k].distance) continue;  // ties together
-    const double precision = double(tp) / (tp + fp);
-    const double recall = m.revisits > 0 ? double(tp) / m.revisits : 0.0;
-    m.pr_auc += (recall - last_recall) * 0.5 * (precision + last_precision);
-    m.curve.push_back({candidates[k].distance, precision, recall});
-    last_recall = recall;
-    last_precision = precision;
-  }
+  std::vector<std::pair<double, bool>> scored;
+  for (const Candidate& k : candidates) scored.emplace_back(k.distance, k.correct);
+  m.pr_auc = PrecisionRecallCurve(std::move(scored), m.revisits, m.curve);
   return m;
 }
 

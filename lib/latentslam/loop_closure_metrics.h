@@ -11,6 +11,7 @@
 // distances gives the whole precision-recall curve from one run.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include "latentslam/eval_config.h"
@@ -40,6 +41,11 @@ struct LoopClosureMetrics {
   std::vector<PrPoint> curve;        // increasing threshold
   double pr_auc = 0;                 // area under precision(recall), trapezoids from recall 0
 };
+
+// The precision-recall curve of scored decisions (distance, correct), accepting those with
+// distance <= t for every t among the distances, recall over `positives`; returns the area under
+// it (trapezoids from recall 0, precision 1). Ties are accepted together.
+double PrecisionRecallCurve(std::vector<std::pair<double, bool>> scored, int positives, std::vector<PrPoint>& curve);
 
 // `threshold` is the run's own match threshold.
 LoopClosureMetrics EvaluateLoopClosures(const std::vector<FrameObservation>& frames, double threshold,

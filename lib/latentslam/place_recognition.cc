@@ -27,18 +27,7 @@ PlaceRecognitionResult ScorePlaceRecognition(const std::vector<int>& best, const
     if (best[q] >= 0) scored.emplace_back(distance[q], ok);
   }
   r.recall_at_1 = r.queries > 0 ? double(r.correct_at_1) / r.queries : 0;
-  std::sort(scored.begin(), scored.end());
-  int tp = 0, n = 0;
-  double last_recall = 0, last_precision = 1;
-  for (size_t k = 0; k < scored.size(); ++k) {
-    ++n;
-    tp += scored[k].second;
-    if (k + 1 < scored.size() && scored[k + 1].first == scored[k].first) continue;
-    const double precision = double(tp) / n, recall = double(tp) / r.queries;
-    r.pr_auc += (recall - last_recall) * 0.5 * (precision + last_precision);
-    r.curve.push_back({scored[k].first, precision, recall});
-    last_recall = recall, last_precision = precision;
-  }
+  r.pr_auc = PrecisionRecallCurve(std::move(scored), r.queries, r.curve);
   return r;
 }
 
