@@ -17,6 +17,7 @@ struct PosteriorFilter::Impl {
   std::optional<torch::jit::Method> step;
   c10::IValue initial, state;
   torch::Tensor action;     // [1, A], reused every frame
+  torch::Tensor input;      // [1, 3, S, S], reused every frame
   double pixel_mean = 0.5, pixel_std = 0.25;
   std::vector<float> mean;  // the last descriptor
 };
@@ -67,6 +68,7 @@ PosteriorFilter::PosteriorFilter(const std::string& path) : impl_(std::make_uniq
   }
   d.step = d.module.get_method("step");
   d.action = torch::zeros({1, d.info.action_size});
+  d.input = torch::zeros({1, 3, d.info.image_size, d.info.image_size});
   // Dry run: the model must take the metadata's input and give the metadata's latent size.
   try {
     torch::NoGradGuard no_grad;
@@ -114,12 +116,18 @@ void PosteriorFilter::Reset() { impl_->state = impl_->initial; }
 const float* PosteriorFilter::Describe(const FrameView& f) {
   Impl& d = *impl_;
   torch::NoGradGuard no_grad;
-  // The trainer's preprocessing: area resize, scale to [0, 1], normalise.
-  const auto rgb = torch::from_blob(const_cast<uint8_t*>(f.rgb), {1, f.height, f.width, 3}, torch::kUInt8);
-  const auto frame = torch::adaptive_avg_pool2d(rgb.permute({0, 3, 1, 2}).to(torch::kFloat32).div_(255.0),
-                                                {d.info.image_size, d.info.image_size})
-                         .sub_(d.pixel_mean)
-                         .div_(d.pixel_std);
+  // The trainer's preprocessing: area resize, scale to [0, 1], normalise, into the preallocated
+  // input; (x / 255 - mean) / std as one multiply and one subtract.
+  const int64_t side = d.info.image_size;
+  const auto rgb = torch::from_blob(const_cast<uint8_t*>(f.rgb), {1, f.height, f.width, 3}, torch::kUInt8)
+                       .permute({0, 3, 1, 2});
+  if (f.width == side && f.height == side) {
+    d.input.copy_(rgb);
+  } else {
+    at::adaptive_avg_pool2d_out(d.input, rgb.to(torch::kFloat32), {side, side});
+  }
+  d.input.mul_(1.0 / (255.0 * d.pixel_std)).sub_(d.pixel_mean / d.pixel_std);
+  const torch::Tensor& frame = d.input;
   if (f.prev_action != nullptr && f.action_size == d.info.action_size) {
     std::memcpy(d.action.data_ptr<float>(), f.prev_action, sizeof(float) * size_t(f.action_size));
   } else {

@@ -145,6 +145,9 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume) {
   if (val_batches.empty()) throw ConfigError("validation flights shorter than train.sequence_length");
 
   StateSpaceModel model(c.model);
+  int64_t parameters = 0;
+  for (const auto& p : model->parameters()) parameters += p.numel();
+  spdlog::info("model: {} parameters", parameters);
   const auto& o = c.train.optimizer;
   torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(o.lr)
                                                         .betas({o.beta1, o.beta2})

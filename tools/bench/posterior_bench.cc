@@ -1,0 +1,31 @@
+// The onboard posterior step through lslam-run's PosteriorFilter (frozen, optimised for
+// inference): preprocessing a frame (area resize to 64x64, normalise), the LSTM + posterior step,
+// and copying the mean out. Args: frame width (height 3/4 of it), libtorch threads.
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "latentslam/infer/posterior_filter.h"
+#include "latentslam/infer/torch_threads.h"
+
+namespace lslam::infer {
+namespace {
+
+void BM_PosteriorDescribe(benchmark::State& state) {
+  SetTorchThreads(int(state.range(1)));
+  PosteriorFilter filter(DefaultModelPath());
+  const int w = int(state.range(0)), h = w * 3 / 4;
+  std::vector<uint8_t> rgb(size_t(w) * size_t(h) * 3);
+  for (size_t i = 0; i < rgb.size(); ++i) rgb[i] = uint8_t((i * 2654435761u) >> 13);
+  const float action[4] = {0.1f, -0.2f, 0.0f, 0.5f};
+  const FrameView view{rgb.data(), w, h, action, 4};
+  for (auto _ : state) benchmark::DoNotOptimize(filter.Describe(view));
+  state.SetItemsProcessed(int64_t(state.iterations()));
+}
+BENCHMARK(BM_PosteriorDescribe)->Args({64, 1})->Args({160, 1})->Args({160, 2})->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+
+}  // namespace
+}  // namespace lslam::infer
+
+BENCHMARK_MAIN();

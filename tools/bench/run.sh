@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Runs the benchmarks side by side with their alternatives and writes JSON results and a Markdown
+# summary into OUT (default bench-output/). Build first (tools/build.sh). About 3 minutes here.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/../.." && pwd)
+build=${LSLAM_BUILD_DIR:-$root/build}
+out=$(realpath -m "${1:-$root/bench-output}")
+python=/usr/bin/python3   # Debian's, with python3-torch
+mkdir -p "$out"
+model=$root/data/models/lab-quick/model.pt
+
+for b in render_bench view_cells_bench posterior_bench; do
+  "$build/tools/bench/$b" --benchmark_out="$out/$b.json" --benchmark_out_format=json >/dev/null
+done
+# Training throughput, same model, batch 32 x 10, 1 and 2 threads: C++ trainer vs Python reference.
+for i in 1 2; do
+  [ -f "$out/lab-train-$i.h5" ] || "$build/apps/lslam-synth" --log-level warn --preset lab-train-$i --out "$out/lab-train-$i.h5"
+done
+for t in 1 2; do
+  rm -rf "$out/train-$t"
+  "$build/apps/lslam-train" --log-level warn --threads $t --data "$out"/lab-train-{1,2}.h5 --out "$out/train-$t" \
+    --set train.max_steps=10 --set train.log_every=5 --set train.observation_std=0.5
+  tail -n 2 "$out/train-$t/metrics.jsonl" | head -n 1 > "$out/cpp_train_$t.json"
+  "$python" "$root/tools/bench/python_reference.py" $t "$model" > "$out/python_reference_$t.json"
+done
+
+num() { grep -o "\"$2\": *[0-9.e+-]*" "$1" | head -n 1 | sed 's/.*: *//'; }
+bench() { grep -A12 "\"name\": \"$2\"" "$1" | grep -o '"real_time": *[0-9.e+-]*' | head -n 1 | sed 's/.*: *//'; }
+{
+  echo "| measure | C++ | alternative |"
+  echo "|---|---|---|"
+  for t in 1 2; do
+    echo "| training frames/s, $t thread(s) | $(num "$out/cpp_train_$t.json" frames_per_s) | Python reference $(num "$out/python_reference_$t.json" train_frames_per_s) |"
+  done
+  echo "| posterior step ms (160x120 frame incl. preprocessing, 1 thread) | $(bench "$out/posterior_bench.json" "BM_PosteriorDescribe/160/1/min_time:2.000") | Python jit $(num "$out/python_reference_1.json" jit_step_ms_p50), optimised $(num "$out/python_reference_1.json" jit_optimized_step_ms_p50), eager $(num "$out/python_reference_1.json" eager_step_ms_p50) (64x64 input, no preprocessing) |"
+  echo "| render ms per 160x120 frame | $(bench "$out/render_bench.json" "BM_RenderLabTest/160/min_time:3.000") | |"
+  echo "| latent match ms at 1e6 cells | $(bench "$out/view_cells_bench.json" "BM_LatentMatch/1000000") | |"
+  echo
+  echo "Parameters: Python reference $(num "$out/python_reference_1.json" parameters)."
+} > "$out/summary.md"
+cat "$out/summary.md"
