@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs the benchmarks side by side with their alternatives and writes JSON results and a Markdown
-# summary into OUT (default bench-output/). Build first (tools/build.sh). About 3 minutes here.
+# summary into OUT (default bench-output/). Build first (tools/build.sh). About 5 minutes here.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${LSLAM_BUILD_DIR:-$root/build}
@@ -9,7 +9,7 @@ python=/usr/bin/python3   # Debian's, with python3-torch
 mkdir -p "$out"
 model=$root/data/models/lab-quick/model.pt
 
-for b in render_bench view_cells_bench posterior_bench; do
+for b in render_bench view_cells_bench posterior_bench slam_core_bench; do
   "$build/tools/bench/$b" --benchmark_out="$out/$b.json" --benchmark_out_format=json >/dev/null
 done
 # Training throughput, same model, batch 32 x 10, 1 and 2 threads: C++ trainer vs Python reference.
@@ -24,6 +24,18 @@ for t in 1 2; do
   "$python" "$root/tools/bench/python_reference.py" $t "$model" > "$out/python_reference_$t.json"
 done
 
+# Peak memory: lslam-run over a 10,000-frame flight (and over its first 1,000 frames, to see what
+# grows with frames), and training at the default batch on two lab flights.
+[ -f "$out/long.h5" ] || "$build/apps/lslam-synth" --log-level warn --preset lab-test --set frames=10000 --out "$out/long.h5"
+rss() { /usr/bin/time -f %M "$@" 2>&1 >/dev/null | tail -n 1; }
+rm -rf "$out/long-run" "$out/long-run-1k" "$out/rss-train"
+rss_run=$(rss "$build/apps/lslam-run" --log-level off --flight "$out/long.h5" --out "$out/long-run")
+rss_run_1k=$(rss "$build/apps/lslam-run" --log-level off --max-frames 1000 --flight "$out/long.h5" --out "$out/long-run-1k")
+rss_train=$(rss "$build/apps/lslam-train" --log-level off --threads 2 --data "$out"/lab-train-{1,2}.h5 --out "$out/rss-train" \
+  --set train.max_steps=3)
+printf '{"lslam_run_10000_frames_kib": %s, "lslam_run_1000_frames_kib": %s, "lslam_train_2_flights_kib": %s}\n' \
+  "$rss_run" "$rss_run_1k" "$rss_train" > "$out/memory.json"
+
 num() { grep -o "\"$2\": *[0-9.e+-]*" "$1" | head -n 1 | sed 's/.*: *//'; }
 bench() { grep -A12 "\"name\": \"$2\"" "$1" | grep -o '"real_time": *[0-9.e+-]*' | head -n 1 | sed 's/.*: *//'; }
 {
@@ -35,6 +47,10 @@ bench() { grep -A12 "\"name\": \"$2\"" "$1" | grep -o '"real_time": *[0-9.e+-]*'
   echo "| posterior step ms (160x120 frame incl. preprocessing, 1 thread) | $(bench "$out/posterior_bench.json" "BM_PosteriorDescribe/160/1/min_time:2.000") | Python jit $(num "$out/python_reference_1.json" jit_step_ms_p50), optimised $(num "$out/python_reference_1.json" jit_optimized_step_ms_p50), eager $(num "$out/python_reference_1.json" eager_step_ms_p50) (64x64 input, no preprocessing) |"
   echo "| render ms per 160x120 frame | $(bench "$out/render_bench.json" "BM_RenderLabTest/160/min_time:3.000") | |"
   echo "| latent match ms at 1e6 cells | $(bench "$out/view_cells_bench.json" "BM_LatentMatch/1000000") | |"
+  echo "| pose-cell step ms, 21x21x36 | $(bench "$out/slam_core_bench.json" "BM_PoseCellsStep/21") | |"
+  echo "| relaxation ms per iteration, 1e5 experiences | $(bench "$out/slam_core_bench.json" "BM_ExperienceMapRelax/100000") | |"
+  echo "| peak RSS KiB, lslam-run 10,000 / 1,000 frames | $rss_run / $rss_run_1k | |"
+  echo "| peak RSS KiB, lslam-train default batch, 2 flights | $rss_train | |"
   echo
   echo "Parameters: Python reference $(num "$out/python_reference_1.json" parameters)."
 } > "$out/summary.md"

@@ -1,0 +1,56 @@
+// The SLAM core's per-frame costs against their sizes: one pose-cell step (attractor dynamics,
+// path integration, a view cell's injection) against the grid size, and one experience-map
+// relaxation iteration against the number of experiences.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "latentslam/experience_map.h"
+#include "latentslam/pose_cells.h"
+#include "latentslam/random.h"
+
+namespace lslam {
+namespace {
+
+// A drone-like stream: 0.08 m forward and a little turn per frame, a known view cell every few
+// frames (so energy is injected somewhere), new ones otherwise.
+void BM_PoseCellsStep(benchmark::State& state) {
+  PoseCellOptions o;
+  o.dim_xy = int(state.range(0));
+  PoseCells cells(o);
+  Random rng(3);
+  int next_cell = 0;
+  int64_t frame = 0;
+  for (auto _ : state) {
+    const int view = (frame % 5 == 0 && next_cell > 20) ? rng.Int(0, next_cell - 15) : next_cell++;
+    benchmark::DoNotOptimize(cells.Step(view, Motion{0.08, 0.0, 0.02 * std::sin(0.01 * double(frame))}));
+    ++frame;
+  }
+  state.SetLabel(std::to_string(o.dim_xy) + "x" + std::to_string(o.dim_xy) + "x" + std::to_string(o.dim_th));
+}
+BENCHMARK(BM_PoseCellsStep)->Arg(11)->Arg(21)->Arg(31)->Arg(41)->Unit(benchmark::kMillisecond);
+
+// A chain of experiences 0.5 m apart with a loop link back every 100: one relaxation iteration.
+void BM_ExperienceMapRelax(benchmark::State& state) {
+  const int n = int(state.range(0));
+  std::vector<Experience> exps(static_cast<size_t>(n));
+  std::vector<ExperienceLink> links;
+  for (int i = 0; i < n; ++i) {
+    exps[size_t(i)].view_cell = i;
+    exps[size_t(i)].pose = {0.5 * i + 0.01 * (i % 7), 0.02 * (i % 5), 0.0};
+    if (i > 0) links.push_back({i - 1, i, 0.5, 0.0, 0.0, -1, -1});
+    if (i >= 100 && i % 100 == 0) links.push_back({i, i - 100, 50.0, 3.14159, 0.0, -1, -1});
+  }
+  ExperienceMap map(ExperienceMapOptions{}, PoseCellOptions{});
+  map.Restore(exps, links);
+  for (auto _ : state) map.Relax(1);
+  state.counters["us_per_experience"] =
+      benchmark::Counter(double(n) * 1e-6, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["links"] = double(links.size());
+}
+BENCHMARK(BM_ExperienceMapRelax)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace lslam
+
+BENCHMARK_MAIN();
