@@ -92,7 +92,9 @@ PosteriorFilter::PosteriorFilter(const std::string& path) : impl_(std::make_uniq
     torch::jit::Module frozen =
         torch::jit::freeze(d.module, std::vector<std::string>{"forward", "step", "initial_state"});
     d.module = torch::jit::optimize_for_inference(frozen, {"step"});
-    d.step = d.module.get_method("step");
+    // forward (= step) is the method libtorch's C++ freeze also runs its frozen-graph
+    // optimisations on, so the filter calls it.
+    d.step = d.module.get_method("forward");
   } catch (const c10::Error& e) {
     d.step = d.module.get_method("step");
   }
