@@ -42,10 +42,7 @@ int main(int argc, char** argv) {
     for (const auto& path : config.data.flights) {  // validate every input before any output
       const lslam::FlightReader flight(path);
       spdlog::info("{}", lslam::Summarize(flight));
-      if (flight.tracks().actions.cols() != config.model.action_size) {
-        throw lslam::DataError(path + ": /action: has " + std::to_string(flight.tracks().actions.cols()) +
-                               " columns but model.action_size is " + std::to_string(config.model.action_size));
-      }
+      lslam::train::CheckFlightActions(flight, config.model);
     }
     spdlog::info("libtorch intra-op threads: {}", lslam::infer::TorchThreads());
     if (flags.check) {

@@ -15,6 +15,7 @@ add_library(latentslam_core SHARED
   latentslam/alignment.cc
   latentslam/action_motion_model.cc
   latentslam/map_output.cc
+  latentslam/png_file.cc
   latentslam/map_file.cc
   latentslam/loop_closure_metrics.cc
   latentslam/run_evaluation.cc

@@ -1,6 +1,5 @@
 #include "latentslam/map_output.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -8,6 +7,7 @@
 
 #include "latentslam/alignment.h"
 #include "latentslam/atomic_file.h"
+#include "latentslam/png_file.h"
 
 namespace lslam {
 namespace fs = std::filesystem;
@@ -193,9 +193,7 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   cv::putText(img, cv::format("%zu experiences, %zu links, %d loop closures, %d view cells", em.experiences().size(),
                               em.links().size(), loop_closures_, vc.size()),
               {6, panel + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  std::vector<uint8_t> png;
-  cv::imencode(".png", img, png);
-  WriteFileAtomically(dir_ / "map.png", std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  WritePngAtomically(dir_ / "map.png", img);
 
   // The streamed files last: complete, then renamed into place.
   std::fclose(frames_);

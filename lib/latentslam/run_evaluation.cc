@@ -1,6 +1,5 @@
 #include "latentslam/run_evaluation.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <fstream>
@@ -8,6 +7,7 @@
 
 #include "latentslam/alignment.h"
 #include "latentslam/atomic_file.h"
+#include "latentslam/png_file.h"
 #include "latentslam/errors.h"
 
 namespace lslam {
@@ -24,11 +24,6 @@ Json ReadJsonFile(const fs::path& p) {
   return j;
 }
 
-void WritePng(const fs::path& p, const cv::Mat& img) {
-  std::vector<uint8_t> png;
-  cv::imencode(".png", img, png);
-  WriteFileAtomically(p, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
-}
 
 }  // namespace
 
@@ -168,7 +163,7 @@ void WriteReport(const fs::path& out, const std::vector<RunEvaluation>& runs, co
   cv::putText(pr, "precision", {2, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(pr, "circles: the run's own threshold", {m + 10, h - m - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(90, 90, 90), 1, cv::LINE_AA);
-  WritePng(out / "pr_curves.png", pr);
+  WritePngAtomically(out / "pr_curves.png", pr);
 
   // Each map, aligned, over the ground truth.
   for (const auto& r : runs) {
@@ -185,7 +180,7 @@ void WriteReport(const fs::path& out, const std::vector<RunEvaluation>& runs, co
     for (size_t i = 1; i < r.map_aligned.size(); ++i) cv::line(img, q(r.map_aligned[i - 1]), q(r.map_aligned[i]), cv::Scalar(200, 90, 30), 1, cv::LINE_AA);
     cv::putText(img, cv::format("%s: ground truth (green), map aligned (blue), RMS %.2f m", r.name.c_str(), r.map_rms), {6, 18},
                 cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    WritePng(out / ("map_" + r.name + ".png"), img);
+    WritePngAtomically(out / ("map_" + r.name + ".png"), img);
   }
 }
 

@@ -16,11 +16,8 @@ torch::Tensor PreprocessFrames(const torch::Tensor& rgb_bhwc, const ModelOptions
 
 FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& m) {
   const FlightReader flight(path);
+  CheckFlightActions(flight, m);
   const auto& tracks = flight.tracks();
-  if (tracks.actions.cols() != m.action_size) {
-    throw DataError(path + ": /action: has " + std::to_string(tracks.actions.cols()) +
-                    " columns but model.action_size is " + std::to_string(m.action_size));
-  }
   const int64_t n = int64_t(flight.size());
   FlightFrames out;
   out.path = path;

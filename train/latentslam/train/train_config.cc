@@ -18,6 +18,14 @@ void CheckTrainConfig(const TrainConfig& c, const std::string& origin) {
   }
 }
 
+void CheckFlightActions(const FlightReader& flight, const ModelOptions& m) {
+  const auto columns = flight.tracks().actions.cols();
+  if (columns != m.action_size) {
+    throw DataError(flight.path().string() + ": /action: has " + std::to_string(columns) +
+                    " columns but model.action_size is " + std::to_string(m.action_size));
+  }
+}
+
 TrainConfig LoadTrainConfig(const std::string& file, const std::vector<std::string>& sets) {
   const config::Document doc = config::LoadDocument(file, sets);
   TrainConfig c = config::Parse<TrainConfig>(doc);

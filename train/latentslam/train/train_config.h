@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "latentslam/config.h"
+#include "latentslam/flight.h"
 
 namespace lslam::train {
 
@@ -118,6 +119,9 @@ void Describe(V& v, TrainConfig& c) {
 // layers (its last stage makes the RGB output). Throws ConfigError naming the key path and
 // `origin`.
 void CheckTrainConfig(const TrainConfig& c, const std::string& origin);
+
+// Throws DataError "<file>: /action: has N columns but model.action_size is M" on a mismatch.
+void CheckFlightActions(const FlightReader& flight, const ModelOptions& model);
 
 // Load + Parse + CheckTrainConfig.
 TrainConfig LoadTrainConfig(const std::string& file, const std::vector<std::string>& sets);

@@ -1,23 +1,13 @@
 #include "latentslam/train/training_plots.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
 
-#include "latentslam/atomic_file.h"
+#include "latentslam/png_file.h"
 
 namespace lslam::train {
-namespace {
-
-void WritePng(const std::filesystem::path& png, const cv::Mat& img) {
-  std::vector<uint8_t> bytes;
-  cv::imencode(".png", img, bytes);
-  WriteFileAtomically(png, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-}
-
-}  // namespace
 
 void WriteLossCurves(const std::filesystem::path& png, const std::vector<CurvePoint>& train,
                      const std::vector<CurvePoint>& validation) {
@@ -57,7 +47,7 @@ void WriteLossCurves(const std::filesystem::path& png, const std::vector<CurvePo
               cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img, cv::format("step (0 ... %.0f)", x_max), {w / 2 - 60, h - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  WritePng(png, img);
+  WritePngAtomically(png, img);
 }
 
 void WriteReconstructions(const std::filesystem::path& png, const torch::Tensor& frames,
@@ -90,7 +80,7 @@ void WriteReconstructions(const std::filesystem::path& png, const torch::Tensor&
   }
   cv::putText(img, cv::format("open-loop prediction after %d observed steps (red line)", observed), {4, 14},
               cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  WritePng(png, img);
+  WritePngAtomically(png, img);
 }
 
 }  // namespace lslam::train

@@ -1,23 +1,13 @@
 #include "latentslam/synth/preview.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <stdexcept>
 #include <string>
 
-#include "latentslam/atomic_file.h"
+#include "latentslam/png_file.h"
 
 namespace lslam::synth {
-namespace {
-
-void WritePng(const std::filesystem::path& png, const cv::Mat& bgr) {
-  std::vector<uint8_t> bytes;
-  if (!cv::imencode(".png", bgr, bytes)) throw std::runtime_error(png.string() + ": PNG encoding failed");
-  WriteFileAtomically(png, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-}
-
-}  // namespace
 
 void WriteContactSheet(const std::filesystem::path& png, const std::vector<SampledFrame>& frames,
                        int width, int height) {
@@ -36,7 +26,7 @@ void WriteContactSheet(const std::filesystem::path& png, const std::vector<Sampl
     cv::putText(sheet, std::to_string(frames[i].index), {x + 4, y + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
                 cv::Scalar(0, 255, 255), 1, cv::LINE_AA);
   }
-  WritePng(png, sheet);
+  WritePngAtomically(png, sheet);
 }
 
 void WritePlan(const std::filesystem::path& png, const Scene& scene,
@@ -75,7 +65,7 @@ void WritePlan(const std::filesystem::path& png, const Scene& scene,
   if (!groundtruth.empty()) cv::circle(img, px(groundtruth.front()), 5, cv::Scalar(0, 0, 0), 2);
   cv::putText(img, "ground truth", {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(40, 160, 40), 1, cv::LINE_AA);
   cv::putText(img, "odometry (from take-off)", {8, 36}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(40, 40, 220), 1, cv::LINE_AA);
-  WritePng(png, img);
+  WritePngAtomically(png, img);
 }
 
 }  // namespace lslam::synth
