@@ -38,6 +38,9 @@ struct OptimizerOptions {
 
 struct TrainOptions {
   int epochs = 500;
+  // Early stop: end when the validation free energy has not improved on its best for this many
+  // epochs (0: run every epoch).
+  int patience = 0;
   long long max_steps = 0;             // 0: run all epochs
   int batch_size = 32;
   int sequence_length = 10;
@@ -89,6 +92,7 @@ void Describe(V& v, OptimizerOptions& o) {
 template <class V>
 void Describe(V& v, TrainOptions& o) {
   v("epochs", o.epochs, config::AtLeast(1));
+  v("patience", o.patience, config::AtLeast(0));
   v("max_steps", o.max_steps, config::AtLeast(0));
   v("batch_size", o.batch_size, config::AtLeast(1));
   v("sequence_length", o.sequence_length, config::AtLeast(2));

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 #include <future>
+#include <limits>
 
 #include "latentslam/atomic_file.h"
 #include "latentslam/errors.h"
@@ -203,7 +204,20 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume) {
   };
   if (!resume) validate();  // the untrained model's, so a run shows how far it got
 
-  while (progress.step < total_steps) {
+  // Epochs since the best validation free energy (from the metrics, so it survives a resume).
+  const auto epochs_since_best = [&] {
+    double best = std::numeric_limits<double>::infinity();
+    int since = 0;
+    for (const auto& row : metrics.rows()) {
+      if (!row.contains("val_free_energy")) continue;
+      const double v = row["val_free_energy"].get<double>();
+      since = v < best ? 0 : since + 1;
+      best = std::min(best, v);
+    }
+    return since;
+  };
+  const auto stop_early = [&] { return c.train.patience > 0 && epochs_since_best() >= c.train.patience; };
+  while (progress.step < total_steps && !stop_early()) {
     sampler.StartEpoch(int(progress.epoch));
     std::future<Batch> next;
     const auto fetch = [&](int64_t i) { return std::async(std::launch::async, [&sampler, i] { return sampler.Get(size_t(i)); }); };
@@ -262,6 +276,10 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume) {
     checkpoint();
   }
   if (progress.batch > 0) validate();  // stopped by train.max_steps inside an epoch
+  if (stop_early()) {
+    spdlog::info("early stop at epoch {}: validation free energy has not improved for {} epochs", progress.epoch,
+                 c.train.patience);
+  }
 
   // The end: model.pt and the pictures.
   summary.model = run_dir / "model.pt";
