@@ -11,6 +11,7 @@ endforeach()
 target_link_libraries(lslam-train PRIVATE latentslam_train latentslam_infer)
 target_link_libraries(lslam-run PRIVATE latentslam_infer)
 target_link_libraries(lslam-synth PRIVATE latentslam_synth)
+target_link_libraries(lslam-eval PRIVATE latentslam_eval)
 set_target_properties(lslam-train lslam-run lslam-synth lslam-eval PROPERTIES
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS lslam-train lslam-run lslam-synth lslam-eval RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

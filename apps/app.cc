@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <iostream>
 
-#include "latentslam/errors.h"
+#include "latentslam/util/errors.h"
 
 namespace lslam::app {
 
@@ -29,7 +29,7 @@ void AddCommonFlags(CLI::App& app, CommonFlags& flags, int default_threads) {
                "validate the config and every input, print the resolved config, write nothing");
 }
 
-int Run(CLI::App& app, int argc, char** argv, const CommonFlags& flags,
+int Main(CLI::App& app, int argc, char** argv, const CommonFlags& flags,
         const std::function<int()>& body) {
   const std::string name = app.get_name();
   try {

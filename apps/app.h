@@ -25,7 +25,7 @@ void AddCommonFlags(CLI::App& app, CommonFlags& flags, int default_threads);
 // Parses the command line, sets up logging, runs `body` and maps what it throws to an exit code:
 // 0 ok, 2 usage or config error, 3 bad input data, 1 anything else. Messages go to stderr as one
 // line "<app>: error: <message>".
-int Run(CLI::App& app, int argc, char** argv, const CommonFlags& flags,
+int Main(CLI::App& app, int argc, char** argv, const CommonFlags& flags,
         const std::function<int()>& body);
 
 // Prints the resolved config (JSON) on stdout; used by --check.

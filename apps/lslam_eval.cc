@@ -2,12 +2,12 @@
 #include <spdlog/spdlog.h>
 
 #include "app.h"
-#include "latentslam/errors.h"
-#include "latentslam/eval_config.h"
-#include "latentslam/flight.h"
-#include "latentslam/atomic_file.h"
-#include "latentslam/place_recognition.h"
-#include "latentslam/run_evaluation.h"
+#include "latentslam/util/errors.h"
+#include "latentslam/eval/eval_options.h"
+#include "latentslam/io/flight.h"
+#include "latentslam/util/atomic_file.h"
+#include "latentslam/eval/place_recognition.h"
+#include "latentslam/eval/report.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Evaluate lslam-run outputs against a flight's ground truth.", "lslam-eval"};
@@ -28,14 +28,14 @@ int main(int argc, char** argv) {
   pr->add_option("--ground-truth", truth, "CSV: query_index, space-separated reference indices")->required()->check(CLI::ExistingFile);
   pr->add_option("--out", pr_out, "JSON file to write")->required();
 
-  return lslam::app::Run(app, argc, argv, flags, [&] {
+  return lslam::app::Main(app, argc, argv, flags, [&] {
     if (*pr) {
       const auto r = lslam::EvaluatePlaceRecognition(ref_run, query_run, truth);
       spdlog::info("{} queries: recall@1 {:.3f} ({} correct), PR-AUC {:.3f}", r.queries, r.recall_at_1, r.correct_at_1, r.pr_auc);
       lslam::WriteFileAtomically(pr_out, r.ToJson().dump(2) + "\n");
       return lslam::kExitOk;
     }
-    const auto config = lslam::config::Load<lslam::EvalConfig>(flags.config, flags.sets);
+    const auto config = lslam::config::Load<lslam::EvalOptions>(flags.config, flags.sets);
     if (flight_path.empty()) throw lslam::ConfigError("--flight: required (the flight with ground truth)");
     const lslam::FlightReader flight(flight_path);
     if (!flight.tracks().has_groundtruth()) {
@@ -48,9 +48,9 @@ int main(int argc, char** argv) {
     }
     if (runs.empty()) throw lslam::ConfigError("--run: give at least one lslam-run output folder");
     if (out.empty()) throw lslam::ConfigError("--out: required (the report folder)");
-    std::vector<lslam::RunEvaluation> results;
+    std::vector<lslam::MapEvaluation> results;
     for (const auto& r : runs) {
-      results.push_back(lslam::EvaluateRun(r, flight, config));
+      results.push_back(lslam::EvaluateMap(r, flight, config));
       const auto& e = results.back();
       spdlog::info("{} ({}): precision {:.3f}, recall {:.3f} at threshold {}, PR-AUC {:.3f}, {} far merges; map RMS "
                    "{:.2f} m (raw odometry {:.2f} m)", e.name, e.kind, e.loops.precision, e.loops.recall, e.threshold,

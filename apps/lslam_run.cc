@@ -2,21 +2,20 @@
 // experience map, built from a flight, a video, an image folder or a live camera.
 #include <spdlog/spdlog.h>
 
-#include <chrono>
-#include <thread>
-
 #include "app.h"
-#include "latentslam/errors.h"
-#include "latentslam/frame_source.h"
+#include "latentslam/util/errors.h"
+#include "latentslam/io/capture_source.h"
+#include "latentslam/io/flight_source.h"
+#include "latentslam/io/image_folder_source.h"
 #include "latentslam/infer/posterior_filter.h"
 #include "latentslam/infer/torch_threads.h"
-#include "latentslam/latent_view_cells.h"
-#include "latentslam/map_file.h"
-#include "latentslam/map_output.h"
-#include "latentslam/run_config.h"
-#include "latentslam/slam_runtime.h"
-#include "latentslam/template_view_cells.h"
-#include "latentslam/visual_odometry.h"
+#include "latentslam/slam/latent_view_cells.h"
+#include "latentslam/io/map_file.h"
+#include "latentslam/io/map_output.h"
+#include "latentslam/slam/slam_config.h"
+#include "latentslam/slam/frame_loop.h"
+#include "latentslam/slam/slam_runtime.h"
+#include "latentslam/slam/template_view_cells.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Build a topological map from a flight, video or camera with learned view cells.",
@@ -47,11 +46,11 @@ int main(int argc, char** argv) {
   app.add_option("--first-frame", first_frame, "skip the source's frames before this one")->check(CLI::NonNegativeNumber);
   app.add_option("--load-map", load_map, "continue from a saved map.json (relocalising in it)")->check(CLI::ExistingFile);
 
-  return lslam::app::Run(app, argc, argv, flags, [&] {
+  return lslam::app::Main(app, argc, argv, flags, [&] {
     std::vector<std::string> sets = flags.sets;
     if (!view_cells.empty()) sets.push_back("view_cells.kind=" + view_cells);
     const auto doc = lslam::config::LoadDocument(flags.config, sets);
-    const auto config = lslam::config::Parse<lslam::RunConfig>(doc);
+    const auto config = lslam::config::Parse<lslam::SlamConfig>(doc);
     lslam::infer::SetTorchThreads(flags.threads);
 
     // Every input is opened and checked before anything is written.
@@ -61,22 +60,22 @@ int main(int argc, char** argv) {
         : !video.empty()     ? lslam::OpenVideoSource(video, crop_rect)
         : !images.empty()    ? lslam::OpenImageFolderSource(images, odometry_csv)
                              : lslam::OpenCameraSource(camera, crop_rect);
-    spdlog::info("source: {}", source->describe());
+    spdlog::info("source: {}", source->label());
     std::unique_ptr<lslam::infer::PosteriorFilter> posterior;
     std::unique_ptr<lslam::ViewCells> cells;
     if (config.view_cells.kind == "latent") {
       if (model.empty()) model = lslam::infer::DefaultModelPath();
       posterior = std::make_unique<lslam::infer::PosteriorFilter>(model);
       const auto actions = source->action_names();
-      if (!actions.empty()) posterior->CheckActions(int(actions.size()), source->describe());
+      if (!actions.empty()) posterior->CheckActions(int(actions.size()), source->label());
       else spdlog::warn("the source gives no actions: the posterior gets zero commands");
       spdlog::info("model: {} ({}x{} input, {}-d latent), {} inference thread(s)", model, posterior->info().image_size,
                    posterior->info().image_size, posterior->info().latent_size, lslam::infer::TorchThreads());
-      cells = std::make_unique<lslam::LatentViewCells>(config.view_cells, *posterior);
+      cells = std::make_unique<lslam::LatentViewCells>(config.view_cells.latent, *posterior);
     } else {
-      cells = std::make_unique<lslam::TemplateViewCells>(config.view_cells);
+      cells = std::make_unique<lslam::TemplateViewCells>(config.view_cells.templates);
     }
-    const auto saved = load_map.empty() ? std::optional<lslam::SavedMap>() : lslam::ReadMapFile(load_map);
+    const auto saved = load_map.empty() ? std::optional<lslam::MapSnapshot>() : lslam::ReadMapFile(load_map);
     const auto resolved = lslam::config::ToJson(config);
     if (flags.check) {
       lslam::app::PrintConfig(resolved.dump(2));
@@ -91,43 +90,18 @@ int main(int argc, char** argv) {
                    saved->experiences.size(), saved->links.size());
     }
     lslam::MapOutput output(out, resolved);
-    lslam::VisualOdometry visual_odometry(config.visual_odometry);
-    lslam::Frame frame;
-    std::vector<float> prev_action;
-    for (long long n = 0; n < first_frame && source->Next(frame); ++n) prev_action = frame.action;
-    double last_timestamp = 0;
-    const auto budget = std::chrono::duration<double>(1.0 / source->frame_rate_hz());
-    auto deadline = std::chrono::steady_clock::now();
-    int64_t overruns = 0;
-    for (long long n = 0; (max_frames == 0 || n < max_frames) && source->Next(frame); ++n) {
-      const lslam::FrameView view{frame.rgb.data, frame.rgb.cols, frame.rgb.rows,
-                                  prev_action.empty() ? nullptr : prev_action.data(), int(prev_action.size())};
-      const double dt = n > 0 ? frame.timestamp - last_timestamp : 0.0;
-      last_timestamp = frame.timestamp;
-      const lslam::FrameResult r =
-          frame.odometry   ? runtime.Step(view, lslam::Pose2{(*frame.odometry)[0], (*frame.odometry)[1], (*frame.odometry)[3]})
-          : frame.velocity ? runtime.StepWithMotion(view, {(*frame.velocity)[0] * dt, (*frame.velocity)[1] * dt,
-                                                           (*frame.velocity)[2] * dt})
-                           : runtime.StepWithMotion(view, visual_odometry.Step(frame.rgb));
-      lslam::FrameRecord record{frame.index, frame.timestamp, frame.odometry, std::nullopt};
-      if (frame.groundtruth) record.groundtruth = frame.groundtruth->head<4>();
-      output.Add(record, r);
-      prev_action = frame.action;
-      if (r.experience.loop_closure) spdlog::debug("frame {}: loop closure at experience {}", frame.index, r.experience.experience);
-      if (realtime) {
-        deadline += std::chrono::duration_cast<std::chrono::steady_clock::duration>(budget);
-        if (std::chrono::steady_clock::now() > deadline) {
-          ++overruns;
-          deadline = std::chrono::steady_clock::now();
-        } else {
-          std::this_thread::sleep_until(deadline);
-        }
-      }
-    }
-    nlohmann::json extra = {{"source", source->describe()}, {"view_cells_kind", config.view_cells.kind},
+    lslam::FrameLoop loop(runtime, config.visual_odometry);
+    const lslam::FrameLoopStats stats = lslam::RunFrameLoop(
+        *source, loop, {first_frame, max_frames, realtime}, [&](const lslam::Frame& frame, const lslam::FrameResult& r) {
+          lslam::FrameRecord record{frame.index, frame.timestamp, frame.odometry, std::nullopt};
+          if (frame.groundtruth) record.groundtruth = frame.groundtruth->head<4>();
+          output.Add(record, r);
+          if (r.experience.loop_closure) spdlog::debug("frame {}: loop closure at experience {}", frame.index, r.experience.experience);
+        });
+    nlohmann::json extra = {{"source", source->label()}, {"view_cells_kind", config.view_cells.kind},
                             {"inference_threads", lslam::infer::TorchThreads()}};
     if (posterior) extra["model"] = model;
-    if (realtime) extra["realtime_overruns"] = overruns;
+    if (realtime) extra["realtime_overruns"] = stats.overruns;
     lslam::config::WriteResolved(out, resolved);
     const auto s = output.Finish(runtime, extra);
     spdlog::info("{} frames: {} view cells, {} experiences, {} links, {} loop closures", s["frames"].get<int>(),
@@ -143,7 +117,7 @@ int main(int argc, char** argv) {
                    s["map_error_m"]["rms"].get<double>(), s["map_error_m"]["max"].get<double>(),
                    s.contains("odometry_error_m") ? s["odometry_error_m"]["rms"].get<double>() : -1.0);
     }
-    if (realtime) spdlog::info("--realtime: {} frames over their {:.1f} ms budget", overruns, 1000 * budget.count());
+    if (realtime) spdlog::info("--realtime: {} frames over their {:.1f} ms budget", stats.overruns, stats.budget_ms);
     spdlog::info("outputs in {}", out);
     return lslam::kExitOk;
   });

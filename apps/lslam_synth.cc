@@ -2,7 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include "app.h"
-#include "latentslam/errors.h"
+#include "latentslam/util/errors.h"
 #include "latentslam/synth/flight_generator.h"
 #include "latentslam/synth/scene.h"
 #include "latentslam/synth/synth_config.h"
@@ -21,16 +21,16 @@ int main(int argc, char** argv) {
   app.add_option("--preview", preview, "also write contact_sheet.png and route.png here");
   preset_opt->excludes(app.get_option("--config"));
 
-  return lslam::app::Run(app, argc, argv, flags, [&] {
+  return lslam::app::Main(app, argc, argv, flags, [&] {
     using namespace lslam::synth;
     const std::string file = preset.empty() ? flags.config : PresetPath(preset).string();
     std::vector<std::string> sets = flags.sets;
     if (seed >= 0) sets.push_back("seed=" + std::to_string(seed));
     const auto doc = lslam::config::LoadDocument(file, sets);
     const auto config = lslam::config::Parse<SynthConfig>(doc);
-    CheckLayout(config.scene, doc.origin.Describe("scene"));
+    CheckLayout(config.scene, doc.origin.Where("scene"));
     const Scene scene = BuildScene(config.scene, config.scene_seed);
-    CheckSynthConfig(config, scene, doc.origin.Describe("route"));
+    CheckSynthConfig(config, scene, doc.origin.Where("route"));
     if (flags.check) {
       lslam::app::PrintConfig(lslam::config::ToJson(config).dump(2));
       return lslam::kExitOk;

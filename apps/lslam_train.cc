@@ -3,8 +3,8 @@
 #include <spdlog/spdlog.h>
 
 #include "app.h"
-#include "latentslam/errors.h"
-#include "latentslam/flight.h"
+#include "latentslam/util/errors.h"
+#include "latentslam/io/flight.h"
 #include "latentslam/infer/torch_threads.h"
 #include "latentslam/train/train_config.h"
 #include "latentslam/train/trainer.h"
@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   export_cmd->add_option("--checkpoint", checkpoint, "run folder or checkpoint file")->required()->check(CLI::ExistingPath);
   export_cmd->add_option("--out", export_out, "model file to write")->required();
 
-  return lslam::app::Run(app, argc, argv, flags, [&] {
+  return lslam::app::Main(app, argc, argv, flags, [&] {
     lslam::infer::SetTorchThreads(flags.threads);
     if (*export_cmd) {
       lslam::train::ExportCheckpoint(checkpoint, export_out);

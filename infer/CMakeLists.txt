@@ -6,7 +6,8 @@ add_library(latentslam_infer SHARED
 )
 add_library(latentslam::infer ALIAS latentslam_infer)
 set_target_properties(latentslam_infer PROPERTIES EXPORT_NAME infer
-                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+                      INSTALL_RPATH "$ORIGIN")
 target_include_directories(latentslam_infer PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

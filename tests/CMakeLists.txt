@@ -2,7 +2,7 @@ include(GoogleTest)
 find_package(GTest REQUIRED)
 
 add_library(lslam_test_fixtures STATIC flight_fixtures.cc)
-target_link_libraries(lslam_test_fixtures PUBLIC latentslam_core ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
+target_link_libraries(lslam_test_fixtures PUBLIC latentslam_core latentslam_eval ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
 target_include_directories(lslam_test_fixtures SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 
 # One test binary per concept, named after the header it tests.
@@ -49,8 +49,8 @@ foreach(t free_energy_test sequence_data_test export_test trainer_test posterior
 endforeach()
 add_dependencies(trainer_test lslam-train lslam-synth)
 lslam_test(run_test nlohmann_json::nlohmann_json)
-lslam_test(run_evaluation_test)
-add_dependencies(run_evaluation_test lslam-run lslam-synth lslam-eval)
+lslam_test(map_evaluation_test)
+add_dependencies(map_evaluation_test lslam-run lslam-synth lslam-eval)
 add_dependencies(run_test lslam-run lslam-synth)
 add_dependencies(apps_test lslam-train lslam-run lslam-synth lslam-eval)
 

@@ -1,8 +1,8 @@
-#include "latentslam/action_motion_model.h"
+#include "latentslam/slam/action_motion_model.h"
 
 #include <gtest/gtest.h>
 
-#include "latentslam/random.h"
+#include "latentslam/util/random.h"
 
 namespace lslam {
 namespace {

@@ -1,4 +1,4 @@
-#include "latentslam/alignment.h"
+#include "latentslam/util/alignment.h"
 
 #include <gtest/gtest.h>
 

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flight_fixtures.h"
-#include "latentslam/flight.h"
+#include "latentslam/io/flight.h"
 
 namespace lslam {
 namespace {

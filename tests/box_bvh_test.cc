@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "latentslam/random.h"
+#include "latentslam/util/random.h"
 
 namespace lslam::synth {
 namespace {

@@ -1,11 +1,11 @@
-#include "latentslam/config.h"
+#include "latentslam/util/config.h"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
 
 #include "flight_fixtures.h"
-#include "latentslam/run_config.h"
+#include "latentslam/slam/slam_config.h"
 #include "latentslam/train/train_config.h"
 
 namespace lslam {
@@ -46,35 +46,35 @@ TEST(ConfigTest, WrongTypeNamesFileAndKeyPath) {
 
 TEST(ConfigTest, UnknownKeyIsAnError) {
   const std::string file = WriteConfig("unknown", R"({"pose_cells": {"dim_xyz": 21}})");
-  const std::string msg = ErrorOf<RunConfig>(file);
+  const std::string msg = ErrorOf<SlamConfig>(file);
   EXPECT_EQ(msg.rfind(file + ": pose_cells.dim_xyz: unknown key", 0), 0u) << msg;
   EXPECT_NE(msg.find("dim_xy"), std::string::npos) << "should list the known keys: " << msg;
 }
 
 TEST(ConfigTest, IntegersRangesAndChoicesAreChecked) {
-  EXPECT_NE(ErrorOf<RunConfig>(WriteConfig("int2", R"({"pose_cells": {"dim_xy": 2.5}})"))
+  EXPECT_NE(ErrorOf<SlamConfig>(WriteConfig("int2", R"({"pose_cells": {"dim_xy": 2.5}})"))
                 .find("pose_cells.dim_xy: expected integer, got 2.5"),
             std::string::npos);
-  EXPECT_NE(ErrorOf<RunConfig>(WriteConfig("range", R"({"pose_cells": {"dim_xy": 1}})"))
+  EXPECT_NE(ErrorOf<SlamConfig>(WriteConfig("range", R"({"pose_cells": {"dim_xy": 1}})"))
                 .find("pose_cells.dim_xy: 1 is out of range [3, inf]"),
             std::string::npos);
-  EXPECT_NE(ErrorOf<RunConfig>(WriteConfig("choice", R"({"view_cells": {"kind": "sift"}})"))
+  EXPECT_NE(ErrorOf<SlamConfig>(WriteConfig("choice", R"({"view_cells": {"kind": "sift"}})"))
                 .find("view_cells.kind: expected one of latent, template, got \"sift\""),
             std::string::npos);
   EXPECT_NE(ErrorOf<train::TrainConfig>(WriteConfig("array", R"({"model": {"encoder_channels": [16, "x"]}})"))
                 .find("model.encoder_channels[1]: expected integer, got string"),
             std::string::npos);
-  EXPECT_NE(ErrorOf<RunConfig>(WriteConfig("object", R"({"pose_cells": 3})"))
+  EXPECT_NE(ErrorOf<SlamConfig>(WriteConfig("object", R"({"pose_cells": 3})"))
                 .find("pose_cells: expected object, got number"),
             std::string::npos);
 }
 
 TEST(ConfigTest, InvalidJsonNamesTheFile) {
   const std::string file = WriteConfig("json", "{\"pose_cells\": {\"dim_xy\": 21,}}");
-  const std::string msg = ErrorOf<RunConfig>(file);
+  const std::string msg = ErrorOf<SlamConfig>(file);
   EXPECT_EQ(msg.rfind(file + ": not valid JSON", 0), 0u) << msg;
-  EXPECT_EQ(ErrorOf<RunConfig>("/nonexistent/c.json"), "/nonexistent/c.json: cannot open config file");
-  EXPECT_NE(ErrorOf<RunConfig>(WriteConfig("top", "[1, 2]")).find("expected a JSON object"),
+  EXPECT_EQ(ErrorOf<SlamConfig>("/nonexistent/c.json"), "/nonexistent/c.json: cannot open config file");
+  EXPECT_NE(ErrorOf<SlamConfig>(WriteConfig("top", "[1, 2]")).find("expected a JSON object"),
             std::string::npos);
 }
 
@@ -87,21 +87,21 @@ TEST(ConfigTest, SetOverridesFileValues) {
   EXPECT_DOUBLE_EQ(c.train.optimizer.lr, 3e-4);
   EXPECT_EQ(c.model.encoder_channels, (std::vector<int>{8, 16}));
   EXPECT_TRUE(c.train.optimizer.amsgrad);
-  const auto r = config::Load<RunConfig>("", {"view_cells.kind=template"});  // bare word: string
+  const auto r = config::Load<SlamConfig>("", {"view_cells.kind=template"});  // bare word: string
   EXPECT_EQ(r.view_cells.kind, "template");
 }
 
 TEST(ConfigTest, BadSetNamesTheOverride) {
   EXPECT_EQ(ErrorOf<train::TrainConfig>("", {"train.optimizer.lr=fast"}),
             "--set train.optimizer.lr=fast: train.optimizer.lr: expected number, got string");
-  EXPECT_EQ(ErrorOf<RunConfig>("", {"pose_cells.dim_xyz=3"}).rfind(
+  EXPECT_EQ(ErrorOf<SlamConfig>("", {"pose_cells.dim_xyz=3"}).rfind(
                 "--set pose_cells.dim_xyz=3: pose_cells.dim_xyz: unknown key", 0),
             0u);
-  EXPECT_EQ(ErrorOf<RunConfig>("", {"posecells.dim_xy=3"}).rfind(
+  EXPECT_EQ(ErrorOf<SlamConfig>("", {"posecells.dim_xy=3"}).rfind(
                 "--set posecells.dim_xy=3: posecells: unknown key", 0),
             0u);
-  EXPECT_EQ(ErrorOf<RunConfig>("", {"pose_cells"}), "--set pose_cells: expected key.path=value");
-  EXPECT_EQ(ErrorOf<RunConfig>("", {"pose_cells.dim_xy.deeper=3"}),
+  EXPECT_EQ(ErrorOf<SlamConfig>("", {"pose_cells"}), "--set pose_cells: expected key.path=value");
+  EXPECT_EQ(ErrorOf<SlamConfig>("", {"pose_cells.dim_xy.deeper=3"}),
             "--set pose_cells.dim_xy.deeper=3: pose_cells.dim_xy: expected integer, got object");
 }
 
@@ -128,7 +128,7 @@ TEST(ConfigTest, CrossFieldCheckNamesTheKey) {
 
 TEST(ConfigTest, WriteResolvedWritesConfigJson) {
   const fs::path dir = testing::TestDir("config-write") / "run";
-  config::WriteResolved(dir.string(), config::ToJson(RunConfig{}));
+  config::WriteResolved(dir.string(), config::ToJson(SlamConfig{}));
   std::ifstream in(dir / "config.json");
   const auto j = config::Json::parse(in);
   EXPECT_EQ(j["pose_cells"]["dim_th"], 36);

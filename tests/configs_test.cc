@@ -5,8 +5,8 @@
 #include <functional>
 #include <map>
 
-#include "latentslam/eval_config.h"
-#include "latentslam/run_config.h"
+#include "latentslam/eval/eval_options.h"
+#include "latentslam/slam/slam_config.h"
 #include "latentslam/synth/synth_config.h"
 #include "latentslam/train/train_config.h"
 
@@ -17,9 +17,9 @@ namespace fs = std::filesystem;
 TEST(ShippedConfigsTest, EveryConfigParses) {
   const std::map<std::string, std::function<void(const std::string&)>> parsers = {
       {"train", [](const std::string& f) { train::LoadTrainConfig(f, {}); }},
-      {"run", [](const std::string& f) { config::Load<RunConfig>(f); }},
+      {"run", [](const std::string& f) { config::Load<SlamConfig>(f); }},
       {"synth", [](const std::string& f) { config::Load<synth::SynthConfig>(f); }},
-      {"eval", [](const std::string& f) { config::Load<EvalConfig>(f); }},
+      {"eval", [](const std::string& f) { config::Load<EvalOptions>(f); }},
   };
   int parsed = 0;
   for (const auto& [app, parse] : parsers) {

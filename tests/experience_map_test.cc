@@ -1,4 +1,4 @@
-#include "latentslam/experience_map.h"
+#include "latentslam/slam/experience_map.h"
 
 #include <gtest/gtest.h>
 
@@ -68,7 +68,7 @@ double ShapeError(const std::vector<Experience>& e, const std::vector<Pose2>& tr
 Motion Drifted(const Motion& m) { return {m.forward_m * 1.05, m.left_m, m.yaw_rad + 0.026}; }
 
 TEST(ExperienceMapTest, ExperiencesArePlacedByOdometry) {
-  ExperienceMap map(ExperienceMapOptions{}, PoseCellOptions{});
+  ExperienceMap map(ExperienceMapOptions{}, PoseCellGrid{});
   Pose2 truth;
   const std::vector<Motion> motions = {{}, {1.0, 0.5, 0.3}, {2.0, -1.0, -1.2}, {0.5, 0, 3.0}};
   for (size_t i = 0; i < motions.size(); ++i) {
@@ -90,7 +90,7 @@ TEST(ExperienceMapTest, ExperiencesArePlacedByOdometry) {
 }
 
 TEST(ExperienceMapTest, SameViewAndPlaceKeepsTheCurrentExperience) {
-  ExperienceMap map(ExperienceMapOptions{}, PoseCellOptions{});
+  ExperienceMap map(ExperienceMapOptions{}, PoseCellGrid{});
   map.Step({}, 0, Cells({}));
   // Creeping forward with the same view: no new experience until the pose cells move > 2 cells.
   for (int i = 1; i <= 4; ++i) {
@@ -108,7 +108,7 @@ TEST(ExperienceMapTest, SameViewAndPlaceKeepsTheCurrentExperience) {
 TEST(ExperienceMapTest, ClosingASquareLoopPullsTheEndBackToTheStart) {
   const Square sq;
   ExperienceMapOptions options;
-  ExperienceMap map(options, PoseCellOptions{});
+  ExperienceMap map(options, PoseCellGrid{});
   Pose2 odometry;
   for (int i = 0; i < 40; ++i) {
     odometry = Apply(odometry, Drifted(sq.motion[i]));
@@ -146,7 +146,7 @@ TEST(ExperienceMapTest, ClosingASquareLoopPullsTheEndBackToTheStart) {
 }
 
 TEST(ExperienceMapTest, RecurringViewFarAwayInPoseCellsMakesANewExperience) {
-  ExperienceMap map(ExperienceMapOptions{}, PoseCellOptions{});
+  ExperienceMap map(ExperienceMapOptions{}, PoseCellGrid{});
   map.Step({}, 0, Cells({}));
   for (int i = 1; i <= 5; ++i) map.Step({1, 0, 0}, i, Cells({1.0 * i, 0, 0}));
   // View cell 0 again (a look-alike aisle), but 6 cells from where it was learnt.
@@ -164,7 +164,7 @@ TEST(ExperienceMapTest, RecurringViewFarAwayInPoseCellsMakesANewExperience) {
 }
 
 TEST(ExperienceMapTest, RetracingAKnownRouteAddsNoLinks) {
-  ExperienceMap map(ExperienceMapOptions{}, PoseCellOptions{});
+  ExperienceMap map(ExperienceMapOptions{}, PoseCellGrid{});
   for (int i = 0; i < 5; ++i) map.Step({i ? 1.0 : 0.0, 0, 0}, i, Cells({1.0 * i, 0, 0}));
   ASSERT_EQ(map.links().size(), 4u);
   // Fly back over the same places facing the same way (pose cells see the same heading).

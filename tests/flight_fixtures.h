@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "latentslam/flight.h"
+#include "latentslam/io/flight.h"
 
 namespace lslam::testing {
 

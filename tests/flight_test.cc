@@ -1,4 +1,4 @@
-#include "latentslam/flight.h"
+#include "latentslam/io/flight.h"
 
 #include <gtest/gtest.h>
 #include <H5Cpp.h>
@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flight_fixtures.h"
-#include "latentslam/errors.h"
+#include "latentslam/util/errors.h"
 
 namespace lslam {
 namespace {

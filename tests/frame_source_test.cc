@@ -1,4 +1,6 @@
-#include "latentslam/frame_source.h"
+#include "latentslam/io/capture_source.h"
+#include "latentslam/io/flight_source.h"
+#include "latentslam/io/image_folder_source.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +12,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "flight_fixtures.h"
-#include "latentslam/errors.h"
+#include "latentslam/util/errors.h"
 
 namespace lslam {
 namespace {
@@ -51,7 +53,7 @@ TEST(FrameSourceTest, FlightGivesEveryFrameBitExactly) {
     auto source = OpenFlightSource(path.string());
     EXPECT_EQ(source->action_names(), f.tracks.action_names);
     EXPECT_NEAR(source->frame_rate_hz(), 10.0, 1e-6);
-    EXPECT_NE(source->describe().find(path.string()), std::string::npos);
+    EXPECT_NE(source->label().find(path.string()), std::string::npos);
     Frame frame;
     size_t n = 0;
     const size_t bytes = 9 * 14 * 3;
@@ -96,7 +98,7 @@ TEST(FrameSourceTest, DroneClipWithCropGivesRgbFrames) {
   auto source = OpenVideoSource(kDroneClip, kDroneCrop);
   EXPECT_NEAR(source->frame_rate_hz(), 10.0, 1e-6);
   EXPECT_TRUE(source->action_names().empty());
-  EXPECT_NE(source->describe().find("291x218"), std::string::npos) << source->describe();
+  EXPECT_NE(source->label().find("291x218"), std::string::npos) << source->label();
   cv::VideoCapture bgr_reader(kDroneClip);
   ASSERT_TRUE(bgr_reader.isOpened());
   Frame frame;

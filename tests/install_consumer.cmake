@@ -11,7 +11,7 @@ function(run)
   set(last_output "${out}" PARENT_SCOPE)
 endfunction()
 run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
-foreach(f bin/lslam-run bin/lslam-train include/latentslam/flight.h
+foreach(f bin/lslam-run bin/lslam-train include/latentslam/io/flight.h
           include/latentslam/infer/torch_threads.h lib/cmake/latentslam/latentslamConfig.cmake)
   if(NOT EXISTS "${prefix}/${f}")
     message(FATAL_ERROR "not installed: ${f}")

@@ -1,10 +1,10 @@
-#include "latentslam/latent_view_cells.h"
+#include "latentslam/slam/latent_view_cells.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "latentslam/random.h"
+#include "latentslam/util/random.h"
 
 namespace lslam {
 namespace {
@@ -14,13 +14,13 @@ class FixedProvider : public DescriptorProvider {
  public:
   explicit FixedProvider(int n) : d(size_t(n)) {}
   int size() const override { return int(d.size()); }
-  const float* Describe(const FrameView&) override { return d.data(); }
+  const float* Encode(const FrameView&) override { return d.data(); }
   std::vector<float> d;
 };
 
-ViewCellOptions Options(double threshold) {
-  ViewCellOptions o;
-  o.latent_threshold = threshold;
+LatentViewCellOptions Options(double threshold) {
+  LatentViewCellOptions o;
+  o.threshold = threshold;
   return o;
 }
 

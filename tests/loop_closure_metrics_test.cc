@@ -1,4 +1,4 @@
-#include "latentslam/loop_closure_metrics.h"
+#include "latentslam/eval/loop_closure_metrics.h"
 
 #include <gtest/gtest.h>
 
@@ -34,7 +34,7 @@ std::vector<FrameObservation> TwoLaps(const std::function<int(int)>& second_lap_
 }
 
 TEST(LoopClosureMetricsTest, PerfectRecognitionHasPrecisionAndRecallOne) {
-  const auto m = EvaluateLoopClosures(TwoLaps([](int k) { return k; }), 0.1, EvalConfig{});
+  const auto m = EvaluateLoopClosures(TwoLaps([](int k) { return k; }), 0.1, EvalOptions{});
   EXPECT_EQ(m.revisits, 20);
   EXPECT_EQ(m.matches, 20);
   EXPECT_EQ(m.true_matches, 20);
@@ -48,7 +48,7 @@ TEST(LoopClosureMetricsTest, PerfectRecognitionHasPrecisionAndRecallOne) {
 
 TEST(LoopClosureMetricsTest, OneFalseMergeLowersPrecisionAndIsAFarMerge) {
   // Place 15 of the second lap is taken for place 3: 12 m away.
-  const auto m = EvaluateLoopClosures(TwoLaps([](int k) { return k == 15 ? 3 : k; }), 0.1, EvalConfig{});
+  const auto m = EvaluateLoopClosures(TwoLaps([](int k) { return k == 15 ? 3 : k; }), 0.1, EvalOptions{});
   EXPECT_EQ(m.true_matches, 19);
   EXPECT_EQ(m.false_matches, 1);
   EXPECT_EQ(m.far_merges, 1);
@@ -61,7 +61,7 @@ TEST(LoopClosureMetricsTest, ThresholdSweepGivesTheCurve) {
   std::vector<FrameObservation> f = TwoLaps([](int k) { return k == 5 ? 12 : k; });
   for (int k = 0; k < 20; ++k) f[size_t(20 + k)].distance = 0.01 * (k + 1);
   // At the run's threshold 0.045 (4 matches, all true) precision is 1 and recall 4/20.
-  const auto m = EvaluateLoopClosures(f, 0.045, EvalConfig{});
+  const auto m = EvaluateLoopClosures(f, 0.045, EvalOptions{});
   EXPECT_EQ(m.matches, 4);
   EXPECT_DOUBLE_EQ(m.precision, 1.0);
   EXPECT_DOUBLE_EQ(m.recall, 0.2);
@@ -76,7 +76,7 @@ TEST(LoopClosureMetricsTest, ThresholdSweepGivesTheCurve) {
 TEST(LoopClosureMetricsTest, OppositeHeadingIsNotTheSamePlace) {
   std::vector<FrameObservation> f = TwoLaps([](int k) { return k; });
   for (int k = 0; k < 20; ++k) f[size_t(20 + k)].groundtruth.yaw = 3.1;  // flown the other way
-  const auto m = EvaluateLoopClosures(f, 0.1, EvalConfig{});
+  const auto m = EvaluateLoopClosures(f, 0.1, EvalOptions{});
   EXPECT_EQ(m.revisits, 0);
   EXPECT_EQ(m.true_matches, 0);
   EXPECT_EQ(m.false_matches, 20);

@@ -1,4 +1,4 @@
-#include "latentslam/motion.h"
+#include "latentslam/slam/motion.h"
 
 #include <gtest/gtest.h>
 

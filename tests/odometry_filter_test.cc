@@ -1,4 +1,4 @@
-#include "latentslam/odometry_filter.h"
+#include "latentslam/slam/odometry_filter.h"
 
 #include <gtest/gtest.h>
 

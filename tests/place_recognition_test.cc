@@ -1,4 +1,4 @@
-#include "latentslam/place_recognition.h"
+#include "latentslam/eval/place_recognition.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "latentslam/pose_cells.h"
+#include "latentslam/slam/pose_cells.h"
 
 #include <gtest/gtest.h>
 

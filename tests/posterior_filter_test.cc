@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "flight_fixtures.h"
-#include "latentslam/errors.h"
+#include "latentslam/util/errors.h"
 
 namespace lslam::infer {
 namespace {
@@ -27,7 +27,7 @@ TEST(PosteriorFilterTest, MatchesTheExportedModuleStepByStep) {
   std::vector<float> prev(4, 0.0f);
   for (size_t n = 0; n < sample.size(); ++n) {
     const uint8_t* rgb = sample.rgb.data() + n * 120 * 160 * 3;
-    const float* d = filter.Describe(FrameView{rgb, 160, 120, prev.data(), 4});
+    const float* d = filter.Encode(FrameView{rgb, 160, 120, prev.data(), 4});
     torch::NoGradGuard no_grad;
     const auto frame = reference.get_method("preprocess")({torch::from_blob(const_cast<uint8_t*>(rgb), {120, 160, 3}, torch::kUInt8)});
     const auto action = torch::from_blob(prev.data(), {1, 4}).clone();

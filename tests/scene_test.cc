@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "latentslam/errors.h"
+#include "latentslam/util/errors.h"
 
 namespace lslam::synth {
 namespace {

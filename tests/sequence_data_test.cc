@@ -5,7 +5,7 @@
 #include <set>
 
 #include "flight_fixtures.h"
-#include "latentslam/errors.h"
+#include "latentslam/util/errors.h"
 
 namespace lslam::train {
 namespace {

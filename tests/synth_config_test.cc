@@ -4,7 +4,7 @@
 
 #include <set>
 
-#include "latentslam/errors.h"
+#include "latentslam/util/errors.h"
 
 namespace lslam::synth {
 namespace {

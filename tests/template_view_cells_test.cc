@@ -1,4 +1,4 @@
-#include "latentslam/template_view_cells.h"
+#include "latentslam/slam/template_view_cells.h"
 
 #include <gtest/gtest.h>
 
@@ -51,7 +51,7 @@ std::vector<std::uint8_t> Rolled(const std::vector<std::uint8_t>& img, int px) {
 }
 
 TEST(TemplateViewCellsTest, FirstFrameMakesCellZero) {
-  TemplateViewCells cells(ViewCellOptions{});
+  TemplateViewCells cells(TemplateViewCellOptions{});
   const auto img = Scene(1);
   const ViewCellMatch m = cells.Observe(img.data(), kW, kH);
   EXPECT_EQ(m.cell, 0);
@@ -68,7 +68,7 @@ TEST(TemplateViewCellsTest, FirstFrameMakesCellZero) {
 }
 
 TEST(TemplateViewCellsTest, SameImageMatches) {
-  TemplateViewCells cells(ViewCellOptions{});
+  TemplateViewCells cells(TemplateViewCellOptions{});
   const auto img = Scene(1);
   cells.Observe(img.data(), kW, kH);
   const ViewCellMatch m = cells.Observe(img.data(), kW, kH);
@@ -80,7 +80,7 @@ TEST(TemplateViewCellsTest, SameImageMatches) {
 }
 
 TEST(TemplateViewCellsTest, ShiftedCopyMatchesWithinTheShiftRange) {
-  TemplateViewCells cells(ViewCellOptions{});
+  TemplateViewCells cells(TemplateViewCellOptions{});
   const auto img = Scene(1);
   cells.Observe(img.data(), kW, kH);
   // 20 px = 10 template columns, a multiple of step_match 5, within shift_match 25.
@@ -101,7 +101,7 @@ TEST(TemplateViewCellsTest, ShiftedCopyMatchesWithinTheShiftRange) {
 }
 
 TEST(TemplateViewCellsTest, ShiftBeyondTheRangeOrADifferentSceneMakesANewCell) {
-  TemplateViewCells cells(ViewCellOptions{});
+  TemplateViewCells cells(TemplateViewCellOptions{});
   const auto a = Scene(1);
   cells.Observe(a.data(), kW, kH);
   const auto b = Scene(2);
@@ -122,7 +122,7 @@ TEST(TemplateViewCellsTest, ShiftBeyondTheRangeOrADifferentSceneMakesANewCell) {
 }
 
 TEST(TemplateViewCellsTest, NoisyOrLargerCopyMatches) {
-  TemplateViewCells cells(ViewCellOptions{});
+  TemplateViewCells cells(TemplateViewCellOptions{});
   const auto img = Scene(3);
   cells.Observe(img.data(), kW, kH);
   std::mt19937 rng(7);
@@ -150,22 +150,22 @@ TEST(TemplateViewCellsTest, NoisyOrLargerCopyMatches) {
 }
 
 TEST(TemplateViewCellsTest, NormalisationEvensOutExposure) {
-  ViewCellOptions o;
-  o.template_normalisation = 0.4;
+  TemplateViewCellOptions o;
+  o.normalisation = 0.4;
   TemplateViewCells cells(o);
   const auto img = Scene(4);
   cells.Observe(img.data(), kW, kH);
   auto dark = img;
   for (auto& v : dark) v = static_cast<std::uint8_t>(v * 0.6);
   EXPECT_EQ(cells.Observe(dark.data(), kW, kH).cell, 0);
-  TemplateViewCells plain(ViewCellOptions{});
+  TemplateViewCells plain(TemplateViewCellOptions{});
   plain.Observe(img.data(), kW, kH);
   EXPECT_TRUE(plain.Observe(dark.data(), kW, kH).created);
 }
 
 TEST(TemplateViewCellsTest, ShiftLeavingNoColumnsIsRejected) {
-  ViewCellOptions o;
-  o.template_width = 50;
+  TemplateViewCellOptions o;
+  o.width = 50;
   EXPECT_THROW(TemplateViewCells{o}, std::invalid_argument);
 }
 

@@ -1,4 +1,4 @@
-#include "latentslam/visual_odometry.h"
+#include "latentslam/slam/visual_odometry.h"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,10 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "latentslam/errors.h"
-#include "latentslam/frame_source.h"
+#include "latentslam/util/errors.h"
+#include "latentslam/io/capture_source.h"
+#include "latentslam/io/flight_source.h"
+#include "latentslam/io/image_folder_source.h"
 
 namespace lslam {
 namespace {

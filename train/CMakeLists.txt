@@ -11,7 +11,8 @@ add_library(latentslam_train SHARED
 )
 add_library(latentslam::train ALIAS latentslam_train)
 set_target_properties(latentslam_train PROPERTIES EXPORT_NAME train
-                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+                      INSTALL_RPATH "$ORIGIN")
 target_include_directories(latentslam_train PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

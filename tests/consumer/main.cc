@@ -1,8 +1,8 @@
 // Uses the installed headers and libraries: the flight reader's validation and libtorch threads.
 #include <iostream>
 
-#include "latentslam/errors.h"
-#include "latentslam/flight.h"
+#include "latentslam/util/errors.h"
+#include "latentslam/io/flight.h"
 #include "latentslam/infer/torch_threads.h"
 
 int main(int argc, char** argv) {

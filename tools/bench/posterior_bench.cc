@@ -11,7 +11,7 @@
 namespace lslam::infer {
 namespace {
 
-void BM_PosteriorDescribe(benchmark::State& state) {
+void BM_PosteriorEncode(benchmark::State& state) {
   SetTorchThreads(int(state.range(1)));
   PosteriorFilter filter(DefaultModelPath());
   const int w = int(state.range(0)), h = w * 3 / 4;
@@ -19,10 +19,10 @@ void BM_PosteriorDescribe(benchmark::State& state) {
   for (size_t i = 0; i < rgb.size(); ++i) rgb[i] = uint8_t((i * 2654435761u) >> 13);
   const float action[4] = {0.1f, -0.2f, 0.0f, 0.5f};
   const FrameView view{rgb.data(), w, h, action, 4};
-  for (auto _ : state) benchmark::DoNotOptimize(filter.Describe(view));
+  for (auto _ : state) benchmark::DoNotOptimize(filter.Encode(view));
   state.SetItemsProcessed(int64_t(state.iterations()));
 }
-BENCHMARK(BM_PosteriorDescribe)->Args({64, 1})->Args({160, 1})->Args({160, 2})->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_PosteriorEncode)->Args({64, 1})->Args({160, 1})->Args({160, 2})->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
 
 }  // namespace

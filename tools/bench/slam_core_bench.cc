@@ -5,9 +5,9 @@
 
 #include <cmath>
 
-#include "latentslam/experience_map.h"
-#include "latentslam/pose_cells.h"
-#include "latentslam/random.h"
+#include "latentslam/slam/experience_map.h"
+#include "latentslam/slam/pose_cells.h"
+#include "latentslam/util/random.h"
 
 namespace lslam {
 namespace {
@@ -41,7 +41,7 @@ void BM_ExperienceMapRelax(benchmark::State& state) {
     if (i > 0) links.push_back({i - 1, i, 0.5, 0.0, 0.0, -1, -1});
     if (i >= 100 && i % 100 == 0) links.push_back({i, i - 100, 50.0, 3.14159, 0.0, -1, -1});
   }
-  ExperienceMap map(ExperienceMapOptions{}, PoseCellOptions{});
+  ExperienceMap map(ExperienceMapOptions{}, PoseCellGrid{});
   map.Restore(exps, links);
   for (auto _ : state) map.Relax(1);
   state.counters["us_per_experience"] =

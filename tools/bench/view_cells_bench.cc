@@ -2,8 +2,8 @@
 // descriptors): one matrix-vector product over a contiguous matrix.
 #include <benchmark/benchmark.h>
 
-#include "latentslam/latent_view_cells.h"
-#include "latentslam/random.h"
+#include "latentslam/slam/latent_view_cells.h"
+#include "latentslam/util/random.h"
 
 namespace lslam {
 namespace {
@@ -12,7 +12,7 @@ class RandomProvider : public DescriptorProvider {
  public:
   RandomProvider() : d(32), rng(1) {}
   int size() const override { return 32; }
-  const float* Describe(const FrameView&) override {
+  const float* Encode(const FrameView&) override {
     for (auto& x : d) x = float(rng.Normal());
     return d.data();
   }
@@ -22,11 +22,11 @@ class RandomProvider : public DescriptorProvider {
 
 void BM_LatentMatch(benchmark::State& state) {
   RandomProvider p;
-  ViewCellOptions o;
-  o.latent_threshold = 2.0;  // every query matches, so the map stays at range(0) cells
+  LatentViewCellOptions o;
+  o.threshold = 2.0;  // every query matches, so the map stays at range(0) cells
   LatentViewCells cells(o, p);
   cells.Reserve(int(state.range(0)));
-  for (int64_t i = 0; i < state.range(0); ++i) cells.Restore(p.Describe({}));
+  for (int64_t i = 0; i < state.range(0); ++i) cells.Restore(p.Encode({}));
   for (auto _ : state) benchmark::DoNotOptimize(cells.Observe({}));  // includes drawing 32 normals
   state.counters["cells"] = double(cells.size());
   state.counters["bytes_per_cell"] = 32.0 * sizeof(float);

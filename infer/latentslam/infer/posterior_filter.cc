@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <optional>
 
-#include "latentslam/errors.h"
+#include "latentslam/util/errors.h"
 
 namespace lslam::infer {
 
@@ -115,7 +115,7 @@ int PosteriorFilter::size() const { return impl_->info.latent_size; }
 const ModelInfo& PosteriorFilter::info() const { return impl_->info; }
 void PosteriorFilter::Reset() { impl_->state = impl_->initial; }
 
-const float* PosteriorFilter::Describe(const FrameView& f) {
+const float* PosteriorFilter::Encode(const FrameView& f) {
   Impl& d = *impl_;
   torch::NoGradGuard no_grad;
   // The trainer's preprocessing: area resize, scale to [0, 1], normalise, into the preallocated

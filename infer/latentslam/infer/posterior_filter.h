@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "latentslam/descriptor_provider.h"
+#include "latentslam/slam/descriptor_provider.h"
 
 namespace lslam::infer {
 
@@ -36,7 +36,7 @@ class PosteriorFilter : public DescriptorProvider {
   void CheckActions(int action_size, const std::string& source) const;
 
   int size() const override;
-  const float* Describe(const FrameView& frame) override;  // runs one filter step
+  const float* Encode(const FrameView& frame) override;  // runs one filter step
   void Reset();                                           // back to the initial state
   const ModelInfo& info() const;
 

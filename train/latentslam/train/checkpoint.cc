@@ -2,8 +2,8 @@
 
 #include <ATen/CPUGeneratorImpl.h>
 
-#include "latentslam/atomic_file.h"
-#include "latentslam/errors.h"
+#include "latentslam/util/atomic_file.h"
+#include "latentslam/util/errors.h"
 
 namespace lslam::train {
 

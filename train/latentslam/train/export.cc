@@ -4,7 +4,7 @@
 
 #include <sstream>
 
-#include "latentslam/atomic_file.h"
+#include "latentslam/util/atomic_file.h"
 
 namespace lslam::train {
 

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 
-#include "latentslam/errors.h"
-#include "latentslam/flight.h"
-#include "latentslam/random.h"
+#include "latentslam/util/errors.h"
+#include "latentslam/io/flight.h"
+#include "latentslam/util/random.h"
 
 namespace lslam::train {
 

@@ -29,7 +29,7 @@ void CheckFlightActions(const FlightReader& flight, const ModelOptions& m) {
 TrainConfig LoadTrainConfig(const std::string& file, const std::vector<std::string>& sets) {
   const config::Document doc = config::LoadDocument(file, sets);
   TrainConfig c = config::Parse<TrainConfig>(doc);
-  CheckTrainConfig(c, doc.origin.Describe("model.image_size"));
+  CheckTrainConfig(c, doc.origin.Where("model.image_size"));
   return c;
 }
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "latentslam/config.h"
-#include "latentslam/flight.h"
+#include "latentslam/util/config.h"
+#include "latentslam/io/flight.h"
 
 namespace lslam::train {
 
@@ -66,7 +66,7 @@ struct TrainConfig {
 };
 
 template <class V>
-void Describe(V& v, ModelOptions& o) {
+void VisitFields(V& v, ModelOptions& o) {
   v("image_size", o.image_size, config::Between(32, 128));
   v("latent_size", o.latent_size, config::AtLeast(1));
   v("action_size", o.action_size, config::AtLeast(1));
@@ -81,7 +81,7 @@ void Describe(V& v, ModelOptions& o) {
 }
 
 template <class V>
-void Describe(V& v, OptimizerOptions& o) {
+void VisitFields(V& v, OptimizerOptions& o) {
   v("lr", o.lr, config::Between(0, 1));
   v("beta1", o.beta1, config::Between(0, 1));
   v("beta2", o.beta2, config::Between(0, 1));
@@ -90,7 +90,7 @@ void Describe(V& v, OptimizerOptions& o) {
 }
 
 template <class V>
-void Describe(V& v, TrainOptions& o) {
+void VisitFields(V& v, TrainOptions& o) {
   v("epochs", o.epochs, config::AtLeast(1));
   v("patience", o.patience, config::AtLeast(0));
   v("max_steps", o.max_steps, config::AtLeast(0));
@@ -107,12 +107,12 @@ void Describe(V& v, TrainOptions& o) {
 }
 
 template <class V>
-void Describe(V& v, DataOptions& o) {
+void VisitFields(V& v, DataOptions& o) {
   v("flights", o.flights);
 }
 
 template <class V>
-void Describe(V& v, TrainConfig& c) {
+void VisitFields(V& v, TrainConfig& c) {
   v("model", c.model);
   v("train", c.train);
   v("data", c.data);

@@ -10,8 +10,8 @@
 #include <future>
 #include <limits>
 
-#include "latentslam/atomic_file.h"
-#include "latentslam/errors.h"
+#include "latentslam/util/atomic_file.h"
+#include "latentslam/util/errors.h"
 #include "latentslam/train/checkpoint.h"
 #include "latentslam/train/export.h"
 #include "latentslam/train/free_energy.h"

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "latentslam/png_file.h"
+#include "latentslam/util/png_file.h"
 
 namespace lslam::train {
 

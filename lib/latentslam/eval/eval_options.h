@@ -1,0 +1,24 @@
+// The config of lslam-eval: when a view-cell match counts as a true loop closure.
+#pragma once
+
+#include "latentslam/util/config.h"
+
+namespace lslam {
+
+struct EvalOptions {
+  double match_radius_m = 1.0;      // ground-truth distance for a true match
+  double match_heading_deg = 45.0;  // and heading difference
+  double exclude_recent_s = 10.0;   // a revisit must be at least this long after the last visit
+  double far_merge_m = 2.0;         // a false match between places farther apart than this is a
+                                    // merge of different places (in the lab: another aisle)
+};
+
+template <class V>
+void VisitFields(V& v, EvalOptions& c) {
+  v("match_radius_m", c.match_radius_m, config::AtLeast(0));
+  v("match_heading_deg", c.match_heading_deg, config::Between(0, 180));
+  v("exclude_recent_s", c.exclude_recent_s, config::AtLeast(0));
+  v("far_merge_m", c.far_merge_m, config::AtLeast(0));
+}
+
+}  // namespace lslam

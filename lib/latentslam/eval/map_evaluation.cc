@@ -1,0 +1,114 @@
+#include "latentslam/eval/map_evaluation.h"
+
+#include <fstream>
+
+#include "latentslam/util/alignment.h"
+#include "latentslam/util/atomic_file.h"
+#include "latentslam/util/errors.h"
+#include "latentslam/io/frame_log.h"
+#include "latentslam/io/map_file.h"
+#include "latentslam/slam/slam_config.h"
+
+namespace lslam {
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+namespace {
+
+Json ReadJsonFile(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw DataError(p.string() + ": missing (not an lslam-run output folder?)");
+  const Json j = Json::parse(in, nullptr, false);
+  if (j.is_discarded()) throw DataError(p.string() + ": not valid JSON");
+  return j;
+}
+
+
+}  // namespace
+
+MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const EvalOptions& config) {
+  MapEvaluation r;
+  r.name = dir.filename().string();
+  if (r.name.empty()) r.name = dir.parent_path().filename().string();
+  const std::string map_path = (dir / "map.json").string();
+  const MapSnapshot map = ReadMapFile(map_path);
+  r.summary = ReadJsonFile(dir / "summary.json");
+  const FlightTracks& t = flight.tracks();
+  if (!t.has_groundtruth()) throw DataError(flight.path().string() + ": /groundtruth/pose: missing; evaluation needs it");
+  r.kind = map.kind;
+  {
+    config::Document doc;
+    doc.json = ReadMapParameters(map_path);
+    doc.origin.file = map_path + " (parameters)";
+    SlamConfig made_with = config::Parse<SlamConfig>(doc);
+    made_with.view_cells.kind = map.kind;
+    r.threshold = MatchThreshold(made_with.view_cells);
+  }
+  std::vector<FrameObservation> frames;
+  std::vector<int> rows, experience;
+  const fs::path log = dir / "frames.jsonl";
+  int line_no = 0;
+  for (const FrameLogRow& row : ReadFrameLog(log)) {
+    ++line_no;
+    if (row.frame < 0 || size_t(row.frame) >= flight.size()) {
+      throw DataError(log.string() + ": line " + std::to_string(line_no) + ": frame " + std::to_string(row.frame) +
+                      " is not a frame of " + flight.path().string() + " (" + std::to_string(flight.size()) +
+                      " frames): another flight?");
+    }
+    FrameObservation o;
+    o.timestamp = t.timestamps[size_t(row.frame)];
+    o.groundtruth = {t.groundtruth(row.frame, 0), t.groundtruth(row.frame, 1), t.groundtruth(row.frame, 3)};
+    o.view_cell = row.view_cell;
+    o.new_cell = row.new_cell;
+    o.best_cell = row.best_cell;
+    o.distance = row.distance;
+    frames.push_back(o);
+    rows.push_back(int(row.frame));
+    experience.push_back(row.experience);
+  }
+  if (frames.size() < 2) throw DataError((dir / "frames.jsonl").string() + ": fewer than two frames");
+  r.loops = EvaluateLoopClosures(frames, r.threshold, config);
+
+  // Map error: each frame's experience, where the relaxed map finally put it.
+  const auto& exps = map.experiences;
+  std::vector<Eigen::Vector2d> mapped, odometry;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const int e = experience[i];
+    if (e < 0 || size_t(e) >= exps.size()) throw DataError((dir / "frames.jsonl").string() + ": experience out of range");
+    mapped.emplace_back(exps[size_t(e)].pose.x, exps[size_t(e)].pose.y);
+    r.groundtruth.emplace_back(frames[i].groundtruth.x, frames[i].groundtruth.y);
+    odometry.emplace_back(t.odometry(rows[i], 0), t.odometry(rows[i], 1));
+  }
+  const Similarity2 to_gt = AlignSimilarity(mapped, r.groundtruth);
+  const AlignmentError me = ResidualError(to_gt, mapped, r.groundtruth);
+  const AlignmentError oe = ResidualError(AlignSimilarity(odometry, r.groundtruth), odometry, r.groundtruth);
+  r.map_rms = me.rms, r.map_max = me.max, r.odometry_rms = oe.rms, r.odometry_max = oe.max;
+  for (const auto& p : mapped) r.map_aligned.push_back(to_gt.Apply(p));
+  return r;
+}
+
+Json MapEvaluation::ToJson() const {
+  Json curve = Json::array();
+  for (const auto& p : loops.curve) curve.push_back({p.threshold, p.precision, p.recall});
+  return {{"name", name},
+          {"view_cells", kind},
+          {"threshold", threshold},
+          {"frames", loops.frames},
+          {"revisits", loops.revisits},
+          {"matches", loops.matches},
+          {"true_matches", loops.true_matches},
+          {"false_matches", loops.false_matches},
+          {"far_merges", loops.far_merges},
+          {"local_matches", loops.local_matches},
+          {"precision", loops.precision},
+          {"recall", loops.recall},
+          {"pr_auc", loops.pr_auc},
+          {"map_error_m", {{"rms", map_rms}, {"max", map_max}}},
+          {"odometry_error_m", {{"rms", odometry_rms}, {"max", odometry_max}}},
+          {"counts", {{"view_cells", summary.value("view_cells", 0)}, {"experiences", summary.value("experiences", 0)},
+                      {"links", summary.value("links", 0)}, {"loop_closures", summary.value("loop_closures", 0)}}},
+          {"latency_ms", summary.value("latency_ms", Json::object())},
+          {"pr_curve", curve}};
+}
+
+}  // namespace lslam

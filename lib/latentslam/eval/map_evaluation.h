@@ -1,0 +1,34 @@
+// One lslam-run output folder against the flight's ground truth: loop-closure precision/recall
+// and its curve, map and raw-odometry error after the best similarity alignment, counts and
+// latency (eval/report.h puts several side by side).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "latentslam/eval/eval_options.h"
+#include "latentslam/io/flight.h"
+#include "latentslam/eval/loop_closure_metrics.h"
+
+namespace lslam {
+
+struct MapEvaluation {
+  std::string name;            // the run folder's name
+  std::string kind;            // latent | template
+  double threshold = 0;
+  LoopClosureMetrics loops;
+  double map_rms = 0, map_max = 0, odometry_rms = 0, odometry_max = 0;
+  std::vector<Eigen::Vector2d> groundtruth, map_aligned;  // per frame, for the overlay
+  nlohmann::json summary;      // the run's summary.json (counts, latency)
+  nlohmann::json ToJson() const;
+};
+
+// Throws DataError naming the file when the run folder lacks a file or it does not fit the
+// flight (other frame count, frames outside the flight).
+MapEvaluation EvaluateMap(const std::filesystem::path& run_dir, const FlightReader& flight, const EvalOptions& config);
+
+}  // namespace lslam

@@ -1,0 +1,18 @@
+lslam_layer(io
+  capture_source.cc
+  flight.cc
+  flight_source.cc
+  frame_log.cc
+  image_folder_source.cc
+  map_file.cc
+  map_output.cc
+  odometry_csv.cc
+  source_support.cc
+  trajectory_file.cc
+)
+target_link_libraries(latentslam_io
+  PUBLIC latentslam_slam latentslam_util
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_videoio ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} spdlog::spdlog
+          Threads::Threads)
+target_include_directories(latentslam_io SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(latentslam_io PRIVATE ${HDF5_DEFINITIONS})

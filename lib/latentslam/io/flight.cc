@@ -1,0 +1,566 @@
+#include "latentslam/io/flight.h"
+
+#include <H5Cpp.h>
+
+#include <cmath>
+#include <cstring>
+#include <sstream>
+#include <system_error>
+
+#include "latentslam/util/atomic_file.h"
+#include "latentslam/util/errors.h"
+
+namespace lslam {
+namespace fs = std::filesystem;
+
+std::vector<std::string> DefaultActionNames() { return {"yaw", "pitch", "roll", "thrust"}; }
+std::vector<std::string> OdometryColumns() { return {"x", "y", "z", "yaw"}; }
+std::vector<std::string> DefaultGroundTruthColumns() {
+  return {"x", "y", "z", "yaw", "roll", "pitch"};
+}
+
+namespace {
+
+constexpr const char* kRgb = "/camera/rgb";
+constexpr const char* kTimestamp = "/camera/timestamp";
+constexpr const char* kAction = "/action";
+constexpr const char* kOdometry = "/odometry/pose";
+constexpr const char* kGroundTruth = "/groundtruth/pose";
+
+// HDF5 prints its error stack to stderr by default, per thread; our messages replace it.
+void SilenceHdf5() {
+  thread_local bool silenced = false;
+  if (!silenced) {
+    H5::Exception::dontPrint();
+    silenced = true;
+  }
+}
+
+[[noreturn]] void Fail(const fs::path& file, const std::string& where, const std::string& problem) {
+  throw DataError(file.string() + ": " + (where.empty() ? "" : where + ": ") + problem);
+}
+
+std::string Shape(const std::vector<hsize_t>& dims) {
+  std::ostringstream s;
+  s << "[";
+  for (size_t i = 0; i < dims.size(); ++i) s << (i ? ", " : "") << dims[i];
+  s << "]";
+  return s.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading helpers
+
+bool LinkExists(const H5::H5File& f, const std::string& path) {
+  // H5Lexists needs every parent to exist, so walk the path one component at a time.
+  size_t pos = 0;
+  while (true) {
+    pos = path.find('/', pos + 1);
+    const std::string prefix = path.substr(0, pos);
+    if (H5Lexists(f.getId(), prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (pos == std::string::npos) return true;
+  }
+}
+
+std::vector<hsize_t> Dims(const H5::DataSet& ds) {
+  const H5::DataSpace space = ds.getSpace();
+  std::vector<hsize_t> dims(static_cast<size_t>(space.getSimpleExtentNdims()));
+  if (!dims.empty()) space.getSimpleExtentDims(dims.data());
+  return dims;
+}
+
+enum class Kind { kUint8, kFloat32, kFloat64 };
+
+const char* KindName(Kind k) {
+  switch (k) {
+    case Kind::kUint8: return "uint8";
+    case Kind::kFloat32: return "float32";
+    case Kind::kFloat64: return "float64";
+  }
+  return "?";
+}
+
+std::string TypeDescription(const H5::DataSet& ds) {
+  const H5::DataType t = ds.getDataType();
+  const size_t bits = t.getSize() * 8;
+  switch (ds.getTypeClass()) {
+    case H5T_INTEGER:
+      return (H5Tget_sign(t.getId()) == H5T_SGN_NONE ? "uint" : "int") + std::to_string(bits);
+    case H5T_FLOAT: return "float" + std::to_string(bits);
+    case H5T_STRING: return "string";
+    case H5T_COMPOUND: return "compound";
+    default: return "a non-numeric type";
+  }
+}
+
+bool HasKind(const H5::DataSet& ds, Kind k) {
+  const H5::DataType t = ds.getDataType();
+  switch (k) {
+    case Kind::kUint8:
+      return ds.getTypeClass() == H5T_INTEGER && t.getSize() == 1 &&
+             H5Tget_sign(t.getId()) == H5T_SGN_NONE;
+    case Kind::kFloat32: return ds.getTypeClass() == H5T_FLOAT && t.getSize() == 4;
+    case Kind::kFloat64: return ds.getTypeClass() == H5T_FLOAT && t.getSize() == 8;
+  }
+  return false;
+}
+
+// Opens a dataset and checks its element type and rank.
+H5::DataSet OpenChecked(const H5::H5File& f, const fs::path& file, const char* name, Kind kind,
+                        int rank, std::vector<hsize_t>& dims) {
+  if (!LinkExists(f, name)) Fail(file, name, "missing dataset");
+  H5::DataSet ds;
+  try {
+    ds = f.openDataSet(name);
+  } catch (const H5::Exception&) {
+    Fail(file, name, "is not a dataset");
+  }
+  if (!HasKind(ds, kind)) {
+    Fail(file, name, std::string("expected ") + KindName(kind) + ", got " + TypeDescription(ds));
+  }
+  dims = Dims(ds);
+  if (static_cast<int>(dims.size()) != rank) {
+    Fail(file, name, "expected rank " + std::to_string(rank) + ", got rank " +
+                         std::to_string(dims.size()) + " " + Shape(dims));
+  }
+  return ds;
+}
+
+void CheckRows(const fs::path& file, const char* name, const std::vector<hsize_t>& dims,
+               hsize_t frames) {
+  if (dims[0] != frames) {
+    Fail(file, name, "has " + std::to_string(dims[0]) + " rows but " + kRgb + " has " +
+                         std::to_string(frames) + " frames");
+  }
+}
+
+template <class T>
+void ReadAll(const fs::path& file, const char* name, const H5::DataSet& ds,
+             const H5::PredType& type, T* dst) {
+  try {
+    ds.read(dst, type);
+  } catch (const H5::Exception& e) {
+    Fail(file, name, "cannot read data (" + std::string(e.getCDetailMsg()) + ")");
+  }
+}
+
+RowMatrixXf ReadMatrix(const fs::path& file, const char* name, const H5::DataSet& ds,
+                       const std::vector<hsize_t>& dims) {
+  RowMatrixXf m(static_cast<Eigen::Index>(dims[0]), static_cast<Eigen::Index>(dims[1]));
+  if (m.size() > 0) ReadAll(file, name, ds, H5::PredType::NATIVE_FLOAT, m.data());
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    for (Eigen::Index c = 0; c < m.cols(); ++c) {
+      if (!std::isfinite(m(r, c))) {
+        Fail(file, name, "non-finite value (" + std::to_string(m(r, c)) + ") at row " +
+                             std::to_string(r) + ", column " + std::to_string(c));
+      }
+    }
+  }
+  return m;
+}
+
+// Reads a string attribute holding one string or an array of strings, variable or fixed length.
+std::vector<std::string> ReadStrings(const H5::Attribute& attr) {
+  const H5::DataType type = attr.getDataType();
+  if (type.getClass() != H5T_STRING) throw std::runtime_error("not a string attribute");
+  const H5::DataSpace space = attr.getSpace();
+  const hssize_t n = space.getSimpleExtentNpoints();
+  std::vector<std::string> out;
+  if (H5Tis_variable_str(type.getId()) > 0) {
+    std::vector<char*> ptrs(static_cast<size_t>(n), nullptr);
+    attr.read(type, ptrs.data());
+    for (char* p : ptrs) out.emplace_back(p ? p : "");
+    H5Dvlen_reclaim(type.getId(), space.getId(), H5P_DEFAULT, ptrs.data());
+  } else {
+    const size_t len = type.getSize();
+    std::vector<char> buf(len * static_cast<size_t>(n));
+    attr.read(type, buf.data());
+    for (hssize_t i = 0; i < n; ++i) {
+      const char* p = buf.data() + static_cast<size_t>(i) * len;
+      out.emplace_back(p, strnlen(p, len));
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> ReadNames(const fs::path& file, const H5::DataSet& ds, const char* where,
+                                   const char* attr_name) {
+  if (!ds.attrExists(attr_name)) {
+    Fail(file, std::string(where) + " attribute '" + attr_name + "'", "missing");
+  }
+  try {
+    return ReadStrings(ds.openAttribute(attr_name));
+  } catch (const std::exception&) {
+    Fail(file, std::string(where) + " attribute '" + attr_name + "'",
+         "expected an array of strings");
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writing helpers
+
+H5::StrType Utf8String() {
+  H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
+  t.setCset(H5T_CSET_UTF8);
+  return t;
+}
+
+void WriteStringAttr(H5::H5Object& obj, const char* name, const std::string& value) {
+  const H5::StrType t = Utf8String();
+  H5::Attribute a = obj.createAttribute(name, t, H5::DataSpace(H5S_SCALAR));
+  a.write(t, value);
+}
+
+void WriteStringsAttr(H5::H5Object& obj, const char* name, const std::vector<std::string>& v) {
+  const H5::StrType t = Utf8String();
+  const hsize_t n = v.size();
+  H5::Attribute a = obj.createAttribute(name, t, H5::DataSpace(1, &n));
+  std::vector<const char*> ptrs;
+  for (const auto& s : v) ptrs.push_back(s.c_str());
+  a.write(t, ptrs.data());
+}
+
+// Creation properties without modification times, so the same flight gives the same bytes.
+H5::DSetCreatPropList UntimedDatasetProps() {
+  H5::DSetCreatPropList props;
+  H5Pset_obj_track_times(props.getId(), false);
+  return props;
+}
+
+H5::Group CreateGroup(H5::H5File& file, const char* name) {
+  const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+  H5Pset_obj_track_times(gcpl, false);
+  const hid_t id = H5Gcreate2(file.getId(), name, H5P_DEFAULT, gcpl, H5P_DEFAULT);
+  H5Pclose(gcpl);
+  if (id < 0) throw H5::GroupIException("CreateGroup", std::string("cannot create ") + name);
+  H5::Group group(id);
+  H5Gclose(id);  // the C++ object holds its own reference
+  return group;
+}
+
+void WriteFloatMatrix(H5::Group& group, const char* name, const std::vector<float>& data,
+                      hsize_t rows, hsize_t cols, const std::vector<std::string>& columns,
+                      const char* columns_attr) {
+  const hsize_t dims[2] = {rows, cols};
+  H5::DataSet ds = group.createDataSet(name, H5::PredType::IEEE_F32LE, H5::DataSpace(2, dims),
+                                       UntimedDatasetProps());
+  ds.write(data.data(), H5::PredType::NATIVE_FLOAT);
+  WriteStringsAttr(ds, columns_attr, columns);
+}
+
+}  // namespace
+
+// =============================================================================================
+// FlightReader
+
+struct FlightReader::Impl {
+  fs::path path;
+  H5::H5File file;
+  H5::DataSet rgb;
+  int height = 0;
+  int width = 0;
+  size_t frames = 0;
+  FlightTracks tracks;
+};
+
+FlightReader::FlightReader(const fs::path& path) : impl_(std::make_unique<Impl>()) {
+  SilenceHdf5();
+  Impl& d = *impl_;
+  d.path = path;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) Fail(path, "", "does not exist");
+  if (!fs::is_regular_file(path, ec)) Fail(path, "", "is not a regular file");
+  if (H5Fis_hdf5(path.c_str()) <= 0) Fail(path, "", "not an HDF5 file");
+  try {
+    d.file.openFile(path.string(), H5F_ACC_RDONLY);
+  } catch (const H5::Exception& e) {
+    Fail(path, "", "cannot open as HDF5, truncated or damaged (" +
+                           std::string(e.getCDetailMsg()) + ")");
+  }
+
+  // Root attributes: format name and version.
+  const H5::Group root = d.file.openGroup("/");
+  if (!root.attrExists("format")) {
+    Fail(path, "attribute /format", std::string("missing (expected \"") + kFlightFormatName +
+                                        "\"; is this a flight file?)");
+  }
+  std::vector<std::string> format;
+  try {
+    format = ReadStrings(root.openAttribute("format"));
+  } catch (const std::exception&) {
+    Fail(path, "attribute /format", "expected a string");
+  }
+  if (format.size() != 1 || format[0] != kFlightFormatName) {
+    Fail(path, "attribute /format",
+         std::string("expected \"") + kFlightFormatName + "\", got \"" +
+             (format.empty() ? "" : format[0]) + "\"");
+  }
+  if (!root.attrExists("version")) Fail(path, "attribute /version", "missing");
+  {
+    const H5::Attribute v = root.openAttribute("version");
+    if (v.getTypeClass() != H5T_INTEGER || v.getSpace().getSimpleExtentNpoints() != 1) {
+      Fail(path, "attribute /version", "expected an integer");
+    }
+    long long version = 0;
+    v.read(H5::PredType::NATIVE_LLONG, &version);
+    if (version != kFlightFormatVersion) {
+      Fail(path, "attribute /version",
+           "unsupported version " + std::to_string(version) + " (this build reads version " +
+               std::to_string(kFlightFormatVersion) + ")");
+    }
+  }
+
+  // Frames.
+  std::vector<hsize_t> dims;
+  d.rgb = OpenChecked(d.file, path, kRgb, Kind::kUint8, 4, dims);
+  if (dims[3] != 3) Fail(path, kRgb, "expected 3 colour channels, got shape " + Shape(dims));
+  if (dims[0] == 0) Fail(path, kRgb, "zero frames");
+  if (dims[1] == 0 || dims[2] == 0) Fail(path, kRgb, "empty image size " + Shape(dims));
+  d.frames = dims[0];
+  d.height = static_cast<int>(dims[1]);
+  d.width = static_cast<int>(dims[2]);
+  const hsize_t n = dims[0];
+
+  // Timestamps.
+  const H5::DataSet ts = OpenChecked(d.file, path, kTimestamp, Kind::kFloat64, 1, dims);
+  CheckRows(path, kTimestamp, dims, n);
+  d.tracks.timestamps.resize(n);
+  ReadAll(path, kTimestamp, ts, H5::PredType::NATIVE_DOUBLE, d.tracks.timestamps.data());
+  for (size_t i = 0; i < n; ++i) {
+    const double t = d.tracks.timestamps[i];
+    if (!std::isfinite(t)) Fail(path, kTimestamp, "non-finite value at frame " + std::to_string(i));
+    if (i > 0 && !(t > d.tracks.timestamps[i - 1])) {
+      std::ostringstream s;
+      s.precision(17);
+      s << "not strictly increasing at frame " << i << " (" << t << " after "
+        << d.tracks.timestamps[i - 1] << ")";
+      Fail(path, kTimestamp, s.str());
+    }
+  }
+
+  // Actions, with their column names.
+  const H5::DataSet act = OpenChecked(d.file, path, kAction, Kind::kFloat32, 2, dims);
+  CheckRows(path, kAction, dims, n);
+  if (dims[1] == 0) Fail(path, kAction, "has zero columns");
+  d.tracks.action_names = ReadNames(path, act, kAction, "names");
+  if (d.tracks.action_names.size() != dims[1]) {
+    Fail(path, std::string(kAction) + " attribute 'names'",
+         "names " + std::to_string(d.tracks.action_names.size()) + " columns but the dataset has " +
+             std::to_string(dims[1]));
+  }
+  d.tracks.actions = ReadMatrix(path, kAction, act, dims);
+
+  // Odometry.
+  const H5::DataSet odo = OpenChecked(d.file, path, kOdometry, Kind::kFloat32, 2, dims);
+  CheckRows(path, kOdometry, dims, n);
+  if (dims[1] != 4) Fail(path, kOdometry, "expected 4 columns (x, y, z, yaw), got shape " + Shape(dims));
+  d.tracks.odometry = ReadMatrix(path, kOdometry, odo, dims);
+
+  // Optional ground truth.
+  if (LinkExists(d.file, "/groundtruth")) {
+    const H5::DataSet gt = OpenChecked(d.file, path, kGroundTruth, Kind::kFloat32, 2, dims);
+    CheckRows(path, kGroundTruth, dims, n);
+    if (dims[1] < 4) {
+      Fail(path, kGroundTruth, "expected at least 4 columns (x, y, z, yaw), got shape " + Shape(dims));
+    }
+    d.tracks.groundtruth = ReadMatrix(path, kGroundTruth, gt, dims);
+    if (gt.attrExists("columns")) {
+      d.tracks.groundtruth_columns = ReadNames(path, gt, kGroundTruth, "columns");
+      if (d.tracks.groundtruth_columns.size() != dims[1]) {
+        Fail(path, std::string(kGroundTruth) + " attribute 'columns'",
+             "names " + std::to_string(d.tracks.groundtruth_columns.size()) +
+                 " columns but the dataset has " + std::to_string(dims[1]));
+      }
+    } else {
+      const auto defaults = DefaultGroundTruthColumns();
+      for (hsize_t c = 0; c < dims[1]; ++c) {
+        d.tracks.groundtruth_columns.push_back(c < defaults.size() ? defaults[c]
+                                                                   : "c" + std::to_string(c));
+      }
+    }
+  }
+}
+
+FlightReader::~FlightReader() = default;
+FlightReader::FlightReader(FlightReader&&) noexcept = default;
+FlightReader& FlightReader::operator=(FlightReader&&) noexcept = default;
+
+const fs::path& FlightReader::path() const { return impl_->path; }
+size_t FlightReader::size() const { return impl_->frames; }
+int FlightReader::height() const { return impl_->height; }
+int FlightReader::width() const { return impl_->width; }
+const FlightTracks& FlightReader::tracks() const { return impl_->tracks; }
+
+void FlightReader::ReadFrames(size_t first, size_t count, uint8_t* rgb) const {
+  SilenceHdf5();
+  const Impl& d = *impl_;
+  if (count == 0) return;
+  if (first >= d.frames || count > d.frames - first) {
+    Fail(d.path, kRgb, "frames [" + std::to_string(first) + ", " + std::to_string(first + count) +
+                           ") outside the flight's " + std::to_string(d.frames) + " frames");
+  }
+  const hsize_t start[4] = {first, 0, 0, 0};
+  const hsize_t extent[4] = {count, hsize_t(d.height), hsize_t(d.width), 3};
+  try {
+    H5::DataSpace file_space = d.rgb.getSpace();
+    file_space.selectHyperslab(H5S_SELECT_SET, extent, start);
+    const H5::DataSpace memory_space(4, extent);
+    d.rgb.read(rgb, H5::PredType::NATIVE_UINT8, memory_space, file_space);
+  } catch (const H5::Exception& e) {
+    Fail(d.path, kRgb, "cannot read frames [" + std::to_string(first) + ", " +
+                           std::to_string(first + count) + ") (" + e.getCDetailMsg() + ")");
+  }
+}
+
+std::string Summarize(const FlightReader& flight) {
+  const FlightTracks& t = flight.tracks();
+  std::ostringstream s;
+  s << flight.path().string() << ": " << flight.size() << " frames " << flight.width() << "x"
+    << flight.height() << ", actions (";
+  for (size_t i = 0; i < t.action_names.size(); ++i) s << (i ? ", " : "") << t.action_names[i];
+  s << "), " << (t.has_groundtruth() ? "with" : "no") << " ground truth, "
+    << (t.timestamps.back() - t.timestamps.front()) << " s";
+  return s.str();
+}
+
+// =============================================================================================
+// FlightWriter
+
+struct FlightWriter::Impl {
+  fs::path path;
+  fs::path temporary;
+  Options options;
+  H5::H5File file;
+  H5::DataSet rgb;
+  size_t frames = 0;
+  std::vector<double> timestamps;
+  std::vector<float> actions, odometry, groundtruth;
+  bool open = false;
+
+  void Discard() {
+    if (!open) return;
+    open = false;
+    try {
+      rgb.close();
+      file.close();
+    } catch (const H5::Exception&) {
+    }
+    std::error_code ec;
+    fs::remove(temporary, ec);
+  }
+};
+
+FlightWriter::FlightWriter(const fs::path& path, Options options) : impl_(std::make_unique<Impl>()) {
+  SilenceHdf5();
+  Impl& d = *impl_;
+  if (options.height <= 0 || options.width <= 0) {
+    throw std::invalid_argument(path.string() + ": flight writer needs a positive image size");
+  }
+  if (options.action_names.empty()) {
+    throw std::invalid_argument(path.string() + ": flight writer needs at least one action column");
+  }
+  if (!options.groundtruth_columns.empty() && options.groundtruth_columns.size() < 4) {
+    throw std::invalid_argument(path.string() + ": ground truth needs at least x, y, z, yaw");
+  }
+  d.path = path;
+  d.temporary = TemporaryPathFor(path);
+  d.options = std::move(options);
+  try {
+    d.file = H5::H5File(d.temporary.string(), H5F_ACC_TRUNC);
+    d.open = true;
+    H5::Group root = d.file.openGroup("/");
+    WriteStringAttr(root, "format", kFlightFormatName);
+    {
+      const int version = kFlightFormatVersion;
+      H5::Attribute a =
+          root.createAttribute("version", H5::PredType::STD_I32LE, H5::DataSpace(H5S_SCALAR));
+      a.write(H5::PredType::NATIVE_INT, &version);
+    }
+    H5::Group camera = CreateGroup(d.file, "/camera");
+    const hsize_t h = hsize_t(d.options.height), w = hsize_t(d.options.width);
+    const hsize_t dims[4] = {0, h, w, 3};
+    const hsize_t max_dims[4] = {H5S_UNLIMITED, h, w, 3};
+    const hsize_t chunk[4] = {1, h, w, 3};
+    H5::DSetCreatPropList props = UntimedDatasetProps();
+    props.setChunk(4, chunk);
+    if (d.options.compression_level > 0) props.setDeflate(d.options.compression_level);
+    d.rgb = camera.createDataSet("rgb", H5::PredType::STD_U8LE, H5::DataSpace(4, dims, max_dims),
+                                 props);
+    WriteStringAttr(d.rgb, "channels", "RGB");
+  } catch (const H5::Exception& e) {
+    d.Discard();
+    throw std::runtime_error(path.string() + ": cannot create flight file (" + e.getDetailMsg() + ")");
+  }
+}
+
+FlightWriter::~FlightWriter() { impl_->Discard(); }
+
+size_t FlightWriter::size() const { return impl_->frames; }
+
+void FlightWriter::Append(const uint8_t* rgb, double timestamp, const float* action,
+                          const float* odometry, const float* groundtruth) {
+  Impl& d = *impl_;
+  if (!d.open) throw std::logic_error(d.path.string() + ": Append after Finish");
+  if (!d.options.groundtruth_columns.empty() && groundtruth == nullptr) {
+    throw std::invalid_argument(d.path.string() + ": this flight has ground truth; pass it");
+  }
+  SilenceHdf5();
+  const hsize_t h = hsize_t(d.options.height), w = hsize_t(d.options.width);
+  try {
+    const hsize_t new_dims[4] = {d.frames + 1, h, w, 3};
+    d.rgb.extend(new_dims);
+    H5::DataSpace file_space = d.rgb.getSpace();
+    const hsize_t start[4] = {d.frames, 0, 0, 0};
+    const hsize_t extent[4] = {1, h, w, 3};
+    file_space.selectHyperslab(H5S_SELECT_SET, extent, start);
+    d.rgb.write(rgb, H5::PredType::NATIVE_UINT8, H5::DataSpace(4, extent), file_space);
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(d.path.string() + ": cannot write frame " + std::to_string(d.frames) +
+                             " (" + e.getDetailMsg() + ")");
+  }
+  d.timestamps.push_back(timestamp);
+  d.actions.insert(d.actions.end(), action, action + d.options.action_names.size());
+  d.odometry.insert(d.odometry.end(), odometry, odometry + 4);
+  if (groundtruth != nullptr && !d.options.groundtruth_columns.empty()) {
+    d.groundtruth.insert(d.groundtruth.end(), groundtruth,
+                         groundtruth + d.options.groundtruth_columns.size());
+  }
+  ++d.frames;
+}
+
+void FlightWriter::Finish() {
+  Impl& d = *impl_;
+  if (!d.open) throw std::logic_error(d.path.string() + ": Finish called twice");
+  if (d.frames == 0) {
+    d.Discard();
+    throw std::runtime_error(d.path.string() + ": refusing to write a flight with zero frames");
+  }
+  SilenceHdf5();
+  try {
+    const hsize_t n = d.frames;
+    H5::Group camera = d.file.openGroup("/camera");
+    H5::DataSet ts = camera.createDataSet("timestamp", H5::PredType::IEEE_F64LE, H5::DataSpace(1, &n),
+                                          UntimedDatasetProps());
+    ts.write(d.timestamps.data(), H5::PredType::NATIVE_DOUBLE);
+    WriteStringAttr(ts, "units", "s");
+    H5::Group root = d.file.openGroup("/");
+    WriteFloatMatrix(root, "action", d.actions, n, d.options.action_names.size(),
+                     d.options.action_names, "names");
+    H5::Group odometry = CreateGroup(d.file, "/odometry");
+    WriteFloatMatrix(odometry, "pose", d.odometry, n, 4, OdometryColumns(), "columns");
+    if (!d.options.groundtruth_columns.empty()) {
+      H5::Group gt = CreateGroup(d.file, "/groundtruth");
+      WriteFloatMatrix(gt, "pose", d.groundtruth, n, d.options.groundtruth_columns.size(),
+                       d.options.groundtruth_columns, "columns");
+    }
+    d.rgb.close();
+    d.file.close();
+  } catch (const H5::Exception& e) {
+    d.Discard();
+    throw std::runtime_error(d.path.string() + ": cannot write flight (" + e.getDetailMsg() + ")");
+  }
+  d.open = false;
+  CommitFile(d.temporary, d.path);
+}
+
+}  // namespace lslam

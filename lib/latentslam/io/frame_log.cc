@@ -1,0 +1,82 @@
+#include "latentslam/io/frame_log.h"
+
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "latentslam/util/atomic_file.h"
+#include "latentslam/util/errors.h"
+
+namespace lslam {
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+FrameLogWriter::FrameLogWriter(const fs::path& path) : path_(path), tmp_(TemporaryPathFor(path)) {
+  file_ = std::fopen(tmp_.c_str(), "w");
+  if (file_ == nullptr) throw std::runtime_error(tmp_.string() + ": cannot create");
+}
+
+FrameLogWriter::~FrameLogWriter() {
+  if (file_ == nullptr) return;
+  std::fclose(file_);
+  std::error_code ec;
+  fs::remove(tmp_, ec);
+}
+
+void FrameLogWriter::Add(int64_t frame, double timestamp, const FrameResult& r) {
+  const Json row = {{"frame", frame},
+                    {"timestamp", timestamp},
+                    {"view_cell", r.view.cell},
+                    {"new_cell", r.view.created},
+                    {"best_cell", r.view.best_cell},
+                    {"distance", r.view.best_cell >= 0 ? Json(r.view.best_distance) : Json(nullptr)},
+                    {"experience", r.experience.experience},
+                    {"new_experience", r.experience.created},
+                    {"loop_closure", r.experience.loop_closure},
+                    {"odometry_bridged", r.odometry.bridged},
+                    {"odometry_reset", r.odometry.reset},
+                    {"ms", {{"view_cells", r.ms_view}, {"pose_cells", r.ms_pose_cells},
+                            {"experience_map", r.ms_experience}, {"total", r.ms_total}}}};
+  const std::string line = row.dump() + "\n";
+  std::fputs(line.c_str(), file_);
+}
+
+void FrameLogWriter::Commit() {
+  std::fclose(file_);
+  file_ = nullptr;
+  CommitFile(tmp_, path_);
+}
+
+std::vector<FrameLogRow> ReadFrameLog(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw DataError(path.string() + ": missing (not an lslam-run output folder?)");
+  std::vector<FrameLogRow> rows;
+  int line_no = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++line_no;
+    const std::string where = path.string() + ": line " + std::to_string(line_no);
+    const Json j = Json::parse(line, nullptr, false);
+    if (j.is_discarded() || !j.is_object()) throw DataError(where + ": not valid JSON");
+    FrameLogRow r;
+    try {
+      r.frame = j.value("frame", int64_t(-1));
+      r.timestamp = j.value("timestamp", 0.0);
+      r.view_cell = j.value("view_cell", -1);
+      r.new_cell = j.value("new_cell", false);
+      r.best_cell = j.value("best_cell", -1);
+      if (j.contains("distance") && j["distance"].is_number()) r.distance = j["distance"].get<double>();
+      r.experience = j.value("experience", -1);
+      r.new_experience = j.value("new_experience", false);
+      r.loop_closure = j.value("loop_closure", false);
+      r.odometry_bridged = j.value("odometry_bridged", false);
+      r.odometry_reset = j.value("odometry_reset", false);
+    } catch (const Json::exception& e) {
+      throw DataError(where + ": " + e.what());
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+}  // namespace lslam

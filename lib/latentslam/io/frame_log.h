@@ -1,0 +1,50 @@
+// frames.jsonl, lslam-run's per-frame log (docs/runtime.md): one JSON object per line with the
+// frame's view cell, its nearest older cell and distance, its experience, loop closure and
+// odometry flags, and the per-stage latency. The writer streams rows to a temporary file that
+// Commit() renames into place (an unfinished log leaves no file); the reader parses it back for
+// lslam-eval. Every key is spelled here only.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <vector>
+
+#include "latentslam/slam/slam_runtime.h"
+
+namespace lslam {
+
+struct FrameLogRow {
+  int64_t frame = -1;
+  double timestamp = 0;
+  int view_cell = -1;
+  bool new_cell = false;
+  int best_cell = -1;                                          // -1: there was no cell yet
+  double distance = std::numeric_limits<double>::infinity();  // to best_cell
+  int experience = -1;
+  bool new_experience = false;
+  bool loop_closure = false;
+  bool odometry_bridged = false;
+  bool odometry_reset = false;
+};
+
+class FrameLogWriter {
+ public:
+  explicit FrameLogWriter(const std::filesystem::path& path);
+  ~FrameLogWriter();  // without Commit(): removes the temporary file
+  FrameLogWriter(const FrameLogWriter&) = delete;
+  FrameLogWriter& operator=(const FrameLogWriter&) = delete;
+
+  void Add(int64_t frame, double timestamp, const FrameResult& result);
+  void Commit();
+
+ private:
+  std::filesystem::path path_, tmp_;
+  std::FILE* file_ = nullptr;
+};
+
+// Throws DataError naming the file and line when it is missing or a line is not a row.
+std::vector<FrameLogRow> ReadFrameLog(const std::filesystem::path& path);
+
+}  // namespace lslam

@@ -1,0 +1,24 @@
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "latentslam/slam/frame_source.h"
+
+namespace lslam {
+
+// The .png/.jpg/.jpeg files of a folder in natural name order (frame2 before frame10), all of
+// one size (DataError naming the file otherwise). `odometry_csv` ("" for none) gives each image
+// a pose: a header row naming the columns, at least x, y, yaw, or instead vx, vy, vyaw for
+// body-frame velocities (m/s, m/s, rad/s; then frame.velocity is set) (optional z, timestamp or time,
+// frame; others are ignored), then one row per image. A `frame` column must count up by one
+// from its first value; timestamps must increase strictly and then set the frame rate (the
+// median interval), else timestamps are index / fps. A problem with the CSV is a DataError
+// naming the file, the line and the column.
+std::unique_ptr<FrameSource> OpenImageFolderSource(const std::string& dir,
+                                                   const std::string& odometry_csv,
+                                                   double fps = 10);
+
+
+}  // namespace lslam

@@ -1,0 +1,24 @@
+// map.json, the saved map (docs/runtime.md): format "lslam-map", version 1. It holds the
+// parameters that made the map, the view cells with their descriptors and pose-cell places, the
+// experiences and the links: what --load-map continues from.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "latentslam/slam/map_snapshot.h"
+
+namespace lslam {
+
+// Writes `map` atomically; `parameters` is the resolved config that made it.
+void WriteMapFile(const std::filesystem::path& path, const MapSnapshot& map, const nlohmann::json& parameters);
+
+// Throws DataError "<file>: <field>: <problem>" when the file is not a map of this format.
+MapSnapshot ReadMapFile(const std::string& path);
+
+// The resolved config a map was made with (its "parameters"); DataError when absent.
+nlohmann::json ReadMapParameters(const std::string& path);
+
+}  // namespace lslam

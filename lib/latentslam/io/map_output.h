@@ -1,0 +1,55 @@
+// What lslam-run writes into --out DIR, every file atomically (written under a temporary name,
+// renamed when complete): map.json (experiences, links, view cells with their descriptors, the
+// parameters used), trajectory.csv and frames.jsonl (one row per frame, streamed to temporary
+// files during the run), summary.json (counts and per-stage latency), and map.png (ground
+// truth, raw odometry and the experience map side by side, like the drone paper's Figure 2).
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "latentslam/io/frame_log.h"
+#include "latentslam/io/trajectory_file.h"
+#include "latentslam/slam/slam_runtime.h"
+
+namespace lslam {
+
+struct FrameRecord {
+  int64_t index = 0;
+  double timestamp = 0;
+  std::optional<Eigen::Vector4f> odometry;    // raw x, y, z, yaw
+  std::optional<Eigen::Vector4f> groundtruth; // x, y, z, yaw
+};
+
+class MapOutput {
+ public:
+  // Creates `dir` and starts the streamed files. `parameters` is the resolved run config.
+  MapOutput(const std::filesystem::path& dir, nlohmann::json parameters);
+  // Without Finish() the streamed files' temporary files are removed.
+  MapOutput(const MapOutput&) = delete;
+  MapOutput& operator=(const MapOutput&) = delete;
+
+  void Add(const FrameRecord& frame, const FrameResult& result);
+  // Writes map.json, summary.json, map.png and renames the streamed files into place.
+  // `extra_summary` is merged into summary.json (e.g. the source and the model).
+  nlohmann::json Finish(const SlamRuntime& runtime, const nlohmann::json& extra_summary);
+
+ private:
+  std::filesystem::path dir_;
+  nlohmann::json parameters_;
+  FrameLogWriter frames_;
+  TrajectoryWriter trajectory_;
+  // For the figure and the summary: a few numbers per frame.
+  std::vector<Eigen::Vector2d> gt_, odometry_, map_;
+  std::vector<int> experience_of_frame_;
+  std::vector<double> ms_view_, ms_pose_, ms_map_, ms_total_;
+  int loop_closures_ = 0, bridged_ = 0, resets_ = 0;
+};
+
+}  // namespace lslam

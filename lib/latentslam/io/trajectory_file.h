@@ -1,0 +1,34 @@
+// trajectory.csv, lslam-run's per-frame poses (docs/runtime.md): frame, timestamp, the map pose,
+// the raw odometry and the ground truth (empty where unknown), the view cell and experience.
+// Rows stream to a temporary file that Commit() renames into place.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+
+#include <Eigen/Core>
+
+#include "latentslam/slam/slam_runtime.h"
+
+namespace lslam {
+
+class TrajectoryWriter {
+ public:
+  explicit TrajectoryWriter(const std::filesystem::path& path);
+  ~TrajectoryWriter();  // without Commit(): removes the temporary file
+  TrajectoryWriter(const TrajectoryWriter&) = delete;
+  TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
+
+  // `odometry` and `groundtruth` are x, y, z, yaw.
+  void Add(int64_t frame, double timestamp, const FrameResult& result, const std::optional<Eigen::Vector4f>& odometry,
+           const std::optional<Eigen::Vector4f>& groundtruth);
+  void Commit();
+
+ private:
+  std::filesystem::path path_, tmp_;
+  std::FILE* file_ = nullptr;
+};
+
+}  // namespace lslam

@@ -1,0 +1,13 @@
+# The onboard core: no file I/O, no plotting.
+lslam_layer(slam
+  action_motion_model.cc
+  experience_map.cc
+  frame_loop.cc
+  latent_view_cells.cc
+  odometry_filter.cc
+  pose_cells.cc
+  slam_runtime.cc
+  template_view_cells.cc
+  visual_odometry.cc
+)
+target_link_libraries(latentslam_slam PUBLIC latentslam_util PRIVATE opencv_imgproc)

@@ -1,0 +1,18 @@
+// Where latent view cells get their descriptors: the onboard posterior filter (infer/) or any
+// other model. Kept to this small interface so the SLAM core needs no libtorch.
+#pragma once
+
+#include "latentslam/slam/view_cells.h"
+
+namespace lslam {
+
+class DescriptorProvider {
+ public:
+  virtual ~DescriptorProvider() = default;
+  virtual int size() const = 0;
+  // The frame's descriptor: size() floats, valid until the next call. Providers may keep state
+  // from frame to frame (a filter).
+  virtual const float* Encode(const FrameView& frame) = 0;
+};
+
+}  // namespace lslam

@@ -1,0 +1,167 @@
+#include "latentslam/slam/experience_map.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace lslam {
+
+ExperienceMap::ExperienceMap(const ExperienceMapOptions& options, const PoseCellGrid& grid)
+    : options_(options), dim_xy_(grid.dim_xy), dim_th_(grid.dim_th) {}
+
+Pose2 ExperienceMap::pose() const {
+  if (current_ < 0) return since_current_;
+  return Apply(experiences_[current_].pose,
+               {since_current_.x, since_current_.y, since_current_.yaw});
+}
+
+ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell,
+                                   const PoseCellPosition& peak) {
+  since_current_ = Apply(since_current_, motion);
+  ExperienceStep step;
+  if (view_cell < 0) {
+    // No view, no decision: keep accumulating odometry.
+    last_view_ = -1;
+    step.experience = current_;
+    return step;
+  }
+  if (view_cell >= static_cast<int>(first_of_view_.size())) {
+    first_of_view_.resize(view_cell + 1, -1);
+  }
+  if (current_ < 0 || first_of_view_[view_cell] < 0) {
+    Create(view_cell, peak);
+    step.created = true;
+  } else {
+    const double moved =
+        PoseCellDistance(peak, experiences_[current_].pose_cells, dim_xy_, dim_th_);
+    if (moved > options_.delta_pc_threshold || view_cell != last_view_) {
+      // The nearest other experience of this view cell in pose-cell space.
+      int best = -1;
+      double best_distance = std::numeric_limits<double>::infinity();
+      for (int e = first_of_view_[view_cell]; e >= 0; e = experiences_[e].next_of_view) {
+        if (e == current_) continue;
+        const double d = PoseCellDistance(peak, experiences_[e].pose_cells, dim_xy_, dim_th_);
+        if (d < best_distance) {
+          best_distance = d;
+          best = e;
+        }
+      }
+      if (best >= 0 && best_distance < options_.delta_pc_threshold) {
+        step.loop_closure = Link(best);
+        has_loop_ = has_loop_ || step.loop_closure;
+        current_ = best;
+        since_current_ = {};
+      } else {
+        Create(view_cell, peak);
+        step.created = true;
+      }
+    }
+  }
+  last_view_ = view_cell;
+  if (step.loop_closure || (options_.relax_every_frame && has_loop_)) {
+    Relax(options_.relaxation_loops);
+  }
+  step.experience = current_;
+  return step;
+}
+
+int ExperienceMap::Create(int view_cell, const PoseCellPosition& peak) {
+  Experience e;
+  e.pose_cells = peak;
+  e.view_cell = view_cell;
+  e.pose = current_ >= 0 ? pose() : Pose2{};
+  e.next_of_view = first_of_view_[view_cell];
+  const int id = static_cast<int>(experiences_.size());
+  experiences_.push_back(e);
+  first_of_view_[view_cell] = id;
+  if (current_ >= 0) Link(id);
+  current_ = id;
+  since_current_ = {};
+  return id;
+}
+
+bool ExperienceMap::Linked(int a, int b) const {
+  for (int l = experiences_[a].first_link_out; l >= 0; l = links_[l].next_out) {
+    if (links_[l].to == b) return true;
+  }
+  for (int l = experiences_[a].first_link_in; l >= 0; l = links_[l].next_in) {
+    if (links_[l].from == b) return true;
+  }
+  return false;
+}
+
+bool ExperienceMap::Link(int to) {
+  if (to == current_ || Linked(current_, to)) return false;
+  ExperienceLink link;
+  link.from = current_;
+  link.to = to;
+  link.distance_m = std::hypot(since_current_.x, since_current_.y);
+  link.heading_rad = link.distance_m > 0 ? std::atan2(since_current_.y, since_current_.x) : 0.0;
+  link.facing_rad = since_current_.yaw;
+  const int id = static_cast<int>(links_.size());
+  link.next_out = experiences_[current_].first_link_out;
+  link.next_in = experiences_[to].first_link_in;
+  experiences_[current_].first_link_out = id;
+  experiences_[to].first_link_in = id;
+  links_.push_back(link);
+  return true;
+}
+
+void ExperienceMap::Restore(const std::vector<Experience>& experiences,
+                            const std::vector<ExperienceLink>& links) {
+  experiences_.clear();
+  links_.clear();
+  first_of_view_.clear();
+  for (const Experience& saved : experiences) {
+    if (saved.view_cell < 0) throw std::invalid_argument("experience without a view cell");
+    Experience e;
+    e.pose_cells = saved.pose_cells;
+    e.view_cell = saved.view_cell;
+    e.pose = saved.pose;
+    if (e.view_cell >= static_cast<int>(first_of_view_.size())) first_of_view_.resize(e.view_cell + 1, -1);
+    e.next_of_view = first_of_view_[e.view_cell];
+    first_of_view_[e.view_cell] = static_cast<int>(experiences_.size());
+    experiences_.push_back(e);
+  }
+  const int n = static_cast<int>(experiences_.size());
+  for (const ExperienceLink& saved : links) {
+    if (saved.from < 0 || saved.from >= n || saved.to < 0 || saved.to >= n) {
+      throw std::invalid_argument("link " + std::to_string(saved.from) + " -> " + std::to_string(saved.to) +
+                                  " refers to no experience");
+    }
+    ExperienceLink l = saved;
+    const int id = static_cast<int>(links_.size());
+    l.next_out = experiences_[l.from].first_link_out;
+    l.next_in = experiences_[l.to].first_link_in;
+    experiences_[l.from].first_link_out = id;
+    experiences_[l.to].first_link_in = id;
+    links_.push_back(l);
+  }
+  current_ = -1;
+  last_view_ = -1;
+  since_current_ = {};
+  has_loop_ = false;
+}
+
+void ExperienceMap::Relax(int loops) {
+  const double c = options_.correction;
+  for (int i = 0; i < loops; ++i) {
+    for (const ExperienceLink& link : links_) {
+      Pose2& a = experiences_[link.from].pose;
+      Pose2& b = experiences_[link.to].pose;
+      // Where `a` and the link put `b`; both ends move to meet halfway (for correction 0.5).
+      const double ex = b.x - (a.x + link.distance_m * std::cos(a.yaw + link.heading_rad));
+      const double ey = b.y - (a.y + link.distance_m * std::sin(a.yaw + link.heading_rad));
+      a.x += ex * c;
+      a.y += ey * c;
+      b.x -= ex * c;
+      b.y -= ey * c;
+      const double eyaw = WrapAngle(b.yaw - (a.yaw + link.facing_rad));
+      a.yaw = WrapAngle(a.yaw + eyaw * c);
+      b.yaw = WrapAngle(b.yaw - eyaw * c);
+    }
+  }
+}
+
+}  // namespace lslam

@@ -1,0 +1,108 @@
+// RatSLAM's experience map: a graph of experiences (a pose-cell position and a view cell, placed
+// at a map pose) joined by links that carry the odometry between them. When a known
+// (view cell, pose-cell position) pair recurs the map links back to it, closing a loop, and
+// relaxes the graph so the map poses agree with the links (OpenRatSLAM, Ball et al. 2013).
+//
+// Experiences and links live in two contiguous vectors; the per-experience and per-view-cell
+// lists are threaded through them by index, so a frame allocates nothing beyond their growth.
+#pragma once
+
+#include <vector>
+
+#include "latentslam/slam/motion.h"
+#include "latentslam/slam/pose_cell_position.h"
+#include "latentslam/util/config.h"
+
+namespace lslam {
+
+struct ExperienceMapOptions {
+  double delta_pc_threshold = 2.0;
+  double correction = 0.5;
+  int relaxation_loops = 10;
+  // OpenRatSLAM relaxes every frame (once the graph has a loop); false relaxes only on the
+  // frames that close a loop.
+  bool relax_every_frame = true;
+};
+
+template <class V>
+void VisitFields(V& v, ExperienceMapOptions& o) {
+  v("delta_pc_threshold", o.delta_pc_threshold, config::AtLeast(0));
+  v("correction", o.correction, config::Between(0, 1));
+  v("relaxation_loops", o.relaxation_loops, config::AtLeast(0));
+  v("relax_every_frame", o.relax_every_frame);
+}
+
+struct Experience {
+  PoseCellPosition pose_cells;   // where the pose-cell peak was when it was made
+  int view_cell = -1;
+  Pose2 pose;                    // map pose, moved by relaxation
+  // Intrusive lists (indices, -1 ends): links out of / into this experience, and the next
+  // experience of the same view cell.
+  int first_link_out = -1;
+  int first_link_in = -1;
+  int next_of_view = -1;
+};
+
+// Odometry from one experience to another, in the frame of `from` (OpenRatSLAM's d, heading,
+// facing): `to` lies `distance_m` away in direction `heading_rad` and faces `facing_rad`.
+struct ExperienceLink {
+  int from = -1;
+  int to = -1;
+  double distance_m = 0;
+  double heading_rad = 0;
+  double facing_rad = 0;
+  int next_out = -1;   // next link out of `from`
+  int next_in = -1;    // next link into `to`
+};
+
+// What one frame did to the map.
+struct ExperienceStep {
+  int experience = -1;        // the current experience after this frame
+  bool created = false;       // it was made this frame
+  bool loop_closure = false;  // a link to an older experience was added (and the map relaxed)
+};
+
+class ExperienceMap {
+ public:
+  // `grid` gives the pose-cell grid's size for wrapped pose-cell distances.
+  ExperienceMap(const ExperienceMapOptions& options, const PoseCellGrid& grid);
+
+  // One frame: `motion` since the last frame, this frame's view cell (-1 = none) and the
+  // pose-cell peak after this frame. The first frame with a view cell makes the first
+  // experience, at the map origin.
+  ExperienceStep Step(const Motion& motion, int view_cell, const PoseCellPosition& peak);
+
+  // `loops` passes of relaxation over every link (OpenRatSLAM's iterate).
+  void Relax(int loops);
+
+  // Continues from a saved map (--load-map): its experiences (pose, view cell, pose-cell
+  // position) and links (from, to, distance, heading, facing). There is no current experience
+  // until the next frame; the saved experiences are found again through their view cells.
+  // Throws std::invalid_argument when a link or view cell refers outside the lists.
+  void Restore(const std::vector<Experience>& experiences, const std::vector<ExperienceLink>& links);
+
+  const std::vector<Experience>& experiences() const { return experiences_; }
+  const std::vector<ExperienceLink>& links() const { return links_; }
+  int current() const { return current_; }
+  // The map pose of the platform now: the current experience plus the odometry since.
+  Pose2 pose() const;
+
+ private:
+  int Create(int view_cell, const PoseCellPosition& peak);
+  // Adds a link current_ -> to from the odometry since current_; false if the two were linked.
+  bool Link(int to);
+  bool Linked(int a, int b) const;
+
+  ExperienceMapOptions options_;
+  int dim_xy_ = 0;
+  int dim_th_ = 0;
+  std::vector<Experience> experiences_;
+  std::vector<ExperienceLink> links_;
+  std::vector<int> first_of_view_;   // view cell id -> its first experience, -1 if none
+  int current_ = -1;
+  int last_view_ = -1;
+  Pose2 since_current_;               // odometry since current_, in its frame
+  bool has_loop_ = false;
+};
+
+}  // namespace lslam

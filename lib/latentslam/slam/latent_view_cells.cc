@@ -1,0 +1,57 @@
+#include "latentslam/slam/latent_view_cells.h"
+
+#include <Eigen/Core>
+
+#include <cmath>
+
+namespace lslam {
+
+LatentViewCells::LatentViewCells(const LatentViewCellOptions& options, DescriptorProvider& provider)
+    : options_(options), provider_(provider), dim_(provider.size()), query_(size_t(provider.size())) {
+  Reserve(1024);
+}
+
+void LatentViewCells::Reserve(int cells) {
+  cells_.reserve(size_t(cells) * size_t(dim_));
+  scores_.reserve(size_t(cells));
+}
+
+void LatentViewCells::Restore(const float* descriptor) {
+  Eigen::Map<const Eigen::VectorXf> d(descriptor, dim_);
+  const float norm = d.norm();
+  for (int k = 0; k < dim_; ++k) cells_.push_back(norm > 0 ? descriptor[k] / norm : descriptor[k]);
+  ++count_;
+}
+
+ViewCellMatch LatentViewCells::Observe(const FrameView& frame) {
+  return ObserveDescriptor(provider_.Encode(frame));
+}
+
+ViewCellMatch LatentViewCells::ObserveDescriptor(const float* descriptor) {
+  using Matrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  Eigen::Map<Eigen::VectorXf> q(query_.data(), dim_);
+  q = Eigen::Map<const Eigen::VectorXf>(descriptor, dim_);
+  const float norm = q.norm();
+  if (norm > 0) q /= norm;
+
+  ViewCellMatch m;
+  if (count_ > 0) {
+    scores_.resize(size_t(count_));
+    Eigen::Map<Eigen::VectorXf> scores(scores_.data(), count_);
+    scores.noalias() = Eigen::Map<const Matrix>(cells_.data(), count_, dim_) * q;  // cosines
+    Eigen::Index best = 0;
+    const float best_cos = scores.maxCoeff(&best);
+    m.best_cell = int(best);
+    m.best_distance = 1.0 - double(best_cos);
+  }
+  if (m.best_cell >= 0 && m.best_distance <= options_.threshold) {
+    m.cell = m.best_cell;
+  } else {
+    cells_.insert(cells_.end(), query_.begin(), query_.end());
+    m.cell = count_++;
+    m.created = true;
+  }
+  return m;
+}
+
+}  // namespace lslam

@@ -1,0 +1,50 @@
+// Latent view cells, the method's replacement for RatSLAM's pixel templates: a frame's
+// descriptor (the posterior mean) is compared by cosine distance 1 - cos(a, b) with every stored
+// cell; when the nearest is farther than the threshold a new cell stores the descriptor.
+// Cells live in one contiguous row-major matrix of unit vectors, so matching is one
+// matrix-vector product (4 * dim bytes per cell).
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "latentslam/slam/descriptor_provider.h"
+#include "latentslam/slam/view_cells.h"
+
+namespace lslam {
+
+struct LatentViewCellOptions {
+  // A frame matches a cell when the cosine distance 1 - cos(descriptor, cell) is at most this.
+  // The default was tuned for the shipped model on a lab-test flight with another seed than the
+  // test's (--seed 200; docs/runtime.md); the papers' 0.09-0.10 merges the look-alike aisles here.
+  double threshold = 0.02;
+};
+
+class LatentViewCells : public ViewCells {
+ public:
+  // `provider` must outlive the cells.
+  LatentViewCells(const LatentViewCellOptions& options, DescriptorProvider& provider);
+
+  ViewCellMatch Observe(const FrameView& frame) override;
+  // The same for a descriptor computed elsewhere (`descriptor_size()` floats).
+  ViewCellMatch ObserveDescriptor(const float* descriptor);
+
+  int size() const override { return count_; }
+  int descriptor_size() const override { return dim_; }
+  const float* descriptor(int id) const override { return cells_.data() + size_t(id) * size_t(dim_); }
+  void Restore(const float* descriptor) override;
+
+  // Pre-allocates room for `cells` cells.
+  void Reserve(int cells);
+
+ private:
+  LatentViewCellOptions options_;
+  DescriptorProvider& provider_;
+  int dim_;
+  int count_ = 0;
+  std::vector<float> cells_;      // count_ x dim_, unit rows
+  std::vector<float> query_;      // dim_
+  std::vector<float> scores_;     // count_
+};
+
+}  // namespace lslam

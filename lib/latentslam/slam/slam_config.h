@@ -1,0 +1,60 @@
+// The config of the SLAM runtime (lslam-run's config file): it only composes the components'
+// own options, each declared beside its component. Defaults are OpenRatSLAM's (Ball et al. 2013)
+// and the LatentSLAM papers' (see shared/docs/REFERENCE.md).
+#pragma once
+
+#include <string>
+
+#include "latentslam/slam/experience_map.h"
+#include "latentslam/slam/latent_view_cells.h"
+#include "latentslam/slam/odometry_filter.h"
+#include "latentslam/slam/pose_cells.h"
+#include "latentslam/slam/template_view_cells.h"
+#include "latentslam/slam/visual_odometry.h"
+#include "latentslam/util/config.h"
+
+namespace lslam {
+
+// Which view cells run, and the options of both kinds. The config keys stay flat under
+// view_cells (latent_threshold, template_threshold, template_width, ...).
+struct ViewCellConfig {
+  std::string kind = "latent";   // latent | template
+  LatentViewCellOptions latent;
+  TemplateViewCellOptions templates;
+};
+
+struct SlamConfig {
+  ViewCellConfig view_cells;
+  PoseCellOptions pose_cells;
+  ExperienceMapOptions experience_map;
+  OdometryOptions odometry;
+  VisualOdometryOptions visual_odometry;
+};
+
+template <class V>
+void VisitFields(V& v, ViewCellConfig& o) {
+  v("kind", o.kind, config::OneOf{{"latent", "template"}});
+  v("latent_threshold", o.latent.threshold, config::Between(0, 2));
+  v("template_threshold", o.templates.threshold, config::Between(0, 1));
+  v("template_width", o.templates.width, config::AtLeast(1));
+  v("template_height", o.templates.height, config::AtLeast(1));
+  v("shift_match", o.templates.shift_match, config::AtLeast(0));
+  v("step_match", o.templates.step_match, config::AtLeast(1));
+  v("template_normalisation", o.templates.normalisation, config::Between(0, 1));
+}
+
+template <class V>
+void VisitFields(V& v, SlamConfig& c) {
+  v("view_cells", c.view_cells);
+  v("pose_cells", c.pose_cells);
+  v("experience_map", c.experience_map);
+  v("odometry", c.odometry);
+  v("visual_odometry", c.visual_odometry);
+}
+
+// The match threshold of the configured kind.
+inline double MatchThreshold(const ViewCellConfig& c) {
+  return c.kind == "latent" ? c.latent.threshold : c.templates.threshold;
+}
+
+}  // namespace lslam

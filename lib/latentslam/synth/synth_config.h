@@ -1,0 +1,55 @@
+// The config of lslam-synth: camera, scene layout, route, odometry error model and timing.
+// Presets are JSON files configs/synth/<name>.json; the defaults of every struct describe the
+// real lab, so a preset only names its route and what else differs.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "latentslam/util/config.h"
+#include "latentslam/synth/flight_model.h"
+#include "latentslam/synth/odometry_model.h"
+#include "latentslam/synth/renderer.h"
+#include "latentslam/synth/scene.h"
+
+namespace lslam::synth {
+
+struct SynthConfig {
+  unsigned long long seed = 1;         // the flight: height profile, sensor and odometry noise
+  unsigned long long scene_seed = 7;   // the lab's contents; shared by every preset
+  int frames = 1000;
+  double frame_rate_hz = 10.0;
+  int compression_level = 4;
+  CameraOptions camera;
+  LayoutOptions scene;
+  RouteOptions route;
+  OdometryModelOptions odometry;
+};
+
+template <class V>
+void VisitFields(V& v, SynthConfig& c) {
+  v("seed", c.seed);
+  v("scene_seed", c.scene_seed);
+  v("frames", c.frames, config::AtLeast(1));
+  v("frame_rate_hz", c.frame_rate_hz, config::Between(0.5, 200));
+  v("compression_level", c.compression_level, config::Between(0, 9));
+  v("camera", c.camera);
+  v("scene", c.scene);
+  v("route", c.route);
+  v("odometry", c.odometry);
+}
+
+// Checks what single fields cannot: the layout (racks inside the hall), the route (at least two
+// [x, y] waypoints, inside the hall, heights below the ceiling, no leg through a rack or an
+// object). Throws ConfigError naming `origin` and the key path.
+void CheckSynthConfig(const SynthConfig& c, const Scene& scene, const std::string& origin);
+
+// The folder holding the preset files: $LSLAM_SYNTH_PRESETS, else the installed
+// share/latentslam/configs/synth beside the executable, else the source tree's configs/synth.
+std::filesystem::path PresetDir();
+std::vector<std::string> PresetNames();
+// The preset's file; throws ConfigError listing the known presets when there is none.
+std::filesystem::path PresetPath(const std::string& name);
+
+}  // namespace lslam::synth

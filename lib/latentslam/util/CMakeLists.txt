@@ -1,0 +1,9 @@
+lslam_layer(util
+  alignment.cc
+  atomic_file.cc
+  config.cc
+  png_file.cc
+)
+target_link_libraries(latentslam_util
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json opencv_core
+  PRIVATE opencv_imgproc opencv_imgcodecs)

@@ -1,0 +1,187 @@
+// Typed configs from JSON. Each options struct describes its fields once, in a free function
+//
+//   template <class V> void VisitFields(V& v, PoseCellOptions& o) {
+//     v("dim_xy", o.dim_xy, config::AtLeast(3));
+//     v("kernel", o.kernel);              // a nested options struct
+//   }
+//
+// and that one description both reads a JSON object into the struct (defaults are the struct's
+// member initialisers; unknown keys and wrong types are errors naming the key path) and writes
+// the fully resolved config back out as JSON.
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "latentslam/util/errors.h"
+
+namespace lslam::config {
+
+using Json = nlohmann::json;
+
+// Inclusive numeric bounds checked when reading (ignored when writing).
+struct Range {
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+};
+inline Range AtLeast(double min) { return {min, std::numeric_limits<double>::infinity()}; }
+inline Range Between(double min, double max) { return {min, max}; }
+
+// A string field restricted to a fixed set of values.
+struct OneOf {
+  std::vector<std::string> values;
+};
+
+// Where each part of a config came from, for error messages: the file, or the --set override
+// that put a key there.
+struct Origin {
+  std::string file;                          // "" when the config is all defaults
+  std::map<std::string, std::string> sets;   // key path -> the --set argument that wrote it
+  std::string Where(const std::string& path) const;
+};
+
+// JSON type names as users see them ("number", "string", ...).
+std::string TypeName(const Json& j);
+
+// Reads fields of one JSON object. Tracks which keys were claimed so Finish() can reject the rest.
+class Reader {
+ public:
+  Reader(const Json& object, std::string path, const Origin& origin);
+
+  template <class T>
+  void operator()(const char* key, T& value, Range range = {}) {
+    const Json* j = Claim(key);
+    if (j != nullptr) Read(*j, Child(key), value, range);
+  }
+  void operator()(const char* key, std::string& value, const OneOf& allowed);
+
+  // Rejects every key of the object that no field claimed.
+  void Finish() const;
+
+  [[noreturn]] void Fail(const std::string& path, const std::string& problem) const;
+
+ private:
+  const Json* Claim(const char* key);
+  std::string Child(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  void Read(const Json& j, const std::string& path, bool& v, Range) const;
+  void Read(const Json& j, const std::string& path, std::string& v, Range) const;
+  void Read(const Json& j, const std::string& path, double& v, Range r) const;
+  void Read(const Json& j, const std::string& path, float& v, Range r) const;
+  void Read(const Json& j, const std::string& path, long long& v, Range r) const;
+  template <class T, std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, bool> &&
+                                          !std::is_same_v<T, long long>, int> = 0>
+  void Read(const Json& j, const std::string& path, T& v, Range r) const {
+    long long wide = 0;
+    Read(j, path, wide, r);
+    if (wide < static_cast<long long>(std::numeric_limits<T>::min()) ||
+        (wide > 0 && static_cast<unsigned long long>(wide) > std::numeric_limits<T>::max())) {
+      Fail(path, std::to_string(wide) + " does not fit this field's integer type");
+    }
+    v = static_cast<T>(wide);
+  }
+  template <class T>
+  void Read(const Json& j, const std::string& path, std::vector<T>& v, Range r) const {
+    if (!j.is_array()) Fail(path, "expected array, got " + TypeName(j));
+    std::vector<T> out(j.size());
+    for (size_t i = 0; i < j.size(); ++i) Read(j[i], path + "[" + std::to_string(i) + "]", out[i], r);
+    v = std::move(out);
+  }
+  // Nested options struct: anything with a VisitFields() overload.
+  template <class T, class = decltype(VisitFields(std::declval<Reader&>(), std::declval<T&>()))>
+  void Read(const Json& j, const std::string& path, T& v, Range) const {
+    if (!j.is_object()) Fail(path, "expected object, got " + TypeName(j));
+    Reader nested(j, path, origin_);
+    VisitFields(nested, v);
+    nested.Finish();
+  }
+
+  const Json& object_;
+  std::string path_;
+  const Origin& origin_;
+  std::set<std::string> claimed_;
+};
+
+template <class T>
+struct IsVector : std::false_type {};
+template <class T>
+struct IsVector<std::vector<T>> : std::true_type {};
+
+// Writes fields into a JSON object (the resolved config).
+class Writer {
+ public:
+  explicit Writer(Json& object) : object_(object) {}
+
+  template <class T>
+  void operator()(const char* key, const T& value, Range = {}) { object_[key] = ToJson(value); }
+  void operator()(const char* key, const std::string& value, const OneOf&) { object_[key] = value; }
+
+ private:
+  template <class T>
+  static Json ToJson(const T& v) {
+    if constexpr (std::is_arithmetic_v<T> || std::is_same_v<T, std::string>) {
+      return Json(v);
+    } else if constexpr (IsVector<T>::value) {
+      Json a = Json::array();
+      for (const auto& x : v) a.push_back(ToJson(x));
+      return a;
+    } else {
+      Json o = Json::object();
+      Writer w(o);
+      VisitFields(w, const_cast<T&>(v));  // VisitFields takes non-const; the Writer only reads.
+      return o;
+    }
+  }
+  Json& object_;
+};
+
+// The JSON of a config file with `--set key.path=value` overrides applied. A value is parsed as
+// JSON when it parses (numbers, true/false, arrays, objects, quoted strings), else taken as a
+// plain string. `file` may be empty (start from an empty object, i.e. all defaults).
+struct Document {
+  Json json = Json::object();
+  Origin origin;
+};
+Document LoadDocument(const std::string& file, const std::vector<std::string>& sets);
+
+// Reads `T` out of a document; throws ConfigError naming the origin and key path.
+template <class T>
+T Parse(const Document& doc) {
+  T value{};
+  Reader reader(doc.json, "", doc.origin);
+  if (!doc.json.is_object()) reader.Fail("", "expected a JSON object at the top level, got " +
+                                                 TypeName(doc.json));
+  VisitFields(reader, value);
+  reader.Finish();
+  return value;
+}
+
+template <class T>
+T Load(const std::string& file, const std::vector<std::string>& sets = {}) {
+  return Parse<T>(LoadDocument(file, sets));
+}
+
+// The resolved config, every field present.
+template <class T>
+Json ToJson(const T& value) {
+  Json o = Json::object();
+  Writer w(o);
+  VisitFields(w, const_cast<T&>(value));
+  return o;
+}
+
+}  // namespace lslam::config
+
+namespace lslam::config {
+
+// Writes `resolved` as `dir/config.json` (atomically), creating `dir` if needed.
+void WriteResolved(const std::string& dir, const Json& resolved);
+
+}  // namespace lslam::config
