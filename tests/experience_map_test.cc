@@ -180,5 +180,23 @@ TEST(ExperienceMapTest, RetracingAKnownRouteAddsNoLinks) {
   EXPECT_EQ(map.experiences().size(), 5u);
 }
 
+// The odometry gate: the same drifted square, where the loop's end lies > 5 m from the start.
+// A gate of 1 m refuses the closure (a new experience instead); one that grows by 0.2 m per
+// metre flown since the last closure (40 m here) accepts it.
+TEST(ExperienceMapTest, OdometryGateRefusesClosuresThatOdometryContradicts) {
+  const Square sq;
+  for (const double per_m : {0.0, 0.2}) {
+    ExperienceMapOptions options;
+    options.closure_gate_m = 1.0;
+    options.closure_gate_per_m = per_m;
+    ExperienceMap map(options, PoseCellGrid{});
+    for (int i = 0; i < 40; ++i) map.Step(Drifted(sq.motion[i]), i, Cells(sq.truth[i]));
+    const ExperienceStep s = map.Step(Drifted(sq.motion[40]), 0, Cells(sq.truth[40]));
+    EXPECT_EQ(s.loop_closure, per_m > 0) << per_m;
+    EXPECT_EQ(s.refused_closure, per_m == 0) << per_m;
+    EXPECT_EQ(s.created, per_m == 0) << per_m;
+  }
+}
+
 }  // namespace
 }  // namespace lslam

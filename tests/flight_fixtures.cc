@@ -143,4 +143,6 @@ std::string PythonWithH5py() {
   return RunCommand(python + " -c 'import h5py, numpy'").status == 0 ? python : "";
 }
 
+std::string RealDataDir() { return std::string(LSLAM_SOURCE_DIR) + "/../shared/data/real"; }
+
 }  // namespace lslam::testing

@@ -51,4 +51,22 @@ CommandResult RunCommand(const std::string& command);
 // Debian's python3 with h5py (and torch), or "" when it is not installed.
 std::string PythonWithH5py();
 
+// ../shared/data/real beside the project (absent in a user's clone: tests skip).
+std::string RealDataDir();
+#define LSLAM_SKIP_UNLESS_EXISTS(path) \
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "real sample data not found: " << (path)
+
+// Runs `open` and returns the message of the exception of type E it throws ("" if none).
+template <class E, class F>
+std::string ErrorOf(F&& open) {
+  try {
+    open();
+  } catch (const E& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("wrong exception type: ") + e.what();
+  }
+  return "";
+}
+
 }  // namespace lslam::testing

@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <iterator>
 
 #include "flight_fixtures.h"
 
@@ -52,6 +54,54 @@ TEST(MapEvaluationTest, ReportsEveryRunSideBySide) {
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("is not a frame of"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "bad"));
+}
+
+// A real template run, and a copy with one false loop closure planted in its frame log: the frame
+// farthest from the start closing on the start's experience. lslam-eval must count it as false
+// and flag the map in report.md; the dead-reckoning row must beat raw odometry with its resets.
+TEST(MapEvaluationTest, FlagsAPlantedFalseLoopClosure) {
+  const fs::path dir = testing::TestDir("eval-planted");
+  const std::string flight = (dir / "tiny.h5").string();
+  auto r = testing::RunCommand(App("synth") + " --preset tiny --log-level warn --out " + flight);
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = testing::RunCommand(App("run") + " --log-level warn --view-cells template --flight " + flight + " --out " +
+                          (dir / "honest").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  fs::copy(dir / "honest", dir / "planted");
+  const FlightReader f(flight);
+  const auto& gt = f.tracks().groundtruth;
+  int far = 0;
+  for (int i = 0; i < gt.rows(); ++i) {
+    if (std::hypot(gt(i, 0) - gt(0, 0), gt(i, 1) - gt(0, 1)) > std::hypot(gt(far, 0) - gt(0, 0), gt(far, 1) - gt(0, 1))) far = i;
+  }
+  ASSERT_GT(std::hypot(gt(far, 0) - gt(0, 0), gt(far, 1) - gt(0, 1)), 5.0);
+  {
+    std::ifstream in(dir / "honest" / "frames.jsonl");
+    std::ofstream out(dir / "planted" / "frames.jsonl");
+    for (std::string line; std::getline(in, line);) {
+      Json row = Json::parse(line);
+      if (row["frame"] == far) row["experience"] = 0, row["loop_closure"] = true, row["new_experience"] = false;
+      out << row.dump() << "\n";
+    }
+  }
+  r = testing::RunCommand(App("eval") + " --log-level warn --run " + (dir / "honest").string() + " --run " +
+                          (dir / "planted").string() + " --flight " + flight + " --out " + (dir / "report").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(dir / "report" / "report.json");
+  const Json report = Json::parse(in);
+  const Json& honest = report["runs"][0];
+  const Json& planted = report["runs"][1];
+  EXPECT_EQ(planted["accepted_closures"]["false"].get<int>(), honest["accepted_closures"]["false"].get<int>() + 1);
+  bool listed = false;
+  for (const auto& c : planted["accepted_closures"]["list"]) {
+    listed = listed || (c["frame"] == far && c["verdict"] == "false" && c["groundtruth_distance_m"].get<double>() > 5.0);
+  }
+  EXPECT_TRUE(listed) << planted["accepted_closures"].dump();
+  EXPECT_LT(honest["dead_reckoning_error_m"]["rms"].get<double>(), honest["odometry_error_m"]["rms"].get<double>());
+  std::ifstream md_in(dir / "report" / "report.md");
+  const std::string md((std::istreambuf_iterator<char>(md_in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("| planted **(false loop closure)** |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| dead reckoning ("), std::string::npos) << md;
 }
 
 }  // namespace

@@ -26,7 +26,7 @@ SynthConfig WithRoute(std::vector<std::vector<double>> waypoints) {
 
 TEST(SynthConfigTest, EveryPresetIsValidAndTheTestRouteIsNotATrainingRoute) {
   const auto names = PresetNames();
-  for (const std::string want : {"lab-test", "tiny", "lab-train-1", "lab-train-7"}) {
+  for (const std::string want : {"lab-test", "tiny", "lab-train-1", "lab-train-7", "lab-eval-1", "lab-eval-drift"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
   }
   std::set<std::vector<std::vector<double>>> routes;
@@ -35,7 +35,12 @@ TEST(SynthConfigTest, EveryPresetIsValidAndTheTestRouteIsNotATrainingRoute) {
     const SynthConfig c = config::Load<SynthConfig>(PresetPath(n).string());
     EXPECT_EQ(CheckError(c), "") << n;
     EXPECT_TRUE(routes.insert(c.route.waypoints).second) << n << " repeats another preset's route";
-    EXPECT_EQ(c.scene_seed, SynthConfig{}.scene_seed) << n << ": presets share the lab";
+    // Presets share the lab, except the evaluation flight through the re-stocked lab.
+    if (n == "lab-eval-3") {
+      EXPECT_NE(c.scene_seed, SynthConfig{}.scene_seed) << n << ": flies through re-stocked shelves";
+    } else {
+      EXPECT_EQ(c.scene_seed, SynthConfig{}.scene_seed) << n << ": presets share the lab";
+    }
     if (n.rfind("lab-train-", 0) == 0) lab_frames += c.frames;
   }
   EXPECT_EQ(lab_frames, 7000);  // like the paper's ~7,500 training frames
@@ -73,7 +78,7 @@ TEST(SynthConfigTest, ZeroFramesAndUnknownPreset) {
     PresetPath("lab-tset");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("--preset lab-tset: unknown preset (known: lab-test, "), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("--preset lab-tset: unknown preset (known: lab-eval-1, lab-eval-2, "), std::string::npos)
         << e.what();
   }
 }

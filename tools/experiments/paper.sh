@@ -1,46 +1,66 @@
 #!/usr/bin/env bash
-# The paper's experiment in one command: generate the seven lab training flights and the lab test
-# flight, train (lab-quick; --full: the paper's 500 epochs), map the test flight with latent and
-# with template view cells, evaluate both, and collect the report, the PR curves and the
-# Figure 2-style maps in one folder.
-#   tools/experiments/paper.sh [--full | --model MODEL.pt] [--out DIR] [--threads N]
-# --model skips training and uses that model (e.g. the shipped data/models/lab-quick/model.pt).
+# The held-out experiment in one command (docs/RESULTS.md): generate the four evaluation flights
+# (lab-eval-1, -2, -3 and -drift: routes, directions, heights, speeds, a re-stocked lab and a
+# large-drift odometry that no training or tuning flight has), map each with latent and with
+# template view cells, evaluate both against ground truth beside the dead-reckoning baseline,
+# and collect one table (heldout.md) with the per-flight reports, PR curves and maps.
+#   tools/experiments/paper.sh [--model MODEL.pt | --train] [--out DIR] [--threads N]
+# Default model: the shipped data/models/lab/model.pt. --train first generates the seven
+# training flights and trains configs/train/lab.json (hours on 2 cores).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 out=$root/paper-output
-train_config=$root/configs/train/lab-quick.json
-model=""
+model=$root/data/models/lab/model.pt
+train=0
 threads=0
 while [ $# -gt 0 ]; do
   case "$1" in
-    --full) train_config=$root/configs/train/lab.json ;;
+    --train) train=1 ;;
     --model) model=$(realpath "$2"); shift ;;
     --out) out=$2; shift ;;
     --threads) threads=$2; shift ;;
-    *) echo "usage: $0 [--full | --model MODEL.pt] [--out DIR] [--threads N]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--model MODEL.pt | --train] [--out DIR] [--threads N]" >&2; exit 2 ;;
   esac
   shift
 done
 "$root/tools/build.sh"
 bin=${LSLAM_BUILD_DIR:-$root/build}/apps
 mkdir -p "$out/flights"
-for i in 1 2 3 4 5 6 7; do
-  [ -n "$model" ] || "$bin/lslam-synth" --log-level warn --preset lab-train-$i --out "$out/flights/lab-train-$i.h5"
-done
-"$bin/lslam-synth" --log-level warn --preset lab-test --out "$out/flights/lab-test.h5" --preview "$out/flight"
-if [ -z "$model" ]; then
+if [ "$train" = 1 ]; then
+  for i in 1 2 3 4 5 6 7; do
+    "$bin/lslam-synth" --log-level warn --preset lab-train-$i --out "$out/flights/lab-train-$i.h5"
+  done
   rm -rf "$out/train"
-  "$bin/lslam-train" --threads "$threads" --config "$train_config" --out "$out/train" \
+  "$bin/lslam-train" --threads "$threads" --config "$root/configs/train/lab.json" --out "$out/train" \
     --data "$out"/flights/lab-train-{1,2,3,4,5,6,7}.h5
   model=$out/train/model.pt
 fi
-for kind in latent template; do
-  rm -rf "$out/$kind"
-  "$bin/lslam-run" --log-level warn --view-cells $kind --model "$model" --flight "$out/flights/lab-test.h5" --out "$out/$kind"
-  cp "$out/$kind/map.png" "$out/figure2-$kind.png"
+flights="lab-eval-1 lab-eval-2 lab-eval-3 lab-eval-drift"
+for f in $flights; do
+  "$bin/lslam-synth" --log-level warn --preset "$f" --out "$out/flights/$f.h5" --preview "$out/$f/flight"
+  for kind in latent template; do
+    rm -rf "$out/$f/$kind"
+    "$bin/lslam-run" --log-level warn --view-cells $kind --model "$model" --flight "$out/flights/$f.h5" --out "$out/$f/$kind"
+  done
+  rm -rf "$out/$f/report"
+  "$bin/lslam-eval" --log-level warn --run "$out/$f/latent" --run "$out/$f/template" --flight "$out/flights/$f.h5" \
+    --out "$out/$f/report"
 done
-rm -rf "$out/report"
-"$bin/lslam-eval" --run "$out/latent" --run "$out/template" --flight "$out/flights/lab-test.h5" --out "$out/report"
+python3 - "$out" $flights > "$out/heldout.md" <<'PY'
+import json, sys
+out, flights = sys.argv[1], sys.argv[2:]
+print("| flight | map | map RMS / max (m) | RMS / dead reckoning | accepted closures true / false | PR-AUC |")
+print("|---|---|---|---|---|---|")
+for f in flights:
+    runs = json.load(open(f"{out}/{f}/report/report.json"))["runs"]
+    dr = runs[0]["dead_reckoning_error_m"]
+    print(f"| {f} | dead reckoning | {dr['rms']:.2f} / {dr['max']:.2f} | 1 | | |")
+    for r in runs:
+        c = r["accepted_closures"]
+        flag = " (false closure)" if c["false"] else ""
+        print(f"| {f} | {r['view_cells']}{flag} | {r['map_error_m']['rms']:.2f} / {r['map_error_m']['max']:.2f} | "
+              f"{r['map_rms_vs_dead_reckoning']:.2f} | {c['true']} / {c['false']} | {r['pr_auc']:.3f} |")
+PY
+cat "$out/heldout.md"
 echo
-echo "Report: $out/report/report.md (PR curves: $out/report/pr_curves.png)"
-echo "Figure 2: $out/figure2-latent.png and $out/figure2-template.png"
+echo "Per flight: $out/<flight>/report/report.md, pr_curves.png, maps; $out/<flight>/<kind>/map.png"

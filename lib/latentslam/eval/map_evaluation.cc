@@ -7,6 +7,7 @@
 #include "latentslam/util/errors.h"
 #include "latentslam/io/frame_log.h"
 #include "latentslam/io/map_file.h"
+#include "latentslam/slam/dead_reckoning.h"
 #include "latentslam/slam/slam_config.h"
 
 namespace lslam {
@@ -24,6 +25,43 @@ Json ReadJsonFile(const fs::path& p) {
 }
 
 
+// The run's odometry handling over the logged frames (rows of the flight), no loop closures.
+std::vector<Eigen::Vector2d> DeadReckoningTrack(const FlightTracks& t, const std::vector<int>& rows,
+                                                const OdometryOptions& options) {
+  DeadReckoning dr(options);
+  std::vector<Eigen::Vector2d> track;
+  const int actions = int(t.actions.cols());
+  for (const int row : rows) {
+    const float* prev = row > 0 && actions > 0 ? &t.actions(row - 1, 0) : nullptr;
+    dr.Step({t.odometry(row, 0), t.odometry(row, 1), t.odometry(row, 3)}, prev, actions);
+    track.emplace_back(dr.pose().x, dr.pose().y);
+  }
+  return track;
+}
+
+std::vector<ClosureCheck> CheckClosures(const std::vector<FrameLogRow>& log, const std::vector<Eigen::Vector2d>& gt,
+                                        const EvalOptions& c) {
+  std::vector<int> made_at;  // experience -> index into log where it was made (-1: before the run)
+  std::vector<ClosureCheck> out;
+  for (size_t i = 0; i < log.size(); ++i) {
+    const int e = log[i].experience;
+    if (e >= int(made_at.size())) made_at.resize(size_t(e) + 1, -1);
+    if (log[i].new_experience && e >= 0) made_at[size_t(e)] = int(i);
+    if (!log[i].loop_closure) continue;
+    ClosureCheck k;
+    k.frame = log[i].frame;
+    k.experience = e;
+    const int j = e >= 0 ? made_at[size_t(e)] : -1;
+    if (j >= 0) k.groundtruth_distance_m = (gt[i] - gt[size_t(j)]).norm();
+    k.verdict = j < 0 ? "unclear"
+                : k.groundtruth_distance_m <= c.match_radius_m ? "true"
+                : k.groundtruth_distance_m > c.far_merge_m   ? "false"
+                                                              : "unclear";
+    out.push_back(k);
+  }
+  return out;
+}
+
 }  // namespace
 
 MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const EvalOptions& config) {
@@ -36,22 +74,24 @@ MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const
   const FlightTracks& t = flight.tracks();
   if (!t.has_groundtruth()) throw DataError(flight.path().string() + ": /groundtruth/pose: missing; evaluation needs it");
   r.kind = map.kind;
+  SlamConfig made_with;
   {
     config::Document doc;
     doc.json = ReadMapParameters(map_path);
     doc.origin.file = map_path + " (parameters)";
-    SlamConfig made_with = config::Parse<SlamConfig>(doc);
+    made_with = config::Parse<SlamConfig>(doc);
     made_with.view_cells.kind = map.kind;
     r.threshold = MatchThreshold(made_with.view_cells);
   }
   std::vector<FrameObservation> frames;
   std::vector<int> rows, experience;
-  const fs::path log = dir / "frames.jsonl";
+  std::vector<FrameLogRow> log;
+  const fs::path log_path = dir / "frames.jsonl";
   int line_no = 0;
-  for (const FrameLogRow& row : ReadFrameLog(log)) {
+  for (const FrameLogRow& row : ReadFrameLog(log_path)) {
     ++line_no;
     if (row.frame < 0 || size_t(row.frame) >= flight.size()) {
-      throw DataError(log.string() + ": line " + std::to_string(line_no) + ": frame " + std::to_string(row.frame) +
+      throw DataError(log_path.string() + ": line " + std::to_string(line_no) + ": frame " + std::to_string(row.frame) +
                       " is not a frame of " + flight.path().string() + " (" + std::to_string(flight.size()) +
                       " frames): another flight?");
     }
@@ -65,6 +105,7 @@ MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const
     frames.push_back(o);
     rows.push_back(int(row.frame));
     experience.push_back(row.experience);
+    log.push_back(row);
   }
   if (frames.size() < 2) throw DataError((dir / "frames.jsonl").string() + ": fewer than two frames");
   r.loops = EvaluateLoopClosures(frames, r.threshold, config);
@@ -84,12 +125,28 @@ MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const
   const AlignmentError oe = ResidualError(AlignSimilarity(odometry, r.groundtruth), odometry, r.groundtruth);
   r.map_rms = me.rms, r.map_max = me.max, r.odometry_rms = oe.rms, r.odometry_max = oe.max;
   for (const auto& p : mapped) r.map_aligned.push_back(to_gt.Apply(p));
+
+  const std::vector<Eigen::Vector2d> dr = DeadReckoningTrack(t, rows, made_with.odometry);
+  const Similarity2 dr_to_gt = AlignSimilarity(dr, r.groundtruth);
+  const AlignmentError de = ResidualError(dr_to_gt, dr, r.groundtruth);
+  r.dead_reckoning_rms = de.rms, r.dead_reckoning_max = de.max;
+  for (const auto& p : dr) r.dead_reckoning_aligned.push_back(dr_to_gt.Apply(p));
+
+  r.closures = CheckClosures(log, r.groundtruth, config);
+  for (const ClosureCheck& c : r.closures) {
+    (c.verdict == "true" ? r.true_closures : c.verdict == "false" ? r.false_closures : r.unclear_closures)++;
+  }
   return r;
 }
 
 Json MapEvaluation::ToJson() const {
   Json curve = Json::array();
   for (const auto& p : loops.curve) curve.push_back({p.threshold, p.precision, p.recall});
+  Json closure_list = Json::array();
+  for (const auto& c : closures) {
+    closure_list.push_back({{"frame", c.frame}, {"experience", c.experience},
+                            {"groundtruth_distance_m", c.groundtruth_distance_m}, {"verdict", c.verdict}});
+  }
   return {{"name", name},
           {"view_cells", kind},
           {"threshold", threshold},
@@ -105,6 +162,10 @@ Json MapEvaluation::ToJson() const {
           {"pr_auc", loops.pr_auc},
           {"map_error_m", {{"rms", map_rms}, {"max", map_max}}},
           {"odometry_error_m", {{"rms", odometry_rms}, {"max", odometry_max}}},
+          {"dead_reckoning_error_m", {{"rms", dead_reckoning_rms}, {"max", dead_reckoning_max}}},
+          {"map_rms_vs_dead_reckoning", dead_reckoning_rms > 0 ? map_rms / dead_reckoning_rms : 0.0},
+          {"accepted_closures", {{"true", true_closures}, {"false", false_closures}, {"unclear", unclear_closures},
+                                 {"list", closure_list}}},
           {"counts", {{"view_cells", summary.value("view_cells", 0)}, {"experiences", summary.value("experiences", 0)},
                       {"links", summary.value("links", 0)}, {"loop_closures", summary.value("loop_closures", 0)}}},
           {"latency_ms", summary.value("latency_ms", Json::object())},

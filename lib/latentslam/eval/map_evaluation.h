@@ -16,13 +16,29 @@
 
 namespace lslam {
 
+// A loop closure the experience map accepted, checked against ground truth: the distance
+// between where the platform was and where the experience it closed on was made. True within
+// match_radius_m, false beyond far_merge_m, unclear between (or when the experience was made
+// before this run, in a --load-map map).
+struct ClosureCheck {
+  int64_t frame = 0;
+  int experience = -1;
+  double groundtruth_distance_m = -1;   // -1: unknown
+  std::string verdict;                  // true | false | unclear
+};
+
 struct MapEvaluation {
   std::string name;            // the run folder's name
   std::string kind;            // latent | template
   double threshold = 0;
   LoopClosureMetrics loops;
   double map_rms = 0, map_max = 0, odometry_rms = 0, odometry_max = 0;
-  std::vector<Eigen::Vector2d> groundtruth, map_aligned;  // per frame, for the overlay
+  // Dead reckoning: the run's own odometry handling (resets bridged) over the same frames,
+  // with no loop closures; the baseline a map must beat.
+  double dead_reckoning_rms = 0, dead_reckoning_max = 0;
+  std::vector<ClosureCheck> closures;
+  int true_closures = 0, false_closures = 0, unclear_closures = 0;
+  std::vector<Eigen::Vector2d> groundtruth, map_aligned, dead_reckoning_aligned;  // per frame, for the overlay
   nlohmann::json summary;      // the run's summary.json (counts, latency)
   nlohmann::json ToJson() const;
 };

@@ -23,15 +23,34 @@ void WriteReport(const fs::path& out, const std::vector<MapEvaluation>& runs, co
   md << "# lslam-eval report\n\n";
   for (auto it = context.begin(); it != context.end(); ++it) md << "- " << it.key() << ": " << it.value().dump() << "\n";
   md << "\n| run | view cells | threshold | precision | recall | PR-AUC | matches (true / false / far) | revisits |"
-        " map RMS / max (m) | odometry RMS (m) | view cells made | loop closures | total ms p50 |\n"
+        " map RMS / max (m) | map RMS / dead reckoning | accepted closures (true / false / unclear) |"
+        " view cells made | total ms p50 |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : runs) {
     const Json lat = r.summary.value("latency_ms", Json::object());
-    md << "| " << r.name << " | " << r.kind << " | " << r.threshold << " | " << r.loops.precision << " | "
-       << r.loops.recall << " | " << r.loops.pr_auc << " | " << r.loops.true_matches << " / " << r.loops.false_matches
-       << " / " << r.loops.far_merges << " | " << r.loops.revisits << " | " << r.map_rms << " / " << r.map_max << " | "
-       << r.odometry_rms << " | " << r.summary.value("view_cells", 0) << " | " << r.summary.value("loop_closures", 0)
-       << " | " << (lat.contains("total") ? lat["total"].value("p50", 0.0) : 0.0) << " |\n";
+    md << "| " << r.name << (r.false_closures > 0 ? " **(false loop closure)**" : "") << " | " << r.kind << " | "
+       << r.threshold << " | " << r.loops.precision << " | " << r.loops.recall << " | " << r.loops.pr_auc << " | "
+       << r.loops.true_matches << " / " << r.loops.false_matches << " / " << r.loops.far_merges << " | "
+       << r.loops.revisits << " | " << r.map_rms << " / " << r.map_max << " | "
+       << (r.dead_reckoning_rms > 0 ? r.map_rms / r.dead_reckoning_rms : 0.0) << " | " << r.true_closures << " / "
+       << r.false_closures << " / " << r.unclear_closures << " | " << r.summary.value("view_cells", 0) << " | "
+       << (lat.contains("total") ? lat["total"].value("p50", 0.0) : 0.0) << " |\n";
+  }
+  if (!runs.empty()) {
+    const MapEvaluation& r = runs.front();
+    md << "| dead reckoning (" << r.name << "'s odometry, resets bridged, no loop closures) | | | | | | | | "
+       << r.dead_reckoning_rms << " / " << r.dead_reckoning_max << " | 1 | | | |\n"
+       << "| raw odometry (with its resets) | | | | | | | | " << r.odometry_rms << " / " << r.odometry_max
+       << " | | | | |\n";
+  }
+  for (const auto& r : runs) {
+    if (r.false_closures == 0) continue;
+    md << "\n**" << r.name << " accepted " << r.false_closures << " false loop closure(s)** (ground truth more than "
+       << context.value("config", Json::object()).value("far_merge_m", 2.0) << " m apart), at frames";
+    for (const auto& c : r.closures) {
+      if (c.verdict == "false") md << " " << c.frame << " (" << c.groundtruth_distance_m << " m)";
+    }
+    md << ".\n";
   }
   md << "\nPrecision and recall: docs/evaluation.md. The curves: pr_curves.png; maps over ground truth: map_<run>.png.\n";
   WriteFileAtomically(out / "report.md", md.str());

@@ -16,7 +16,7 @@ std::string RectText(const cv::Rect& r);
 std::string NumberText(double v);
 // 1 / the median interval between timestamps, or `fallback` when there is none.
 double MedianRate(const std::vector<double>& t, double fallback);
-// DataError naming `what` unless 0 < hz <= 1000.
+// std::invalid_argument naming `what` unless hz is positive and finite.
 void CheckRate(double hz, const char* what);
 // Makes `m` a continuous rows x cols CV_8UC3 matrix, keeping its buffer when it already is one.
 void Prepare(cv::Mat& m, int rows, int cols);

@@ -1,6 +1,7 @@
 # The onboard core: no file I/O, no plotting.
 lslam_layer(slam
   action_motion_model.cc
+  dead_reckoning.cc
   experience_map.cc
   frame_loop.cc
   latent_view_cells.cc

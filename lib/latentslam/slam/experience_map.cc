@@ -19,6 +19,7 @@ Pose2 ExperienceMap::pose() const {
 ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell,
                                    const PoseCellPosition& peak) {
   since_current_ = Apply(since_current_, motion);
+  flown_since_closure_m_ += std::hypot(motion.forward_m, motion.left_m);
   ExperienceStep step;
   if (view_cell < 0) {
     // No view, no decision: keep accumulating odometry.
@@ -47,9 +48,12 @@ ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell,
           best = e;
         }
       }
-      if (best >= 0 && best_distance < options_.delta_pc_threshold) {
+      const bool found = best >= 0 && best_distance < options_.delta_pc_threshold;
+      step.refused_closure = found && !Linked(current_, best) && !Plausible(best);
+      if (found && !step.refused_closure) {
         step.loop_closure = Link(best);
         has_loop_ = has_loop_ || step.loop_closure;
+        if (step.loop_closure) flown_since_closure_m_ = 0;
         current_ = best;
         since_current_ = {};
       } else {
@@ -89,6 +93,15 @@ bool ExperienceMap::Linked(int a, int b) const {
     if (links_[l].from == b) return true;
   }
   return false;
+}
+
+bool ExperienceMap::Plausible(int to) const {
+  if (options_.closure_gate_m <= 0) return true;
+  const Pose2 here = pose();
+  const Pose2& there = experiences_[to].pose;
+  const double gate = options_.closure_gate_m + options_.closure_gate_per_m * flown_since_closure_m_;
+  const double yaw_gate = options_.closure_gate_yaw_deg * 3.14159265358979323846 / 180.0;
+  return std::hypot(here.x - there.x, here.y - there.y) <= gate && std::abs(WrapAngle(here.yaw - there.yaw)) <= yaw_gate;
 }
 
 bool ExperienceMap::Link(int to) {
@@ -142,6 +155,7 @@ void ExperienceMap::Restore(const std::vector<Experience>& experiences,
   last_view_ = -1;
   since_current_ = {};
   has_loop_ = false;
+  flown_since_closure_m_ = 0;
 }
 
 void ExperienceMap::Relax(int loops) {

@@ -22,6 +22,14 @@ struct ExperienceMapOptions {
   // OpenRatSLAM relaxes every frame (once the graph has a loop); false relaxes only on the
   // frames that close a loop.
   bool relax_every_frame = true;
+  // Odometry gate on loop closures (not in OpenRatSLAM): a closure to an experience it is not yet
+  // linked to is refused when the experience's map pose is farther from the pose odometry gives
+  // than closure_gate_m + closure_gate_per_m x the distance flown since the last accepted closure
+  // (drift grows with distance), or its heading differs by more than closure_gate_yaw_deg. A
+  // refused closure makes a new experience instead. 0 for closure_gate_m turns the gate off.
+  double closure_gate_m = 0.0;
+  double closure_gate_per_m = 0.0;
+  double closure_gate_yaw_deg = 180.0;
 };
 
 template <class V>
@@ -30,6 +38,9 @@ void VisitFields(V& v, ExperienceMapOptions& o) {
   v("correction", o.correction, config::Between(0, 1));
   v("relaxation_loops", o.relaxation_loops, config::AtLeast(0));
   v("relax_every_frame", o.relax_every_frame);
+  v("closure_gate_m", o.closure_gate_m, config::AtLeast(0));
+  v("closure_gate_per_m", o.closure_gate_per_m, config::AtLeast(0));
+  v("closure_gate_yaw_deg", o.closure_gate_yaw_deg, config::Between(0, 180));
 }
 
 struct Experience {
@@ -60,6 +71,7 @@ struct ExperienceStep {
   int experience = -1;        // the current experience after this frame
   bool created = false;       // it was made this frame
   bool loop_closure = false;  // a link to an older experience was added (and the map relaxed)
+  bool refused_closure = false;  // a closure the odometry gate refused (a new experience instead)
 };
 
 class ExperienceMap {
@@ -92,6 +104,8 @@ class ExperienceMap {
   // Adds a link current_ -> to from the odometry since current_; false if the two were linked.
   bool Link(int to);
   bool Linked(int a, int b) const;
+  // The odometry gate: may the platform, now at pose(), be at experience `to`?
+  bool Plausible(int to) const;
 
   ExperienceMapOptions options_;
   int dim_xy_ = 0;
@@ -103,6 +117,7 @@ class ExperienceMap {
   int last_view_ = -1;
   Pose2 since_current_;               // odometry since current_, in its frame
   bool has_loop_ = false;
+  double flown_since_closure_m_ = 0;
 };
 
 }  // namespace lslam

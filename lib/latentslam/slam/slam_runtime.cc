@@ -66,11 +66,7 @@ FrameResult SlamRuntime::Process(const FrameView& frame, const std::optional<Pos
   FrameResult r;
   const auto t0 = Clock::now();
   if (estimate) {
-    const bool use_actions = config_.odometry.bridge == "actions" && frame.prev_action != nullptr;
-    if (use_actions && !action_motion_) action_motion_.emplace(frame.action_size);
-    const Motion predicted = use_actions ? action_motion_->Predict(frame.prev_action) : Motion{};
-    r.odometry = odometry_.Step(*estimate, predicted);
-    if (use_actions && !r.odometry.bridged) action_motion_->Learn(frame.prev_action, r.odometry.motion);
+    r.odometry = odometry_.Step(*estimate, frame.prev_action, frame.action_size);
   } else {
     r.odometry.motion = motion;
   }

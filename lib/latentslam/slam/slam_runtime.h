@@ -6,7 +6,7 @@
 #include <memory>
 #include <optional>
 
-#include "latentslam/slam/action_motion_model.h"
+#include "latentslam/slam/dead_reckoning.h"
 #include "latentslam/slam/experience_map.h"
 #include "latentslam/slam/map_snapshot.h"
 #include "latentslam/slam/odometry_filter.h"
@@ -58,8 +58,7 @@ class SlamRuntime {
 
   SlamConfig config_;
   std::unique_ptr<ViewCells> view_cells_;
-  OdometryFilter odometry_;
-  std::optional<ActionMotionModel> action_motion_;  // for odometry.bridge = "actions"
+  DeadReckoning odometry_;
   PoseCells pose_cells_;
   ExperienceMap map_;
 };

@@ -1,5 +1,3 @@
-#include "latentslam/io/capture_source.h"
-#include "latentslam/io/flight_source.h"
 #include "latentslam/io/image_folder_source.h"
 
 #include <gtest/gtest.h>
@@ -17,26 +15,9 @@
 namespace lslam {
 namespace {
 namespace fs = std::filesystem;
+using testing::ErrorOf;
 
-const std::string kReal = std::string(LSLAM_SOURCE_DIR) + "/../shared/data/real";
-const std::string kDroneClip = kReal + "/drone-clip/dataset_drone.mp4";
-const cv::Rect kDroneCrop(160, 174, 291, 218);
-
-#define SKIP_UNLESS_EXISTS(path)                                                     \
-  if (!fs::exists(path)) GTEST_SKIP() << "real sample data not found: " << (path)
-
-// Runs `open` and returns the message of the exception of type E it throws ("" if none).
-template <class E, class F>
-std::string ErrorOf(F&& open) {
-  try {
-    open();
-  } catch (const E& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("wrong exception type: ") + e.what();
-  }
-  return "";
-}
+const std::string kReal = testing::RealDataDir();
 
 void ExpectOneLineWith(const std::string& message, const std::vector<std::string>& parts) {
   EXPECT_FALSE(message.empty());
@@ -44,138 +25,9 @@ void ExpectOneLineWith(const std::string& message, const std::vector<std::string
   for (const auto& p : parts) EXPECT_NE(message.find(p), std::string::npos) << message;
 }
 
-TEST(FrameSourceTest, FlightGivesEveryFrameBitExactly) {
-  const fs::path dir = testing::TestDir("frame-source-flight");
-  for (const bool gt : {true, false}) {
-    const testing::SampleFlight f = testing::MakeSampleFlight(11, 9, 14, gt);
-    const fs::path path = dir / (gt ? "gt.h5" : "nogt.h5");
-    testing::WriteSampleFlight(path, f);
-    auto source = OpenFlightSource(path.string());
-    EXPECT_EQ(source->action_names(), f.tracks.action_names);
-    EXPECT_NEAR(source->frame_rate_hz(), 10.0, 1e-6);
-    EXPECT_NE(source->label().find(path.string()), std::string::npos);
-    Frame frame;
-    size_t n = 0;
-    const size_t bytes = 9 * 14 * 3;
-    const uchar* buffer = nullptr;
-    while (source->Next(frame)) {
-      const auto r = static_cast<Eigen::Index>(n);
-      ASSERT_LT(n, f.size());
-      EXPECT_EQ(frame.index, static_cast<int64_t>(n));
-      EXPECT_EQ(frame.timestamp, f.tracks.timestamps[n]);
-      ASSERT_EQ(frame.rgb.type(), CV_8UC3);
-      ASSERT_EQ(frame.rgb.rows, 9);
-      ASSERT_EQ(frame.rgb.cols, 14);
-      ASSERT_TRUE(frame.rgb.isContinuous());
-      EXPECT_EQ(std::memcmp(frame.rgb.data, f.rgb.data() + n * bytes, bytes), 0) << "frame " << n;
-      if (n > 0) {
-        EXPECT_EQ(frame.rgb.data, buffer) << "the frame buffer is reused";
-      }
-      buffer = frame.rgb.data;
-      ASSERT_TRUE(frame.odometry.has_value());
-      EXPECT_EQ(*frame.odometry, Eigen::Vector4f(f.tracks.odometry.row(r).transpose()));
-      ASSERT_EQ(frame.action.size(), 4u);
-      for (int a = 0; a < 4; ++a) EXPECT_EQ(frame.action[size_t(a)], f.tracks.actions(r, a));
-      ASSERT_EQ(frame.groundtruth.has_value(), gt);
-      if (gt) {
-        EXPECT_EQ(*frame.groundtruth, Eigen::VectorXf(f.tracks.groundtruth.row(r).transpose()));
-      }
-      ++n;
-    }
-    EXPECT_EQ(n, f.size());
-    EXPECT_FALSE(source->Next(frame)) << "stays at the end";
-  }
-}
-
-TEST(FrameSourceTest, BadFlightIsADataError) {
-  const fs::path path = testing::TestDir("frame-source-badflight") / "missing.h5";
-  ExpectOneLineWith(ErrorOf<DataError>([&] { OpenFlightSource(path.string()); }),
-                    {path.string()});
-}
-
-TEST(FrameSourceTest, DroneClipWithCropGivesRgbFrames) {
-  SKIP_UNLESS_EXISTS(kDroneClip);
-  auto source = OpenVideoSource(kDroneClip, kDroneCrop);
-  EXPECT_NEAR(source->frame_rate_hz(), 10.0, 1e-6);
-  EXPECT_TRUE(source->action_names().empty());
-  EXPECT_NE(source->label().find("291x218"), std::string::npos) << source->label();
-  cv::VideoCapture bgr_reader(kDroneClip);
-  ASSERT_TRUE(bgr_reader.isOpened());
-  Frame frame;
-  cv::Mat bgr;
-  int n = 0;
-  const uchar* buffer = nullptr;
-  while (source->Next(frame)) {
-    ASSERT_TRUE(bgr_reader.read(bgr));
-    if (n > 0) {
-      EXPECT_EQ(frame.rgb.data, buffer) << "the frame buffer is reused";
-    }
-    buffer = frame.rgb.data;
-    EXPECT_EQ(frame.index, n);
-    EXPECT_NEAR(frame.timestamp, n / 10.0, 1e-9);
-    ASSERT_EQ(frame.rgb.type(), CV_8UC3);
-    ASSERT_EQ(frame.rgb.cols, 291);
-    ASSERT_EQ(frame.rgb.rows, 218);
-    ASSERT_TRUE(frame.rgb.isContinuous());
-    EXPECT_FALSE(frame.odometry.has_value());
-    EXPECT_TRUE(frame.action.empty());
-    EXPECT_FALSE(frame.groundtruth.has_value());
-    if (n == 40) {
-      // Same frame read as BGR: channels reversed, cropped at (160, 174).
-      int checked = 0;
-      for (const cv::Point p : {cv::Point(0, 0), cv::Point(100, 50), cv::Point(290, 217)}) {
-        const cv::Vec3b rgb = frame.rgb.at<cv::Vec3b>(p);
-        const cv::Vec3b b = bgr.at<cv::Vec3b>(p + kDroneCrop.tl());
-        EXPECT_EQ(rgb[0], b[2]);
-        EXPECT_EQ(rgb[1], b[1]);
-        EXPECT_EQ(rgb[2], b[0]);
-        checked += b[0] != b[2];
-      }
-      EXPECT_GT(checked, 0) << "pick pixels where red and blue differ";
-    }
-    ++n;
-  }
-  EXPECT_EQ(n, 152);
-  EXPECT_FALSE(source->Next(frame));
-}
-
-TEST(FrameSourceTest, CropOutsideTheVideoFrameIsAConfigError) {
-  SKIP_UNLESS_EXISTS(kDroneClip);
-  const std::string m =
-      ErrorOf<ConfigError>([&] { OpenVideoSource(kDroneClip, cv::Rect(1200, 900, 291, 218)); });
-  ExpectOneLineWith(m, {kDroneClip, "--crop 1200,900,291,218", "1280x960"});
-}
-
-TEST(FrameSourceTest, NonVideoFilesAreDataErrors) {
-  const fs::path dir = testing::TestDir("frame-source-notvideo");
-  const fs::path text = dir / "notes.mp4";
-  std::ofstream(text) << "this is not a video\n";
-  ExpectOneLineWith(ErrorOf<DataError>([&] { OpenVideoSource(text.string(), std::nullopt); }),
-                    {text.string(), "cannot be opened"});
-  const fs::path missing = dir / "missing.mp4";
-  ExpectOneLineWith(ErrorOf<DataError>([&] { OpenVideoSource(missing.string(), std::nullopt); }),
-                    {missing.string(), "no such file"});
-  ExpectOneLineWith(ErrorOf<DataError>([&] { OpenVideoSource(dir.string(), std::nullopt); }),
-                    {dir.string(), "folder"});
-}
-
-TEST(FrameSourceTest, CameraThatCannotBeOpenedIsADataError) {
-  ExpectOneLineWith(ErrorOf<DataError>([] { OpenCameraSource(-1, std::nullopt); }),
-                    {"camera -1", "cannot be opened"});
-}
-
-TEST(FrameSourceTest, ParsesCrop) {
-  EXPECT_EQ(ParseCrop("160,174,291,218"), cv::Rect(160, 174, 291, 218));
-  EXPECT_EQ(ParseCrop(" 0, 0, 1, 2 "), cv::Rect(0, 0, 1, 2));
-  for (const std::string bad : {"", "1,2,3", "1,2,3,4,5", "a,b,c,d", "1.5,2,3,4", "-1,0,10,10",
-                                "0,0,0,10", "0,0,10,-3"}) {
-    ExpectOneLineWith(ErrorOf<ConfigError>([&] { ParseCrop(bad); }), {"--crop " + bad, "x,y,w,h"});
-  }
-}
-
-TEST(FrameSourceTest, CorridorFolderGives111Frames) {
+TEST(ImageFolderSourceTest, CorridorFolderGives111Frames) {
   const std::string dir = kReal + "/corridor/ref";
-  SKIP_UNLESS_EXISTS(dir);
+  LSLAM_SKIP_UNLESS_EXISTS(dir);
   auto source = OpenImageFolderSource(dir, "");
   EXPECT_NEAR(source->frame_rate_hz(), 10.0, 1e-9);
   Frame frame;
@@ -213,7 +65,7 @@ fs::path MakeImageFolder(const std::string& name, int n, cv::Size size = {8, 6})
 
 void WriteText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 
-TEST(FrameSourceTest, ImageFolderInNaturalOrderWithOdometry) {
+TEST(ImageFolderSourceTest, ImageFolderInNaturalOrderWithOdometry) {
   const fs::path dir = MakeImageFolder("frame-source-images", 12);
   const fs::path csv = dir / "odometry.csv";
   std::string text = "frame, timestamp ,x,y,z,yaw,quality\r\n";
@@ -254,7 +106,7 @@ TEST(FrameSourceTest, ImageFolderInNaturalOrderWithOdometry) {
 }
 
 // Velocity odometry: vx, vy (m/s) and vyaw (rad/s) in the body frame instead of poses.
-TEST(FrameSourceTest, ImageFolderWithVelocityOdometry) {
+TEST(ImageFolderSourceTest, ImageFolderWithVelocityOdometry) {
   const fs::path dir = MakeImageFolder("frame-source-velocity", 4);
   WriteText(dir / "v.csv", "timestamp,vx,vy,vyaw\n0,0.5,0,0.1\n0.1,0.6,0.05,0.2\n0.2,0.7,0,0\n0.3,0.8,0,-0.1\n");
   auto source = OpenImageFolderSource(dir.string(), (dir / "v.csv").string());
@@ -275,7 +127,7 @@ TEST(FrameSourceTest, ImageFolderWithVelocityOdometry) {
   }
 }
 
-TEST(FrameSourceTest, BadOdometryCsvsNameFileLineAndColumn) {
+TEST(ImageFolderSourceTest, BadOdometryCsvsNameFileLineAndColumn) {
   const fs::path dir = MakeImageFolder("frame-source-badcsv", 3);
   const fs::path csv = dir / "odometry.csv";
   auto error = [&](const std::string& text) {
@@ -303,7 +155,7 @@ TEST(FrameSourceTest, BadOdometryCsvsNameFileLineAndColumn) {
       {missing.string(), "cannot be opened"});
 }
 
-TEST(FrameSourceTest, BadImageFoldersAreDataErrors) {
+TEST(ImageFolderSourceTest, BadImageFoldersAreDataErrors) {
   const fs::path empty = testing::TestDir("frame-source-empty");
   ExpectOneLineWith(ErrorOf<DataError>([&] { OpenImageFolderSource(empty.string(), ""); }),
                     {empty.string(), "no .png, .jpg or .jpeg"});
@@ -327,6 +179,5 @@ TEST(FrameSourceTest, BadImageFoldersAreDataErrors) {
   ExpectOneLineWith(ErrorOf<DataError>([&] { OpenImageFolderSource(broken.string(), ""); }),
                     {(broken / "img1.png").string(), "cannot be decoded"});
 }
-
 }  // namespace
 }  // namespace lslam

@@ -1,0 +1,63 @@
+#include "latentslam/io/map_file.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "flight_fixtures.h"
+#include "latentslam/util/errors.h"
+
+namespace lslam {
+namespace {
+namespace fs = std::filesystem;
+
+MapSnapshot TwoCellMap() {
+  MapSnapshot m;
+  m.kind = "latent";
+  m.descriptor_size = 3;
+  m.descriptors = {1, 0, 0, 0, 0.6f, 0.8f};
+  m.view_cell_poses = {{1, 2, 3}, {4.5, 5, 6}};
+  Experience a, b;
+  a.view_cell = 0, a.pose = {0, 0, 0}, a.pose_cells = {1, 2, 3};
+  b.view_cell = 1, b.pose = {1.5, -2, 0.25}, b.pose_cells = {4.5, 5, 6};
+  m.experiences = {a, b};
+  ExperienceLink l;
+  l.from = 0, l.to = 1, l.distance_m = 2.5, l.heading_rad = -0.9, l.facing_rad = 0.25;
+  m.links = {l};
+  return m;
+}
+
+TEST(MapFileTest, RoundTripsEverything) {
+  const fs::path p = testing::TestDir("mapfile") / "map.json";
+  WriteMapFile(p, TwoCellMap(), {{"view_cells", {{"latent_threshold", 0.05}}}});
+  const MapSnapshot m = ReadMapFile(p.string());
+  EXPECT_EQ(m.source, p.string());
+  EXPECT_EQ(m.kind, "latent");
+  EXPECT_EQ(m.descriptors, TwoCellMap().descriptors);
+  ASSERT_EQ(m.view_cells(), 2);
+  EXPECT_DOUBLE_EQ(m.view_cell_poses[1].x, 4.5);
+  ASSERT_EQ(m.experiences.size(), 2u);
+  EXPECT_DOUBLE_EQ(m.experiences[1].pose.y, -2);
+  EXPECT_EQ(m.experiences[1].view_cell, 1);
+  ASSERT_EQ(m.links.size(), 1u);
+  EXPECT_DOUBLE_EQ(m.links[0].heading_rad, -0.9);
+  EXPECT_DOUBLE_EQ(ReadMapParameters(p.string())["view_cells"]["latent_threshold"].get<double>(), 0.05);
+}
+
+TEST(MapFileTest, BadMapsNameTheFileAndTheField) {
+  const fs::path dir = testing::TestDir("mapfile-bad");
+  const fs::path p = dir / "map.json";
+  MapSnapshot m = TwoCellMap();
+  m.links[0].to = 7;
+  WriteMapFile(p, m, nlohmann::json::object());
+  std::string msg = testing::ErrorOf<DataError>([&] { ReadMapFile(p.string()); });
+  EXPECT_NE(msg.find(p.string() + ": links[0]: refers to no experience"), std::string::npos) << msg;
+  std::ofstream(dir / "other.json") << R"({"format": "something-else"})";
+  msg = testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "other.json").string()); });
+  EXPECT_NE(msg.find("other.json: format: expected \"lslam-map\""), std::string::npos) << msg;
+  msg = testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "absent.json").string()); });
+  EXPECT_NE(msg.find("absent.json: cannot open map file"), std::string::npos) << msg;
+}
+
+}  // namespace
+}  // namespace lslam

@@ -1,0 +1,73 @@
+#include "latentslam/io/map_output.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <memory>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "flight_fixtures.h"
+#include "lab_fixture.h"
+#include "latentslam/io/flight_source.h"
+#include "latentslam/io/map_file.h"
+#include "latentslam/slam/frame_loop.h"
+#include "latentslam/slam/template_view_cells.h"
+
+namespace lslam {
+namespace {
+namespace fs = std::filesystem;
+
+struct Mapped {
+  SlamConfig config = [] {
+    SlamConfig c;
+    c.view_cells.kind = "template";
+    return c;
+  }();
+  SlamRuntime runtime{config, std::make_unique<TemplateViewCells>(config.view_cells.templates)};
+};
+
+// Maps `frames` frames of the tiny lab flight into `out`; finishes unless told not to.
+nlohmann::json MapInto(Mapped& m, const fs::path& out, bool finish) {
+  MapOutput output(out, {{"view_cells", {{"kind", "template"}}}});
+  FrameLoop loop(m.runtime, m.config.visual_odometry);
+  auto source = OpenFlightSource(testing::TinyLabFlight().string());
+  RunFrameLoop(*source, loop, {}, [&](const Frame& f, const FrameResult& r) {
+    FrameRecord rec{f.index, f.timestamp, f.odometry, std::nullopt};
+    if (f.groundtruth) rec.groundtruth = f.groundtruth->head<4>();
+    output.Add(rec, r);
+  });
+  return finish ? output.Finish(m.runtime, {{"source", "tiny"}}) : nlohmann::json();
+}
+
+TEST(MapOutputTest, WritesEveryOutputMatchingTheRuntime) {
+  const fs::path out = testing::TestDir("mapout") / "run";
+  Mapped m;
+  const auto s = MapInto(m, out, true);
+  for (const char* f : {"map.json", "frames.jsonl", "trajectory.csv", "summary.json", "map.png"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  EXPECT_EQ(s["frames"], 300);
+  EXPECT_EQ(s["source"], "tiny");
+  EXPECT_EQ(s["view_cells"].get<int>(), m.runtime.view_cells().size());
+  EXPECT_EQ(s["experiences"].get<size_t>(), m.runtime.experience_map().experiences().size());
+  EXPECT_GT(s["odometry_resets"].get<int>(), 0);
+  EXPECT_TRUE(s.contains("map_error_m")) << "the flight has ground truth";
+  const MapSnapshot saved = ReadMapFile((out / "map.json").string());
+  EXPECT_EQ(saved.experiences.size(), m.runtime.experience_map().experiences().size());
+  const cv::Mat png = cv::imread((out / "map.png").string());
+  EXPECT_FALSE(png.empty());
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(out)) files += e.is_regular_file();
+  EXPECT_EQ(files, 5) << "no temporary files left";
+}
+
+TEST(MapOutputTest, AnUnfinishedRunLeavesNoPartialFiles) {
+  const fs::path out = testing::TestDir("mapout-abandon") / "run";
+  Mapped m;
+  MapInto(m, out, false);
+  EXPECT_TRUE(fs::is_empty(out));
+}
+
+}  // namespace
+}  // namespace lslam

@@ -1,0 +1,38 @@
+#include "latentslam/io/odometry_csv.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "flight_fixtures.h"
+#include "latentslam/util/errors.h"
+
+namespace lslam {
+namespace {
+
+TEST(OdometryCsvTest, ReadsPosesInAnyColumnOrderWithTimestamps) {
+  const auto p = testing::TestDir("odomcsv") / "odometry.csv";
+  std::ofstream(p) << "timestamp,yaw,y,x,z,extra\n0.0,0.1,2,1,0.5,q\n0.25,0.2,2.5,1.5,0.5,q\n";
+  const CsvOdometry o = ReadOdometryCsv(p.string(), 2, "imgs");
+  EXPECT_FALSE(o.velocity);
+  ASSERT_EQ(o.poses.size(), 2u);
+  EXPECT_FLOAT_EQ(o.poses[1][0], 1.5f);
+  EXPECT_FLOAT_EQ(o.poses[1][1], 2.5f);
+  EXPECT_FLOAT_EQ(o.poses[1][3], 0.2f);
+  ASSERT_EQ(o.timestamps.size(), 2u);
+  EXPECT_DOUBLE_EQ(o.timestamps[1], 0.25);
+}
+
+TEST(OdometryCsvTest, VelocityColumnsAndErrorsNamingLineAndColumn) {
+  const auto dir = testing::TestDir("odomcsv-vel");
+  std::ofstream(dir / "v.csv") << "vx,vy,vyaw\n0.5,0,0.1\n";
+  EXPECT_TRUE(ReadOdometryCsv((dir / "v.csv").string(), 1, "imgs").velocity);
+  std::ofstream(dir / "bad.csv") << "x,y,yaw\n1,2,3\n1,two,3\n";
+  const std::string msg = testing::ErrorOf<DataError>([&] { ReadOdometryCsv((dir / "bad.csv").string(), 2, "imgs"); });
+  EXPECT_NE(msg.find("bad.csv"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("line 3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("y"), std::string::npos) << msg;
+}
+
+}  // namespace
+}  // namespace lslam
