@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   long long max_frames = 0, first_frame = 0;
   bool realtime = false;
   app.add_option("--model", model, "exported posterior (TorchScript model.pt; default: the shipped "
-                 "data/models/lab-quick/model.pt)")->check(CLI::ExistingFile);
+                 "data/models/lab/model.pt)")->check(CLI::ExistingFile);
   auto* src = app.add_option_group("source", "where the frames come from (one of)");
   src->add_option("--flight", flight_path, "flight file (HDF5, format v1)")->check(CLI::ExistingFile);
   src->add_option("--video", video, "video file (no odometry: visual odometry is used)")->check(CLI::ExistingFile);

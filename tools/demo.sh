@@ -14,7 +14,7 @@ echo "== lslam-synth --preset lab-test"
 "$build/apps/lslam-synth" --preset lab-test --out "$out/lab-test.h5" --preview "$out/flight"
 for kind in latent template; do
   echo
-  echo "== lslam-run --view-cells $kind (model: data/models/lab-quick/model.pt)"
+  echo "== lslam-run --view-cells $kind (model: data/models/lab/model.pt)"
   rm -rf "$out/map-$kind"
   "$build/apps/lslam-run" --view-cells "$kind" --flight "$out/lab-test.h5" --out "$out/map-$kind"
 done

@@ -7,7 +7,7 @@ build=${LSLAM_BUILD_DIR:-$root/build}
 out=$(realpath -m "${1:-$root/bench-output}")
 python=/usr/bin/python3   # Debian's, with python3-torch
 mkdir -p "$out"
-model=$root/data/models/lab-quick/model.pt
+model=$root/data/models/lab/model.pt
 
 for b in render_bench view_cells_bench posterior_bench slam_core_bench; do
   "$build/tools/bench/$b" --benchmark_out="$out/$b.json" --benchmark_out_format=json >/dev/null

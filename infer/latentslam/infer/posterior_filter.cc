@@ -29,7 +29,7 @@ namespace {
 }  // namespace
 
 std::string DefaultModelPath() {
-  const std::string relative = "models/lab-quick/model.pt";
+  const std::string relative = "models/lab/model.pt";
   std::error_code ec;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (!ec) {

@@ -21,7 +21,7 @@ struct ModelInfo {
   nlohmann::json metadata;   // the archive's metadata.json
 };
 
-// The model that ships with latentslam (data/models/lab-quick/model.pt): installed under
+// The model that ships with latentslam (data/models/lab/model.pt): installed under
 // share/latentslam/models beside the executable, else in the source tree.
 std::string DefaultModelPath();
 

@@ -116,7 +116,9 @@ MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const
   for (size_t i = 0; i < frames.size(); ++i) {
     const int e = experience[i];
     if (e < 0 || size_t(e) >= exps.size()) throw DataError((dir / "frames.jsonl").string() + ": experience out of range");
-    mapped.emplace_back(exps[size_t(e)].pose.x, exps[size_t(e)].pose.y);
+    const Pose2& o = log[i].offset;
+    const Pose2 p = Apply(exps[size_t(e)].pose, Motion{o.x, o.y, o.yaw});
+    mapped.emplace_back(p.x, p.y);
     r.groundtruth.emplace_back(frames[i].groundtruth.x, frames[i].groundtruth.y);
     odometry.emplace_back(t.odometry(rows[i], 0), t.odometry(rows[i], 1));
   }

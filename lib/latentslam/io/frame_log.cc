@@ -32,8 +32,10 @@ void FrameLogWriter::Add(int64_t frame, double timestamp, const FrameResult& r) 
                     {"best_cell", r.view.best_cell},
                     {"distance", r.view.best_cell >= 0 ? Json(r.view.best_distance) : Json(nullptr)},
                     {"experience", r.experience.experience},
+                    {"offset", {r.offset.x, r.offset.y, r.offset.yaw}},
                     {"new_experience", r.experience.created},
                     {"loop_closure", r.experience.loop_closure},
+                    {"refused_closure", r.experience.refused_closure},
                     {"odometry_bridged", r.odometry.bridged},
                     {"odometry_reset", r.odometry.reset},
                     {"ms", {{"view_cells", r.ms_view}, {"pose_cells", r.ms_pose_cells},
@@ -67,8 +69,14 @@ std::vector<FrameLogRow> ReadFrameLog(const fs::path& path) {
       r.best_cell = j.value("best_cell", -1);
       if (j.contains("distance") && j["distance"].is_number()) r.distance = j["distance"].get<double>();
       r.experience = j.value("experience", -1);
+      if (j.contains("offset")) {
+        const auto o = j["offset"].get<std::vector<double>>();
+        if (o.size() != 3) throw DataError(where + ": offset: expected [x, y, yaw]");
+        r.offset = {o[0], o[1], o[2]};
+      }
       r.new_experience = j.value("new_experience", false);
       r.loop_closure = j.value("loop_closure", false);
+      r.refused_closure = j.value("refused_closure", false);
       r.odometry_bridged = j.value("odometry_bridged", false);
       r.odometry_reset = j.value("odometry_reset", false);
     } catch (const Json::exception& e) {

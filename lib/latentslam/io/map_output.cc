@@ -67,6 +67,7 @@ void MapOutput::Add(const FrameRecord& f, const FrameResult& r) {
   if (f.odometry) odometry_.emplace_back((*f.odometry)[0], (*f.odometry)[1]);
   if (f.groundtruth) gt_.emplace_back((*f.groundtruth)[0], (*f.groundtruth)[1]);
   experience_of_frame_.push_back(r.experience.experience);
+  offset_of_frame_.push_back(r.offset);
   ms_view_.push_back(r.ms_view);
   ms_pose_.push_back(r.ms_pose_cells);
   ms_map_.push_back(r.ms_experience);
@@ -93,10 +94,11 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   summary["latency_ms"] = {{"view_cells", Percentiles(ms_view_)}, {"pose_cells", Percentiles(ms_pose_)},
                            {"experience_map", Percentiles(ms_map_)}, {"total", Percentiles(ms_total_)}};
   // Map error after the best similarity alignment, when ground truth is known. The map's
-  // positions are the final (relaxed) poses of each frame's experience.
+  // positions are the final (relaxed) poses of each frame's experience plus the odometry since it.
   std::vector<Eigen::Vector2d> final_map;
-  for (const int e : experience_of_frame_) {
-    const Pose2& p = em.experiences()[size_t(e)].pose;
+  for (size_t i = 0; i < experience_of_frame_.size(); ++i) {
+    const Pose2& o = offset_of_frame_[i];
+    const Pose2 p = Apply(em.experiences()[size_t(experience_of_frame_[i])].pose, Motion{o.x, o.y, o.yaw});
     final_map.emplace_back(p.x, p.y);
   }
   Similarity2 to_gt;

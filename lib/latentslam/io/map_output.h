@@ -48,6 +48,7 @@ class MapOutput {
   // For the figure and the summary: a few numbers per frame.
   std::vector<Eigen::Vector2d> gt_, odometry_, map_;
   std::vector<int> experience_of_frame_;
+  std::vector<Pose2> offset_of_frame_;   // odometry since the experience, for the final map pose
   std::vector<double> ms_view_, ms_pose_, ms_map_, ms_total_;
   int loop_closures_ = 0, bridged_ = 0, resets_ = 0;
 };

@@ -98,6 +98,8 @@ class ExperienceMap {
   int current() const { return current_; }
   // The map pose of the platform now: the current experience plus the odometry since.
   Pose2 pose() const;
+  // The odometry since the current experience, in its frame (x forward, y left, yaw).
+  const Pose2& since_current() const { return since_current_; }
 
  private:
   int Create(int view_cell, const PoseCellPosition& peak);

@@ -76,6 +76,7 @@ FrameResult SlamRuntime::Process(const FrameView& frame, const std::optional<Pos
   const auto t2 = Clock::now();
   r.experience = map_.Step(r.odometry.motion, r.view.cell, r.peak);
   r.map_pose = map_.pose();
+  r.offset = map_.since_current();
   const auto t3 = Clock::now();
   r.ms_view = Ms(t0, t1);
   r.ms_pose_cells = Ms(t1, t2);
