@@ -2,6 +2,7 @@ lslam_layer(util
   alignment.cc
   atomic_file.cc
   config.cc
+  plot.cc
   png_file.cc
 )
 target_link_libraries(latentslam_util
