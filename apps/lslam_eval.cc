@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   app.add_option("--flight", flight_path, "the flight the runs mapped (with ground truth)")
       ->check(CLI::ExistingFile);
-  app.add_option("--out", out, "report folder: report.json, report.md, pr_curves.png, map_<run>.png");
+  app.add_option("--out", out, "report folder: report.json, report.md, pr_curves.png, maps/<run>.png");
   auto* pr = app.add_subcommand("place-recognition", "score query-vs-reference matching (e.g. the corridor pair)");
   std::string ref_run, query_run, truth, pr_out;
   pr->add_option("--reference-run", ref_run, "lslam-run over the reference frames, threshold 0")->required()->check(CLI::ExistingDirectory);

@@ -1,15 +1,64 @@
 #include "latentslam/eval/report.h"
 
-#include <opencv2/imgproc.hpp>
-
+#include <cstdio>
 #include <sstream>
 
 #include "latentslam/util/atomic_file.h"
-#include "latentslam/util/png_file.h"
+#include "latentslam/util/plot.h"
 
 namespace lslam {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
+
+namespace {
+
+// `v` with `decimals` decimals, zeros kept ("0.000", not "0").
+std::string Fixed(double v, int decimals) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+std::vector<plot::Point> Points(const std::vector<Eigen::Vector2d>& v) {
+  std::vector<plot::Point> out;
+  for (const auto& p : v) out.push_back({p.x(), p.y()});
+  return out;
+}
+
+// Every run's precision-recall curve, from its first real point (the curve has no point at
+// recall 0), with the run's own threshold marked on it.
+void WritePrCurves(const fs::path& png, const std::vector<MapEvaluation>& runs) {
+  plot::Figure fig(720, 600);
+  fig.SetTitle("Loop closures: precision vs recall over the match threshold");
+  plot::Axes& ax = fig.AddAxes(plot::DataArea({0, 24, 720, 576}));
+  // A little beyond 0..1 so that curves along precision 1 or recall 1 stay off the frame.
+  ax.SetLimits(-0.02, 1.02, -0.02, 1.02).SetGrid(true).SetXLabel("recall").SetYLabel("precision");
+  for (size_t k = 0; k < runs.size(); ++k) {
+    const MapEvaluation& r = runs[k];
+    std::vector<plot::Point> curve;
+    for (const PrPoint& p : r.loops.curve) curve.push_back({p.recall, p.precision});
+    ax.Line(curve, plot::Palette(k), 2,
+            r.name + " (" + r.kind + "): PR-AUC " + Fixed(r.loops.pr_auc, 3));
+    ax.Markers({{r.loops.recall, r.loops.precision}}, plot::Palette(k), plot::Marker::kCircle, 7);
+  }
+  ax.Markers({}, plot::kGray, plot::Marker::kCircle, 7, "each run's own threshold");
+  fig.Save(png);
+}
+
+// One run's map, aligned, over the ground truth.
+void WriteMapOverlay(const fs::path& png, const MapEvaluation& r) {
+  plot::Figure fig(760, 680);
+  fig.SetTitle(r.name + " (" + r.kind + " view cells): map aligned to ground truth, RMS " +
+               Fixed(r.map_rms, 2) + " m, max " + Fixed(r.map_max, 2) + " m");
+  plot::Axes& ax = fig.AddAxes(plot::DataArea({0, 24, 760, 656}));
+  ax.SetEqualAspect(true).SetXLabel("x (m)").SetYLabel("y (m)");
+  ax.Line(Points(r.groundtruth), plot::kGreen, 3, "ground truth");
+  ax.Line(Points(r.map_aligned), plot::kBlue, 1, "map (aligned)");
+  if (!r.groundtruth.empty()) ax.Markers(Points({r.groundtruth.front()}), plot::kBlack, plot::Marker::kSquare, 6, "start");
+  fig.Save(png);
+}
+
+}  // namespace
 
 void WriteReport(const fs::path& out, const std::vector<MapEvaluation>& runs, const Json& context) {
   fs::create_directories(out);
@@ -33,53 +82,12 @@ void WriteReport(const fs::path& out, const std::vector<MapEvaluation>& runs, co
        << r.odometry_rms << " | " << r.summary.value("view_cells", 0) << " | " << r.summary.value("loop_closures", 0)
        << " | " << (lat.contains("total") ? lat["total"].value("p50", 0.0) : 0.0) << " |\n";
   }
-  md << "\nPrecision and recall: docs/evaluation.md. The curves: pr_curves.png; maps over ground truth: map_<run>.png.\n";
+  md << "\nPrecision and recall: docs/evaluation.md. The curves: pr_curves.png; maps over ground truth: maps/<run>.png.\n";
   WriteFileAtomically(out / "report.md", md.str());
 
-  // Precision-recall curves of every run.
-  const int w = 640, h = 480, m = 50;
-  cv::Mat pr(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
-  cv::rectangle(pr, {m, 20}, {w - 20, h - m}, cv::Scalar(0, 0, 0), 1);
-  const auto px = [&](double recall, double precision) {
-    return cv::Point(int(m + recall * (w - 20 - m)), int(h - m - precision * (h - m - 20)));
-  };
-  const cv::Scalar colors[] = {{200, 90, 30}, {40, 40, 210}, {40, 150, 40}, {150, 40, 150}};
-  for (size_t k = 0; k < runs.size(); ++k) {
-    const auto& c = runs[k].loops.curve;
-    const cv::Scalar col = colors[k % 4];
-    cv::Point last = px(0, 1);
-    for (const auto& p : c) {
-      const cv::Point q = px(p.recall, p.precision);
-      cv::line(pr, last, q, col, 2, cv::LINE_AA);
-      last = q;
-    }
-    cv::circle(pr, px(runs[k].loops.recall, runs[k].loops.precision), 5, col, 2);
-    cv::putText(pr, cv::format("%s (%s): AUC %.3f", runs[k].name.c_str(), runs[k].kind.c_str(), runs[k].loops.pr_auc),
-                {m + 10, 40 + 18 * int(k)}, cv::FONT_HERSHEY_SIMPLEX, 0.5, col, 1, cv::LINE_AA);
-  }
-  cv::putText(pr, "recall", {w / 2 - 20, h - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(pr, "precision", {2, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(pr, "circles: the run's own threshold", {m + 10, h - m - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
-              cv::Scalar(90, 90, 90), 1, cv::LINE_AA);
-  WritePngAtomically(out / "pr_curves.png", pr);
-
-  // Each map, aligned, over the ground truth.
-  for (const auto& r : runs) {
-    Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
-    for (const auto* pts : {&r.groundtruth, &r.map_aligned}) {
-      for (const auto& p : *pts) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-    }
-    const double scale = 560.0 / std::max(1.0, (hi - lo).maxCoeff());
-    cv::Mat img(int((hi.y() - lo.y()) * scale) + 60, int((hi.x() - lo.x()) * scale) + 40, CV_8UC3, cv::Scalar(255, 255, 255));
-    const auto q = [&](const Eigen::Vector2d& p) {
-      return cv::Point(int(20 + (p.x() - lo.x()) * scale), int(40 + (hi.y() - p.y()) * scale));
-    };
-    for (size_t i = 1; i < r.groundtruth.size(); ++i) cv::line(img, q(r.groundtruth[i - 1]), q(r.groundtruth[i]), cv::Scalar(40, 150, 40), 2, cv::LINE_AA);
-    for (size_t i = 1; i < r.map_aligned.size(); ++i) cv::line(img, q(r.map_aligned[i - 1]), q(r.map_aligned[i]), cv::Scalar(200, 90, 30), 1, cv::LINE_AA);
-    cv::putText(img, cv::format("%s: ground truth (green), map aligned (blue), RMS %.2f m", r.name.c_str(), r.map_rms), {6, 18},
-                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    WritePngAtomically(out / ("map_" + r.name + ".png"), img);
-  }
+  WritePrCurves(out / "pr_curves.png", runs);
+  fs::create_directories(out / "maps");
+  for (const auto& r : runs) WriteMapOverlay(out / "maps" / (r.name + ".png"), r);
 }
 
 }  // namespace lslam

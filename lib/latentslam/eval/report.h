@@ -10,7 +10,7 @@
 
 namespace lslam {
 
-// report.json, report.md, pr_curves.png and map_<name>.png in `out` (atomically each).
+// report.json, report.md, pr_curves.png and maps/<name>.png in `out` (atomically each).
 void WriteReport(const std::filesystem::path& out, const std::vector<MapEvaluation>& runs,
                  const nlohmann::json& context);
 

@@ -1,14 +1,13 @@
 #include "latentslam/io/map_output.h"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "latentslam/util/alignment.h"
 #include "latentslam/io/map_file.h"
 #include "latentslam/util/atomic_file.h"
-#include "latentslam/util/png_file.h"
+#include "latentslam/util/plot.h"
 
 namespace lslam {
 namespace fs = std::filesystem;
@@ -23,33 +22,21 @@ Json Percentiles(std::vector<double> v) {
   return {{"p50", at(0.5)}, {"p95", at(0.95)}, {"max", v.back()}};
 }
 
-// One panel of the figure: a track (and optionally the map's links) fitted into a square.
-void DrawPanel(cv::Mat& img, cv::Rect box, const std::string& title, const std::vector<Eigen::Vector2d>& track,
-               const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& links,
-               const std::vector<Eigen::Vector2d>& nodes, cv::Scalar color) {
-  cv::rectangle(img, box, cv::Scalar(180, 180, 180), 1);
-  cv::putText(img, title, {box.x + 6, box.y + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
-  for (const auto* pts : {&track, &nodes}) {
-    for (const auto& p : *pts) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+plot::Point P(const Eigen::Vector2d& p) { return {p.x(), p.y()}; }
+
+// The points of `v` at `indices` (those it has).
+std::vector<plot::Point> At(const std::vector<Eigen::Vector2d>& v, const std::vector<size_t>& indices) {
+  std::vector<plot::Point> out;
+  for (const size_t i : indices) {
+    if (i < v.size()) out.push_back(P(v[i]));
   }
-  if (lo.x() > hi.x()) return;
-  const double span = std::max(1.0, (hi - lo).maxCoeff());
-  const double scale = (std::min(box.width, box.height - 30) - 20) / span;
-  const Eigen::Vector2d mid = 0.5 * (lo + hi);
-  const auto px = [&](const Eigen::Vector2d& p) {
-    return cv::Point(int(box.x + box.width / 2 + (p.x() - mid.x()) * scale),
-                     int(box.y + 15 + box.height / 2 - (p.y() - mid.y()) * scale));
-  };
-  for (const auto& [a, b] : links) cv::line(img, px(a), px(b), cv::Scalar(150, 150, 150), 1, cv::LINE_AA);
-  for (size_t i = 1; i < track.size(); ++i) {
-    if ((track[i] - track[i - 1]).norm() * scale < 40) cv::line(img, px(track[i - 1]), px(track[i]), color, 1, cv::LINE_AA);
-  }
-  for (const auto& n : nodes) cv::circle(img, px(n), 2, color, cv::FILLED);
-  // A 1 m scale bar.
-  const cv::Point s0(box.x + 10, box.y + box.height - 12);
-  cv::line(img, s0, s0 + cv::Point(int(scale), 0), cv::Scalar(0, 0, 0), 2);
-  cv::putText(img, "1 m", s0 + cv::Point(int(scale) + 5, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  return out;
+}
+
+// One panel: a metric axes in the figure's i-th third.
+plot::Axes& Panel(plot::Figure& fig, int i, int width, int height, const std::string& title) {
+  plot::Axes& ax = fig.AddAxes(plot::DataArea({i * width, 24, width, height}));
+  return ax.SetEqualAspect(true).SetTitle(title).SetXLabel("x (m)").SetYLabel("y (m)");
 }
 
 }  // namespace
@@ -71,6 +58,8 @@ void MapOutput::Add(const FrameRecord& f, const FrameResult& r) {
   ms_pose_.push_back(r.ms_pose_cells);
   ms_map_.push_back(r.ms_experience);
   ms_total_.push_back(r.ms_total);
+  if (r.experience.loop_closure) loop_frames_.push_back(map_.size() - 1);
+  if (r.odometry.reset) reset_frames_.push_back(map_.size() - 1);
   loop_closures_ += r.experience.loop_closure;
   bridged_ += r.odometry.bridged;
   resets_ += r.odometry.reset;
@@ -112,29 +101,64 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   }
   WriteFileAtomically(dir_ / "summary.json", summary.dump(2) + "\n");
 
-  // map.png: ground truth | raw odometry | experience map (aligned to ground truth if known)
-  const int panel = 420;
-  cv::Mat img(panel + 20, 3 * panel, CV_8UC3, cv::Scalar(255, 255, 255));
-  DrawPanel(img, {0, 0, panel, panel}, gt_.empty() ? "ground truth: none" : "ground truth", gt_, {}, {},
-            cv::Scalar(40, 150, 40));
-  DrawPanel(img, {panel, 0, panel, panel}, odometry_.empty() ? "odometry: none" : "raw odometry", odometry_, {}, {},
-            cv::Scalar(40, 40, 210));
-  std::vector<Eigen::Vector2d> nodes;
-  for (const Experience& e : em.experiences()) nodes.push_back(aligned ? to_gt.Apply({e.pose.x, e.pose.y}) : Eigen::Vector2d(e.pose.x, e.pose.y));
-  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> edges;
-  for (const ExperienceLink& l : em.links()) edges.emplace_back(nodes[size_t(l.from)], nodes[size_t(l.to)]);
-  DrawPanel(img, {2 * panel, 0, panel, panel},
-            aligned ? "experience map (aligned to ground truth)" : "experience map", {}, edges, nodes,
-            cv::Scalar(200, 90, 30));
-  cv::putText(img, cv::format("%zu experiences, %zu links, %d loop closures, %d view cells", em.experiences().size(),
-                              em.links().size(), loop_closures_, vc.size()),
-              {6, panel + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  WritePngAtomically(dir_ / "map.png", img);
+  WriteFigure(em, vc.size(), aligned ? &to_gt : nullptr);
 
   // The streamed files last: complete, then renamed into place.
   frames_.Commit();
   trajectory_.Commit();
   return summary;
+}
+
+void MapOutput::WriteFigure(const ExperienceMap& em, size_t view_cells, const Similarity2* to_gt) const {
+  constexpr int kPanel = 460, kHeight = 560;
+  plot::Figure fig(3 * kPanel, kHeight + 52);
+  fig.SetTitle("ground truth | raw odometry | experience map");
+  fig.AddNote(std::to_string(em.experiences().size()) + " experiences, " + std::to_string(em.links().size()) +
+              " links, " + std::to_string(loop_closures_) + " loop closures, " + std::to_string(resets_) +
+              " odometry resets, " + std::to_string(view_cells) + " view cells");
+  // Resets as where the odometry was just before it jumped back to its origin.
+  std::vector<size_t> before_reset;
+  for (const size_t f : reset_frames_) before_reset.push_back(f > 0 ? f - 1 : f);
+
+  plot::Axes& gt = Panel(fig, 0, kPanel, kHeight, gt_.empty() ? "ground truth: none" : "ground truth");
+  std::vector<plot::Point> track;
+  for (const auto& p : gt_) track.push_back(P(p));
+  gt.Line(track, plot::kGreen, 2, "flown path");
+  if (!track.empty()) gt.Markers({track.front()}, plot::kBlack, plot::Marker::kSquare, 6, "start");
+  const std::string loops = " (" + std::to_string(loop_frames_.size()) + ")";
+  const std::string resets = " (" + std::to_string(reset_frames_.size()) + ")";
+  gt.Markers(At(gt_, loop_frames_), plot::kPurple, plot::Marker::kCircle, 6, "loop closure" + loops);
+  gt.Markers(At(gt_, before_reset), plot::kRed, plot::Marker::kCross, 6, "odometry reset" + resets);
+
+  plot::Axes& odo = Panel(fig, 1, kPanel, kHeight, odometry_.empty() ? "raw odometry: none" : "raw odometry");
+  track.clear();
+  for (size_t i = 0; i < odometry_.size(); ++i) {
+    // No line across a reset: the jump back to the origin is not a path.
+    if (std::binary_search(reset_frames_.begin(), reset_frames_.end(), i)) track.push_back({NAN, NAN});
+    track.push_back(P(odometry_[i]));
+  }
+  odo.Line(track, plot::kRed, 1, "odometry");
+  if (!odometry_.empty()) odo.Markers({P(odometry_.front())}, plot::kBlack, plot::Marker::kSquare, 6, "start");
+  odo.Markers(At(odometry_, before_reset), plot::kRed, plot::Marker::kCross, 6, "reset (lost here)" + resets);
+
+  plot::Axes& map = Panel(fig, 2, kPanel, kHeight, to_gt ? "experience map (aligned to ground truth)" : "experience map");
+  std::vector<Eigen::Vector2d> nodes;
+  for (const Experience& e : em.experiences()) {
+    nodes.push_back(to_gt ? to_gt->Apply({e.pose.x, e.pose.y}) : Eigen::Vector2d(e.pose.x, e.pose.y));
+  }
+  std::vector<std::pair<plot::Point, plot::Point>> links;
+  for (const ExperienceLink& l : em.links()) links.emplace_back(P(nodes[size_t(l.from)]), P(nodes[size_t(l.to)]));
+  std::vector<size_t> closed;  // the experiences loops closed onto
+  for (const size_t f : loop_frames_) closed.push_back(size_t(experience_of_frame_[f]));
+  std::vector<size_t> first;
+  if (!experience_of_frame_.empty()) first.push_back(size_t(experience_of_frame_.front()));
+  map.Segments(links, plot::kGray, 1, "link");
+  std::vector<plot::Point> all;
+  for (const auto& n : nodes) all.push_back(P(n));
+  map.Markers(all, plot::kBlue, plot::Marker::kDot, 2, "experience");
+  map.Markers(At(nodes, first), plot::kBlack, plot::Marker::kSquare, 6, "start");
+  map.Markers(At(nodes, closed), plot::kPurple, plot::Marker::kCircle, 6, "loop closed onto" + loops);
+  fig.Save(dir_ / "map.png");
 }
 
 }  // namespace lslam

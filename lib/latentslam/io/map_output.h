@@ -17,6 +17,7 @@
 #include "latentslam/io/frame_log.h"
 #include "latentslam/io/trajectory_file.h"
 #include "latentslam/slam/slam_runtime.h"
+#include "latentslam/util/alignment.h"
 
 namespace lslam {
 
@@ -41,6 +42,9 @@ class MapOutput {
   nlohmann::json Finish(const SlamRuntime& runtime, const nlohmann::json& extra_summary);
 
  private:
+  // map.png; `to_gt` (may be null) aligns the experience map to the ground truth.
+  void WriteFigure(const ExperienceMap& map, size_t view_cells, const Similarity2* to_gt) const;
+
   std::filesystem::path dir_;
   nlohmann::json parameters_;
   FrameLogWriter frames_;
@@ -48,6 +52,7 @@ class MapOutput {
   // For the figure and the summary: a few numbers per frame.
   std::vector<Eigen::Vector2d> gt_, odometry_, map_;
   std::vector<int> experience_of_frame_;
+  std::vector<size_t> loop_frames_, reset_frames_;  // frames that closed a loop / reset the odometry
   std::vector<double> ms_view_, ms_pose_, ms_map_, ms_total_;
   int loop_closures_ = 0, bridged_ = 0, resets_ = 0;
 };

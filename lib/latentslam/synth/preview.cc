@@ -2,9 +2,13 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
+#include "latentslam/util/plot.h"
 #include "latentslam/util/png_file.h"
 
 namespace lslam::synth {
@@ -29,10 +33,28 @@ void WriteContactSheet(const std::filesystem::path& png, const std::vector<Sampl
   WritePngAtomically(png, sheet);
 }
 
+namespace {
+
+plot::Point P(const Eigen::Vector2f& p) { return {p.x(), p.y()}; }
+
+// The hall, its lights, boxes and racks, each kind with one legend entry.
+void DrawScene(plot::Axes& ax, const Scene& scene) {
+  std::string label = "light";
+  for (const Light& l : scene.lights) ax.Box({l.x0, l.y0}, {l.x1, l.y1}, {250, 230, 120}, -1, std::exchange(label, ""));
+  label = "box";
+  for (const Box& b : scene.boxes) ax.Box(P(b.min.head<2>()), P(b.max.head<2>()), {215, 215, 215}, -1, std::exchange(label, ""));
+  label = "rack";
+  for (const Box& b : scene.rack_footprints) {
+    ax.Box(P(b.min.head<2>()), P(b.max.head<2>()), {90, 90, 90}, 1, std::exchange(label, ""));
+  }
+  ax.Box({0, 0}, {scene.hall.x(), scene.hall.y()}, {60, 60, 60}, 2, "hall wall");
+}
+
+}  // namespace
+
 void WritePlan(const std::filesystem::path& png, const Scene& scene,
                const std::vector<Eigen::Vector2f>& groundtruth,
                const std::vector<Eigen::Vector2f>& odometry) {
-  constexpr float kPx = 30.0f;  // pixels per metre
   // Room around the hall for odometry that drifts outside it.
   Eigen::Vector2f lo(-1, -1), hi(scene.hall.x() + 1, scene.hall.y() + 1);
   const Eigen::Vector2f origin = groundtruth.empty() ? Eigen::Vector2f::Zero() : groundtruth.front();
@@ -40,32 +62,28 @@ void WritePlan(const std::filesystem::path& png, const Scene& scene,
     lo = lo.cwiseMin(p + origin - Eigen::Vector2f(0.5f, 0.5f));
     hi = hi.cwiseMax(p + origin + Eigen::Vector2f(0.5f, 0.5f));
   }
-  const int w = int((hi.x() - lo.x()) * kPx), h = int((hi.y() - lo.y()) * kPx);
-  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
-  const auto px = [&](Eigen::Vector2f p) {  // y up in the plan
-    return cv::Point(int((p.x() - lo.x()) * kPx), int((hi.y() - p.y()) * kPx));
-  };
-  cv::rectangle(img, px({0, 0}), px({scene.hall.x(), scene.hall.y()}), cv::Scalar(60, 60, 60), 2);
-  for (const Light& l : scene.lights) {
-    cv::rectangle(img, px({l.x0, l.y0}), px({l.x1, l.y1}), cv::Scalar(120, 230, 250), cv::FILLED);
+  // About 30 px per metre, within a size a screen shows whole; the legend goes to the right.
+  const float px_per_m = std::clamp(30.0f, 500.0f / (hi - lo).maxCoeff(), 1000.0f / (hi - lo).maxCoeff());
+  const int w = int((hi.x() - lo.x()) * px_per_m), h = int((hi.y() - lo.y()) * px_per_m);
+  constexpr int kLeft = 66, kTop = 34, kBottom = 50, kLegend = 240;
+  plot::Figure fig(kLeft + w + kLegend, kTop + h + kBottom);
+  fig.SetTitle("synthetic flight: route over the lab plan");
+  plot::Axes& ax = fig.AddAxes({kLeft, kTop, w, h});
+  ax.SetLimits(lo.x(), hi.x(), lo.y(), hi.y()).SetEqualAspect(true).SetLegendOutside(true);
+  ax.SetXLabel("x (m)").SetYLabel("y (m)");
+  DrawScene(ax, scene);
+  std::vector<plot::Point> odo;
+  for (size_t i = 0; i < odometry.size(); ++i) {
+    const bool reset = i > 0 && (odometry[i] - odometry[i - 1]).norm() > 1.0f;  // a jump: no line
+    if (reset) odo.push_back({NAN, NAN});
+    odo.push_back(P(odometry[i] + origin));
   }
-  for (const Box& b : scene.boxes) {
-    cv::rectangle(img, px(b.min.head<2>()), px(b.max.head<2>()), cv::Scalar(215, 215, 215), cv::FILLED);
-  }
-  for (const Box& b : scene.rack_footprints) {
-    cv::rectangle(img, px(b.min.head<2>()), px(b.max.head<2>()), cv::Scalar(90, 90, 90), 1);
-  }
-  for (size_t i = 1; i < odometry.size(); ++i) {
-    const bool jump = (odometry[i] - odometry[i - 1]).norm() > 1.0f;  // a reset: no line
-    if (!jump) cv::line(img, px(odometry[i - 1] + origin), px(odometry[i] + origin), cv::Scalar(40, 40, 220), 1, cv::LINE_AA);
-  }
-  for (size_t i = 1; i < groundtruth.size(); ++i) {
-    cv::line(img, px(groundtruth[i - 1]), px(groundtruth[i]), cv::Scalar(40, 160, 40), 2, cv::LINE_AA);
-  }
-  if (!groundtruth.empty()) cv::circle(img, px(groundtruth.front()), 5, cv::Scalar(0, 0, 0), 2);
-  cv::putText(img, "ground truth", {8, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(40, 160, 40), 1, cv::LINE_AA);
-  cv::putText(img, "odometry (from take-off)", {8, 36}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(40, 40, 220), 1, cv::LINE_AA);
-  WritePngAtomically(png, img);
+  ax.Line(odo, plot::kRed, 1, "odometry (from take-off)");
+  std::vector<plot::Point> gt;
+  for (const auto& p : groundtruth) gt.push_back(P(p));
+  ax.Line(gt, plot::kGreen, 2, "ground truth");
+  if (!gt.empty()) ax.Markers({gt.front()}, plot::kBlack, plot::Marker::kCircle, 5, "take-off");
+  fig.Save(png);
 }
 
 }  // namespace lslam::synth

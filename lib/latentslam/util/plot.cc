@@ -282,7 +282,9 @@ void Axes::DrawLegend(cv::Mat& img, const Limits& l) const {
 void Axes::DrawScaleBar(cv::Mat& img, const Limits& l) const {
   const double metres = ScaleBarLength(l.x1 - l.x0);
   const int len = int(std::lround(metres / (l.x1 - l.x0) * area_.width));
-  const cv::Point a(area_.x + 14, area_.y + area_.height - 14), b = a + cv::Point(len, 0);
+  // Bottom left inside, or below the legend when the legend is outside (the data fills the area).
+  const int x0 = legend_outside_ ? area_.x + area_.width + 24 : area_.x + 14;
+  const cv::Point a(x0, area_.y + area_.height - 14), b = a + cv::Point(len, 0);
   const std::string text = TickLabel(metres, metres) + " m";
   cv::rectangle(img, a + cv::Point(-6, -22), b + cv::Point(6, 6), cv::Scalar::all(255), cv::FILLED);
   cv::line(img, a, b, Bgr(kBlack), 3);

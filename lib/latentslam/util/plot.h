@@ -65,7 +65,8 @@ class Axes {
   Axes& SetTicks(bool on) { return ticks_ = on, *this; }
   // Metres: one metre is as long on x as on y (the limits grow to fill the area), with a scale bar.
   Axes& SetEqualAspect(bool on) { return equal_aspect_ = on, *this; }
-  // The legend right of the data area instead of in its emptiest corner (leave room for it).
+  // The legend (and the scale bar) right of the data area instead of in its emptiest corner
+  // (leave room for them).
   Axes& SetLegendOutside(bool on) { return legend_outside_ = on, *this; }
 
   // Items with a non-empty label get a legend entry; an item with no points but a label is a

@@ -284,12 +284,7 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume) {
   // The end: model.pt and the pictures.
   summary.model = run_dir / "model.pt";
   ExportPosterior(model, ExportMetadata(c, progress.step), summary.model);
-  std::vector<CurvePoint> train_curve, val_curve;
-  for (const auto& row : metrics.rows()) {
-    (row.contains("val_free_energy") ? val_curve : train_curve)
-        .push_back({double(row["step"]), double(row[row.contains("val_free_energy") ? "val_free_energy" : "free_energy"])});
-  }
-  WriteLossCurves(run_dir / "loss.png", train_curve, val_curve);
+  WriteLossCurves(run_dir / "loss.png", metrics.rows());
   {
     torch::NoGradGuard no_grad;
     model->eval();

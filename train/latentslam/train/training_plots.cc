@@ -5,49 +5,39 @@
 #include <algorithm>
 #include <cmath>
 
+#include "latentslam/util/plot.h"
 #include "latentslam/util/png_file.h"
 
 namespace lslam::train {
 
-void WriteLossCurves(const std::filesystem::path& png, const std::vector<CurvePoint>& train,
-                     const std::vector<CurvePoint>& validation) {
-  const int w = 800, h = 480, left = 70, right = 20, top = 30, bottom = 50;
-  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
-  double x_max = 1, y_min = 1e300, y_max = -1e300;
-  for (const auto* series : {&train, &validation}) {
-    for (const auto& p : *series) {
-      if (!(p.value > 0)) continue;
-      x_max = std::max(x_max, p.step);
-      y_min = std::min(y_min, std::log10(p.value));
-      y_max = std::max(y_max, std::log10(p.value));
-    }
+namespace {
+
+// One panel: `key` of the training rows (per logged step) and `val_key` of the validation rows
+// (per epoch, drawn over them with dots so that a single validation still shows).
+void LossPanel(plot::Figure& fig, plot::PixelRect cell, const std::vector<nlohmann::json>& rows,
+               const std::string& key, const std::string& title) {
+  std::vector<plot::Point> train, validation;
+  for (const auto& row : rows) {
+    const bool val = row.contains("val_" + key);
+    const std::string k = val ? "val_" + key : key;
+    if (row.contains("step") && row.contains(k)) (val ? validation : train).push_back({row["step"].get<double>(), row[k].get<double>()});
   }
-  if (y_min > y_max) y_min = 0, y_max = 1;
-  if (y_max - y_min < 0.1) y_max = y_min + 0.1;
-  const auto px = [&](const CurvePoint& p) {
-    const double x = left + (w - left - right) * p.step / x_max;
-    const double y = top + (h - top - bottom) * (y_max - std::log10(std::max(p.value, 1e-30))) / (y_max - y_min);
-    return cv::Point(int(x), int(y));
-  };
-  cv::rectangle(img, {left, top}, {w - right, h - bottom}, cv::Scalar(0, 0, 0), 1);
-  for (int k = 0; k <= 5; ++k) {  // six labelled levels, evenly spaced on the log axis
-    const double v = std::pow(10.0, y_min + (y_max - y_min) * k / 5.0);
-    const cv::Point p = px({0, v});
-    cv::line(img, {left, p.y}, {w - right, p.y}, cv::Scalar(225, 225, 225), 1);
-    cv::putText(img, cv::format("%.4g", v), {4, p.y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60), 1,
-                cv::LINE_AA);
-  }
-  const auto draw = [&](const std::vector<CurvePoint>& s, cv::Scalar color, int thickness) {
-    for (size_t i = 1; i < s.size(); ++i) cv::line(img, px(s[i - 1]), px(s[i]), color, thickness, cv::LINE_AA);
-    if (s.size() == 1) cv::circle(img, px(s[0]), 3, color, cv::FILLED);
-  };
-  draw(train, cv::Scalar(200, 120, 40), 1);
-  draw(validation, cv::Scalar(40, 40, 220), 2);
-  cv::putText(img, "free energy per sequence: train (blue), validation (red)", {left, 20},
-              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, cv::format("step (0 ... %.0f)", x_max), {w / 2 - 60, h - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  WritePngAtomically(png, img);
+  plot::Axes& ax = fig.AddAxes(plot::DataArea(cell));
+  ax.SetTitle(title).SetGrid(true).SetXLabel("step").SetYLabel(key + " per sequence");
+  ax.Line(train, plot::kBlue, 1, "train");
+  ax.Line(validation, plot::kRed, 2, "validation");
+  ax.Markers(validation, plot::kRed, plot::Marker::kDot, 3);
+}
+
+}  // namespace
+
+void WriteLossCurves(const std::filesystem::path& png, const std::vector<nlohmann::json>& rows) {
+  constexpr int kWidth = 900, kPanel = 380;
+  plot::Figure fig(kWidth, 2 * kPanel + 30);
+  fig.SetTitle("training: free energy = KL + NLL, per sequence");
+  LossPanel(fig, {0, 30, kWidth, kPanel}, rows, "kl", "KL (posterior vs prior): the curve to watch");
+  LossPanel(fig, {0, 30 + kPanel, kWidth, kPanel}, rows, "nll", "NLL (reconstruction)");
+  fig.Save(png);
 }
 
 void WriteReconstructions(const std::filesystem::path& png, const torch::Tensor& frames,

@@ -4,6 +4,8 @@
 
 #include <torch/torch.h>
 
+#include <nlohmann/json.hpp>
+
 #include <filesystem>
 #include <vector>
 
@@ -11,13 +13,9 @@
 
 namespace lslam::train {
 
-struct CurvePoint {
-  double step, value;
-};
-
-// Training free energy (per logged step) and validation free energy (per epoch), log-scaled y.
-void WriteLossCurves(const std::filesystem::path& png, const std::vector<CurvePoint>& train,
-                     const std::vector<CurvePoint>& validation);
+// Two panels, KL and NLL, each with the training rows of metrics.jsonl (step, kl, nll) and the
+// validation rows (step, val_kl, val_nll).
+void WriteLossCurves(const std::filesystem::path& png, const std::vector<nlohmann::json>& metrics_rows);
 
 // One block per sequence: a row of frames, a row of reconstructions, a row of open-loop
 // predictions (the first `observed` steps filtered, the rest imagined). Tensors [B, L, 3, S, S]
