@@ -27,7 +27,8 @@ struct ExperienceMapOptions {
   // than closure_gate_m + closure_gate_per_m x the distance flown since the last accepted closure
   // (drift grows with distance), or its heading differs by more than closure_gate_yaw_deg. A
   // refused closure makes a new experience instead. 0 for closure_gate_m turns the gate off.
-  double closure_gate_m = 0.0;
+  // The defaults were chosen by tools/experiments/tune.sh on the tuning flights (docs/RESULTS.md).
+  double closure_gate_m = 1.0;
   double closure_gate_per_m = 0.0;
   double closure_gate_yaw_deg = 180.0;
 };

@@ -15,9 +15,9 @@ namespace lslam {
 
 struct LatentViewCellOptions {
   // A frame matches a cell when the cosine distance 1 - cos(descriptor, cell) is at most this.
-  // The default was tuned for the shipped model on a lab-test flight with another seed than the
-  // test's (--seed 200; docs/runtime.md); the papers' 0.09-0.10 merges the look-alike aisles here.
-  double threshold = 0.02;
+  // Chosen for the shipped model by tools/experiments/tune.sh on the tuning flights (lab-test
+  // seeds 100 and 200; docs/RESULTS.md), together with the experience map's odometry gate.
+  double threshold = 0.04;
 };
 
 class LatentViewCells : public ViewCells {

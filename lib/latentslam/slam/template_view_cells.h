@@ -14,9 +14,9 @@
 namespace lslam {
 
 struct TemplateViewCellOptions {
-  // Mean absolute intensity difference at which a frame is a new cell. Tuned on a lab-test
-  // flight with another seed than the test's (docs/runtime.md); OpenRatSLAM's 0.03 merges the
-  // look-alike aisles here.
+  // Mean absolute intensity difference at which a frame is a new cell. Chosen by
+  // tools/experiments/tune.sh on the tuning flights (docs/RESULTS.md); OpenRatSLAM's 0.03 merges
+  // the look-alike aisles here.
   double threshold = 0.01;
   int width = 60;
   int height = 10;
