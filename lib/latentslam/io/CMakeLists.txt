@@ -6,6 +6,7 @@ lslam_layer(io
   image_folder_source.cc
   map_file.cc
   map_output.cc
+  model_metadata.cc
   odometry_csv.cc
   source_support.cc
   trajectory_file.cc

@@ -1,0 +1,89 @@
+#include "latentslam/io/model_metadata.h"
+
+#include <gtest/gtest.h>
+
+#include "latentslam/util/errors.h"
+
+namespace lslam {
+namespace {
+using Json = nlohmann::json;
+
+ModelMetadata Sample() {
+  ModelMetadata m;
+  m.image_size = 32;
+  m.latent_size = 8;
+  m.recurrent_size = 20;
+  m.action_size = 4;
+  m.action_names = {"yaw", "pitch", "roll", "thrust"};
+  m.normalisation.mean = 0.4;
+  m.normalisation.std = 0.3;
+  m.config = {{"model", {{"image_size", 32}}}, {"train", {{"epochs", 3}}}};
+  m.flights = {"a.h5", "b.h5"};
+  m.step = 45;
+  return m;
+}
+
+TEST(ModelMetadataTest, RoundTrips) {
+  const ModelMetadata m = Sample();
+  const Json j = ToJson(m);
+  const ModelMetadata back = ParseModelMetadata(j.dump(2), "model.pt");
+  EXPECT_EQ(back.format, "lslam-posterior");
+  EXPECT_EQ(back.version, 1);
+  EXPECT_EQ(back.image_size, 32);
+  EXPECT_EQ(back.latent_size, 8);
+  EXPECT_EQ(back.recurrent_size, 20);
+  EXPECT_EQ(back.action_size, 4);
+  EXPECT_EQ(back.action_names, m.action_names);
+  EXPECT_DOUBLE_EQ(back.normalisation.scale, 1.0 / 255.0);
+  EXPECT_DOUBLE_EQ(back.normalisation.mean, 0.4);
+  EXPECT_DOUBLE_EQ(back.normalisation.std, 0.3);
+  EXPECT_EQ(back.normalisation.resize, "adaptive_avg_pool2d");
+  EXPECT_EQ(back.config, m.config);
+  EXPECT_EQ(back.flights, m.flights);
+  EXPECT_EQ(back.step, 45);
+  EXPECT_EQ(ToJson(back), j);
+}
+
+// The keys and shapes docs/model-format.md lists, as the models exported before this module.
+TEST(ModelMetadataTest, WritesTheDocumentedKeys) {
+  const Json j = ToJson(Sample());
+  const Json expected = Json::parse(R"({
+    "action_names": ["yaw", "pitch", "roll", "thrust"], "action_size": 4,
+    "config": {"model": {"image_size": 32}, "train": {"epochs": 3}}, "flights": ["a.h5", "b.h5"],
+    "format": "lslam-posterior", "image_size": 32, "latent_size": 8,
+    "normalisation": {"channels": "RGB", "layout": "NCHW", "mean": 0.4, "resize": "adaptive_avg_pool2d",
+                      "scale": 0.00392156862745098, "std": 0.3},
+    "recurrent_size": 20, "step": 45, "version": 1})");
+  EXPECT_EQ(j, expected) << j.dump(2);
+}
+
+std::string ErrorOf(const Json& j) {
+  try {
+    ModelMetadata::FromJson(j, "dir/model.pt");
+  } catch (const DataError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(ModelMetadataTest, AMissingOrWrongFieldIsNamed) {
+  Json j = ToJson(Sample());
+  j.erase("latent_size");
+  EXPECT_EQ(ErrorOf(j), "dir/model.pt: metadata.json: latent_size: missing");
+  j = ToJson(Sample());
+  j["normalisation"].erase("std");
+  EXPECT_EQ(ErrorOf(j), "dir/model.pt: metadata.json: normalisation.std: missing");
+  j = ToJson(Sample());
+  j["image_size"] = "64";
+  EXPECT_EQ(ErrorOf(j).rfind("dir/model.pt: metadata.json: image_size: expected an integer", 0), 0u) << ErrorOf(j);
+  j = ToJson(Sample());
+  j["format"] = "something-else";
+  EXPECT_EQ(ErrorOf(j), "dir/model.pt: metadata.json: format: is not \"lslam-posterior\"");
+  j = ToJson(Sample());
+  j["action_names"] = 3;
+  EXPECT_EQ(ErrorOf(j).rfind("dir/model.pt: metadata.json: action_names: has the wrong type", 0), 0u) << ErrorOf(j);
+  EXPECT_THROW(ParseModelMetadata("{not json", "m.pt"), DataError);
+}
+
+}  // namespace
+}  // namespace lslam
