@@ -6,6 +6,7 @@
 #include "latentslam/util/errors.h"
 #include "latentslam/io/flight.h"
 #include "latentslam/infer/torch_threads.h"
+#include "latentslam/train/export.h"
 #include "latentslam/train/train_config.h"
 #include "latentslam/train/trainer.h"
 

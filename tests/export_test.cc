@@ -6,7 +6,9 @@
 #include <fstream>
 
 #include "flight_fixtures.h"
+#include "latentslam/train/checkpoint.h"
 #include "latentslam/train/sequence_data.h"
+#include "latentslam/util/errors.h"
 
 namespace lslam::train {
 namespace {
@@ -57,7 +59,10 @@ class ExportTest : public ::testing::Test {
     dir_ = testing::TestDir("export");
     model_ = StateSpaceModel(Small());
     expected_ = RunTrainingModules(model_, 6);
-    ExportPosterior(model_, {{"config", {{"note", "test"}}}, {"flights", {"a.h5"}}}, dir_ / "model.pt");
+    ModelMetadata meta;
+    meta.config = {{"note", "test"}};
+    meta.flights = {"a.h5"};
+    ExportPosterior(model_, meta, dir_ / "model.pt");
   }
   fs::path dir_;
   StateSpaceModel model_{nullptr};
@@ -100,6 +105,52 @@ TEST_F(ExportTest, PythonTorchJitLoadGivesTheSameMeans) {
   const auto r = testing::RunCommand(python + " " + LSLAM_SOURCE_DIR + "/tests/python/check_model.py " + dir_.string());
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("model ok"), std::string::npos) << r.output;
+}
+
+// `lslam-train export`: a checkpoint's weights, with its config, progress and the action names of
+// its first flight as the metadata.
+TEST(ExportCheckpointTest, ExportsTheWeightsWithTheCheckpointsConfigAndTheFlightsActionNames) {
+  const fs::path dir = testing::TestDir("export-checkpoint");
+  auto sample = testing::MakeSampleFlight(4, 16, 16, false);
+  sample.tracks.action_names = {"turn", "tilt", "bank", "lift"};
+  testing::WriteSampleFlight(dir / "f.h5", sample);
+  TrainConfig c;
+  c.model = Small();
+  c.train.epochs = 3;
+  c.data.flights = {(dir / "f.h5").string()};
+  torch::manual_seed(4);
+  StateSpaceModel model(c.model);
+  torch::optim::Adam adam(model->parameters());
+  SaveCheckpoint(CheckpointPath(dir / "run"), model, adam, Progress{12, 1, 0}, config::ToJson(c).dump());
+  ExportCheckpoint(dir / "run", dir / "model.pt");
+
+  torch::jit::ExtraFilesMap extra{{"metadata.json", ""}};
+  torch::jit::Module m = torch::jit::load((dir / "model.pt").string(), c10::nullopt, extra);
+  const ModelMetadata meta = ParseModelMetadata(extra["metadata.json"], "model.pt");
+  EXPECT_EQ(meta.step, 12);
+  EXPECT_EQ(meta.action_names, (std::vector<std::string>{"turn", "tilt", "bank", "lift"}));
+  EXPECT_EQ(meta.flights, c.data.flights);
+  EXPECT_EQ(meta.config, config::ToJson(c));
+  EXPECT_EQ(meta.image_size, 32);
+  EXPECT_EQ(meta.latent_size, 8);
+  EXPECT_EQ(meta.recurrent_size, 20);
+  EXPECT_TRUE(torch::equal(m.attr("head_w").toTensor(), model->posterior->head->weight));
+  EXPECT_TRUE(torch::equal(m.attr("lstm_w_ih").toTensor(), model->prior->cell->weight_ih));
+
+  // The flight gone (exported elsewhere): the default names.
+  fs::remove(dir / "f.h5");
+  ExportCheckpoint(CheckpointPath(dir / "run"), dir / "model2.pt");
+  torch::jit::load((dir / "model2.pt").string(), c10::nullopt, extra);
+  EXPECT_EQ(ParseModelMetadata(extra["metadata.json"], "model2.pt").action_names, DefaultActionNames());
+
+  std::ofstream(dir / "junk.pt") << "junk";
+  try {
+    ExportCheckpoint(dir / "junk.pt", dir / "model3.pt");
+    FAIL();
+  } catch (const DataError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind((dir / "junk.pt").string() + ": not a usable checkpoint", 0), 0u) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "model3.pt"));
 }
 
 }  // namespace

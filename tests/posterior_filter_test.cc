@@ -6,6 +6,8 @@
 #include <fstream>
 
 #include "flight_fixtures.h"
+#include "latentslam/train/export.h"
+#include "latentslam/train/sequence_data.h"
 #include "latentslam/util/errors.h"
 
 namespace lslam::infer {
@@ -39,6 +41,42 @@ TEST(PosteriorFilterTest, MatchesTheExportedModuleStepByStep) {
   }
   EXPECT_LE(worst, 1e-4);
   filter.Reset();
+}
+
+// The one preprocessing contract (lib/latentslam/io/model_metadata.h), written three times: the
+// trainer's PreprocessFrames, the exported module's TorchScript `preprocess`, and the filter's
+// in-place path. The same uint8 frames through all three agree, for a frame that is resized and
+// one already at the model's size, with a normalisation other than the default.
+TEST(PosteriorFilterTest, PreprocessingIsOneContract) {
+  train::ModelOptions m;
+  m.image_size = 32;
+  m.latent_size = 8;
+  m.encoder_channels = {8, 16, 16, 32};
+  m.decoder_channels = {16, 16, 8};
+  m.encoder_hidden = 24;
+  m.prior_hidden = 20;
+  m.pixel_mean = 0.4;
+  m.pixel_std = 0.3;
+  const fs::path path = testing::TestDir("posterior-preprocess") / "model.pt";
+  torch::manual_seed(9);
+  train::StateSpaceModel model(m);
+  train::ExportPosterior(model, ModelMetadata{}, path);
+  PosteriorFilter filter(path.string());
+  auto exported = torch::jit::load(path.string());
+  for (const auto& [height, width] : {std::pair{48, 64}, std::pair{32, 32}, std::pair{120, 160}}) {
+    const auto rgb = torch::randint(0, 256, {height, width, 3}, torch::kUInt8);
+    const auto trainer = train::PreprocessFrames(rgb.unsqueeze(0), m);
+    const auto script = exported.get_method("preprocess")({rgb}).toTensor();
+    const float* in_place = filter.Preprocess(FrameView{rgb.data_ptr<uint8_t>(), width, height, nullptr, 0});
+    const auto onboard = torch::from_blob(const_cast<float*>(in_place), {1, 3, 32, 32}).clone();
+    ASSERT_EQ(trainer.sizes(), script.sizes());
+    ASSERT_EQ(trainer.sizes(), onboard.sizes());
+    EXPECT_LE((trainer - script).abs().max().item<double>(), 1e-5) << height << "x" << width;
+    EXPECT_LE((trainer - onboard).abs().max().item<double>(), 1e-5) << height << "x" << width;
+    // Not trivially equal: the normalisation is applied (mean 0.4, std 0.3 map 0 to -4/3).
+    EXPECT_NEAR(train::PreprocessFrames(torch::zeros({1, 4, 4, 3}, torch::kUInt8), m).min().item<double>(),
+                -0.4 / 0.3, 1e-6);
+  }
 }
 
 TEST(PosteriorFilterTest, RejectsWhatIsNotAnExportedPosterior) {

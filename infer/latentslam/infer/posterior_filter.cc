@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "latentslam/io/model_metadata.h"
 #include "latentslam/util/errors.h"
 
 namespace lslam::infer {
@@ -20,6 +21,9 @@ struct PosteriorFilter::Impl {
   torch::Tensor input;      // [1, 3, S, S], reused every frame
   double pixel_mean = 0.5, pixel_std = 0.25;
   std::vector<float> mean;  // the last descriptor
+  std::vector<float> preprocessed;  // Preprocess's result, channel-major
+
+  void PrepareInput(const FrameView& f);  // the frame into `input`, in place
 };
 
 namespace {
@@ -51,18 +55,13 @@ PosteriorFilter::PosteriorFilter(const std::string& path) : impl_(std::make_uniq
   }
   d.module.eval();
   if (extra["metadata.json"].empty()) Bad(path, "metadata.json: missing (not exported by lslam-train?)");
-  try {
-    d.info.metadata = nlohmann::json::parse(extra["metadata.json"]);
-    const auto& m = d.info.metadata;
-    if (m.value("format", "") != "lslam-posterior") Bad(path, "metadata.json: format is not \"lslam-posterior\"");
-    d.info.image_size = m.at("image_size").get<int>();
-    d.info.latent_size = m.at("latent_size").get<int>();
-    d.info.action_size = m.at("action_size").get<int>();
-    d.pixel_mean = m.at("normalisation").at("mean").get<double>();
-    d.pixel_std = m.at("normalisation").at("std").get<double>();
-  } catch (const nlohmann::json::exception& e) {
-    Bad(path, std::string("metadata.json: ") + e.what());
-  }
+  const ModelMetadata meta = ParseModelMetadata(extra["metadata.json"], path);
+  d.info.metadata = nlohmann::json::parse(extra["metadata.json"]);  // as written, all its keys
+  d.info.image_size = meta.image_size;
+  d.info.latent_size = meta.latent_size;
+  d.info.action_size = meta.action_size;
+  d.pixel_mean = meta.normalisation.mean;
+  d.pixel_std = meta.normalisation.std;
   for (const char* method : {"initial_state", "step"}) {
     if (!d.module.find_method(method)) Bad(path, std::string("no method ") + method + "() (not a posterior filter)");
   }
@@ -115,11 +114,12 @@ int PosteriorFilter::size() const { return impl_->info.latent_size; }
 const ModelInfo& PosteriorFilter::info() const { return impl_->info; }
 void PosteriorFilter::Reset() { impl_->state = impl_->initial; }
 
-const float* PosteriorFilter::Encode(const FrameView& f) {
-  Impl& d = *impl_;
+void PosteriorFilter::Impl::PrepareInput(const FrameView& f) {
+  Impl& d = *this;
   torch::NoGradGuard no_grad;
-  // The trainer's preprocessing: area resize, scale to [0, 1], normalise, into the preallocated
-  // input; (x / 255 - mean) / std as one multiply and one subtract.
+  // The preprocessing contract (lib/latentslam/io/model_metadata.h): area resize, scale to
+  // [0, 1], normalise, into the preallocated input; (x / 255 - mean) / std as one multiply and
+  // one subtract.
   const int64_t side = d.info.image_size;
   const auto rgb = torch::from_blob(const_cast<uint8_t*>(f.rgb), {1, f.height, f.width, 3}, torch::kUInt8)
                        .permute({0, 3, 1, 2});
@@ -129,6 +129,22 @@ const float* PosteriorFilter::Encode(const FrameView& f) {
     at::adaptive_avg_pool2d_out(d.input, rgb.to(torch::kFloat32), {side, side});
   }
   d.input.mul_(1.0 / (255.0 * d.pixel_std)).sub_(d.pixel_mean / d.pixel_std);
+}
+
+const float* PosteriorFilter::Preprocess(const FrameView& f) {
+  Impl& d = *impl_;
+  d.PrepareInput(f);
+  // d.input may be strided channels-last (adaptive_avg_pool2d_out keeps its input's layout):
+  // copy it out channel-major.
+  const auto x = d.input.contiguous();
+  d.preprocessed.assign(x.data_ptr<float>(), x.data_ptr<float>() + x.numel());
+  return d.preprocessed.data();
+}
+
+const float* PosteriorFilter::Encode(const FrameView& f) {
+  Impl& d = *impl_;
+  d.PrepareInput(f);
+  torch::NoGradGuard no_grad;
   const torch::Tensor& frame = d.input;
   if (f.prev_action != nullptr && f.action_size == d.info.action_size) {
     std::memcpy(d.action.data_ptr<float>(), f.prev_action, sizeof(float) * size_t(f.action_size));

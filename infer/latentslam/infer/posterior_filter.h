@@ -18,7 +18,7 @@ struct ModelInfo {
   int image_size = 0;
   int latent_size = 0;
   int action_size = 0;
-  nlohmann::json metadata;   // the archive's metadata.json
+  nlohmann::json metadata;   // the archive's metadata.json (lib/latentslam/io/model_metadata.h)
 };
 
 // The model that ships with latentslam (data/models/lab-quick/model.pt): installed under
@@ -37,6 +37,9 @@ class PosteriorFilter : public DescriptorProvider {
 
   int size() const override;
   const float* Encode(const FrameView& frame) override;  // runs one filter step
+  // The model's input for a frame (what Encode feeds the model): 3 x S x S floats, channel-major,
+  // valid until the next Preprocess or Encode. Does not step the filter.
+  const float* Preprocess(const FrameView& frame);
   void Reset();                                           // back to the initial state
   const ModelInfo& info() const;
 

@@ -7,6 +7,10 @@
 
 namespace lslam::train {
 
+std::filesystem::path CheckpointPath(const std::filesystem::path& run_dir) {
+  return run_dir / "checkpoints" / "checkpoint.pt";
+}
+
 void SaveCheckpoint(const std::filesystem::path& path, StateSpaceModel& model,
                     torch::optim::Adam& optimizer, const Progress& p, const std::string& config_json) {
   torch::serialize::OutputArchive archive, model_archive, optimizer_archive;
@@ -55,8 +59,25 @@ Progress LoadCheckpoint(const std::filesystem::path& path, StateSpaceModel& mode
     }
   } catch (const c10::Error& e) {
     throw DataError(path.string() + ": not a usable checkpoint (" + e.what_without_backtrace() + ")");
+  } catch (const std::exception& e) {  // e.g. a libtorch archive without the entry
+    throw DataError(path.string() + ": not a usable checkpoint (" + e.what() + ")");
   }
   return p;
+}
+
+std::string ReadCheckpointConfig(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) throw DataError(path.string() + ": no checkpoint here");
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path.string());
+    c10::IValue v;
+    archive.read("config", v);
+    return v.toStringRef();
+  } catch (const c10::Error& e) {
+    throw DataError(path.string() + ": not a usable checkpoint (" + e.what_without_backtrace() + ")");
+  } catch (const std::exception& e) {  // e.g. a libtorch archive without the entry
+    throw DataError(path.string() + ": not a usable checkpoint (" + e.what() + ")");
+  }
 }
 
 }  // namespace lslam::train

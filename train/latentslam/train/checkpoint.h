@@ -27,4 +27,12 @@ void SaveCheckpoint(const std::filesystem::path& path, StateSpaceModel& model,
 Progress LoadCheckpoint(const std::filesystem::path& path, StateSpaceModel& model,
                         torch::optim::Adam* optimizer, std::string* config_json = nullptr);
 
+// The resolved training config (JSON text) saved in a checkpoint, without loading the weights:
+// the model's shapes come from it. Throws DataError naming the file when it is missing or not
+// a checkpoint.
+std::string ReadCheckpointConfig(const std::filesystem::path& path);
+
+// A run folder's checkpoint file: <run_dir>/checkpoints/checkpoint.pt.
+std::filesystem::path CheckpointPath(const std::filesystem::path& run_dir);
+
 }  // namespace lslam::train

@@ -1,12 +1,17 @@
 #include "latentslam/train/export.h"
 
+#include <spdlog/spdlog.h>
 #include <torch/script.h>
 
 #include <sstream>
 
+#include "latentslam/io/flight.h"
+#include "latentslam/train/checkpoint.h"
 #include "latentslam/util/atomic_file.h"
+#include "latentslam/util/errors.h"
 
 namespace lslam::train {
+namespace fs = std::filesystem;
 
 std::string PosteriorScriptSource(const ModelOptions& m) {
   std::ostringstream s;
@@ -42,7 +47,7 @@ std::string PosteriorScriptSource(const ModelOptions& m) {
   return s.str();
 }
 
-void ExportPosterior(StateSpaceModel& model, nlohmann::json metadata, const std::filesystem::path& out) {
+void ExportPosterior(StateSpaceModel& model, ModelMetadata metadata, const std::filesystem::path& out) {
   torch::NoGradGuard no_grad;
   const ModelOptions& m = model->options;
   torch::jit::Module module("LatentPosterior");
@@ -67,15 +72,16 @@ void ExportPosterior(StateSpaceModel& model, nlohmann::json metadata, const std:
   module.define(PosteriorScriptSource(m));
   module.eval();
 
-  metadata["format"] = "lslam-posterior";
-  metadata["version"] = 1;
-  metadata["image_size"] = m.image_size;
-  metadata["latent_size"] = m.latent_size;
-  metadata["action_size"] = m.action_size;
-  metadata["recurrent_size"] = m.prior_hidden;
-  metadata["normalisation"] = {{"scale", 1.0 / 255.0}, {"mean", m.pixel_mean}, {"std", m.pixel_std},
-                               {"resize", "adaptive_avg_pool2d"}, {"channels", "RGB"}, {"layout", "NCHW"}};
-  torch::jit::ExtraFilesMap extra{{"metadata.json", metadata.dump(2)}};
+  metadata.format = kModelFormatName;
+  metadata.version = kModelFormatVersion;
+  metadata.image_size = m.image_size;
+  metadata.latent_size = m.latent_size;
+  metadata.action_size = m.action_size;
+  metadata.recurrent_size = m.prior_hidden;
+  metadata.normalisation = ImageNormalisation{};
+  metadata.normalisation.mean = m.pixel_mean;
+  metadata.normalisation.std = m.pixel_std;
+  torch::jit::ExtraFilesMap extra{{"metadata.json", ToJson(metadata).dump(2)}};
   const auto tmp = TemporaryPathFor(out);
   try {
     module.save(tmp.string(), extra);
@@ -85,6 +91,33 @@ void ExportPosterior(StateSpaceModel& model, nlohmann::json metadata, const std:
     throw;
   }
   CommitFile(tmp, out);
+}
+
+ModelMetadata ExportMetadata(const TrainConfig& c, int64_t step) {
+  ModelMetadata meta;
+  meta.config = config::ToJson(c);
+  meta.flights = c.data.flights;
+  meta.step = step;
+  meta.action_names = DefaultActionNames();
+  if (!c.data.flights.empty()) {
+    try {
+      meta.action_names = FlightReader(c.data.flights.front()).tracks().action_names;
+    } catch (const DataError& e) {
+      spdlog::warn("action names: {}; writing the default names", e.what());
+    }
+  }
+  return meta;
+}
+
+void ExportCheckpoint(const fs::path& source, const fs::path& out) {
+  const fs::path ckpt = fs::is_directory(source) ? CheckpointPath(source) : source;
+  config::Document doc;  // the config first: the model's shapes come from it
+  doc.json = nlohmann::json::parse(ReadCheckpointConfig(ckpt));
+  doc.origin.file = ckpt.string() + " (config)";
+  const TrainConfig c = config::Parse<TrainConfig>(doc);
+  StateSpaceModel model(c.model);
+  const Progress p = LoadCheckpoint(ckpt, model, nullptr);
+  ExportPosterior(model, ExportMetadata(c, p.step), out);
 }
 
 }  // namespace lslam::train

@@ -6,22 +6,31 @@
 //   step(frame [B,3,S,S], prev_action [B,A], state) -> (mean, std, state)
 // `step` runs the prior's LSTM on (s_{t-1}, a_{t-1}), then the posterior; the returned state
 // carries the posterior mean as s_t (the deterministic filter used onboard). Metadata is the
-// extra file "metadata.json" (see docs/model-format.md).
+// extra file "metadata.json" (lib/latentslam/io/model_metadata.h, docs/model-format.md), which
+// also states the preprocessing contract `preprocess` follows.
 #pragma once
 
 #include <filesystem>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
+#include "latentslam/io/model_metadata.h"
 #include "latentslam/train/networks.h"
 
 namespace lslam::train {
 
-// `metadata` gets the model's shapes and normalisation added; it should already hold the
-// resolved training config ("config") and the flights used ("flights"). Written atomically.
-void ExportPosterior(StateSpaceModel& model, nlohmann::json metadata,
-                     const std::filesystem::path& out);
+// `metadata` gets the model's shapes and normalisation (format, version, image, latent,
+// recurrent and action sizes, normalisation) set from the model; the rest (config, flights,
+// step, action names) is written as given. Written atomically.
+void ExportPosterior(StateSpaceModel& model, ModelMetadata metadata, const std::filesystem::path& out);
+
+// The metadata of a model trained with `config` for `step` steps: the resolved config, its
+// flights, and the action names of its first flight (DefaultActionNames() when that file
+// cannot be read any more, e.g. a checkpoint exported elsewhere).
+ModelMetadata ExportMetadata(const TrainConfig& config, int64_t step);
+
+// Exports a checkpoint (a run folder or a .pt checkpoint file) to `out` as model.pt. Throws
+// DataError naming the file when it is not a checkpoint.
+void ExportCheckpoint(const std::filesystem::path& checkpoint_or_run, const std::filesystem::path& out);
 
 // The TorchScript source of the exported methods, for the given shapes.
 std::string PosteriorScriptSource(const ModelOptions& m);

@@ -23,8 +23,6 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using Json = nlohmann::json;
 
-fs::path CheckpointPath(const fs::path& run_dir) { return run_dir / "checkpoints" / "checkpoint.pt"; }
-
 namespace {
 
 double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
@@ -113,13 +111,6 @@ FreeEnergy Evaluate(StateSpaceModel& model, const std::vector<Batch>& batches, c
   out.nll = torch::tensor(nll / n);
   out.total = so.kl_weight * out.kl + out.nll;
   return out;
-}
-
-Json ExportMetadata(const TrainConfig& c, int64_t step) {
-  Json flights = Json::array();
-  for (const auto& f : c.data.flights) flights.push_back(f);
-  return Json{{"config", config::ToJson(c)}, {"flights", flights}, {"step", step},
-              {"action_names", {"yaw", "pitch", "roll", "thrust"}}};
 }
 
 }  // namespace
@@ -306,29 +297,6 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume) {
   summary.data_wait_s = wait_seconds;
   summary.seconds = Seconds(t_start, Clock::now());
   return summary;
-}
-
-void ExportCheckpoint(const fs::path& source, const fs::path& out) {
-  const fs::path ckpt = fs::is_directory(source) ? CheckpointPath(source) : source;
-  std::string config_json;
-  {  // read the config first: the model's shapes come from it
-    torch::serialize::InputArchive archive;
-    try {
-      archive.load_from(ckpt.string());
-      c10::IValue v;
-      archive.read("config", v);
-      config_json = v.toStringRef();
-    } catch (const c10::Error& e) {
-      throw DataError(ckpt.string() + ": not a usable checkpoint (" + e.what_without_backtrace() + ")");
-    }
-  }
-  config::Document doc;
-  doc.json = Json::parse(config_json);
-  doc.origin.file = ckpt.string() + " (config)";
-  const TrainConfig c = config::Parse<TrainConfig>(doc);
-  StateSpaceModel model(c.model);
-  const Progress p = LoadCheckpoint(ckpt, model, nullptr);
-  ExportPosterior(model, ExportMetadata(c, p.step), out);
 }
 
 }  // namespace lslam::train

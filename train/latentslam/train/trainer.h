@@ -26,10 +26,6 @@ struct TrainSummary {
 // written back as the run's config.
 TrainSummary Train(const TrainConfig& config, const std::filesystem::path& run_dir, bool resume);
 
-// Exports a checkpoint (a run folder or a .pt checkpoint file) to `out` as model.pt.
-void ExportCheckpoint(const std::filesystem::path& checkpoint_or_run, const std::filesystem::path& out);
-
-// The run's checkpoint file.
-std::filesystem::path CheckpointPath(const std::filesystem::path& run_dir);
+// (ExportCheckpoint is in export.h, CheckpointPath in checkpoint.h.)
 
 }  // namespace lslam::train
