@@ -113,6 +113,187 @@ FreeEnergy Evaluate(StateSpaceModel& model, const std::vector<Batch>& batches, c
   return out;
 }
 
+// Sums of the training steps' losses and times over a stretch of steps: the log window and
+// the epoch.
+struct RunningMeans {
+  double free_energy = 0, kl = 0, nll = 0, seconds = 0;
+  int count = 0;
+
+  void Add(double fe, double k, double n, double s) {
+    free_energy += fe, kl += k, nll += n, seconds += s, ++count;
+  }
+  void Reset() { *this = RunningMeans{}; }
+  double mean_free_energy() const { return free_energy / count; }
+  double mean_kl() const { return kl / count; }
+  double mean_nll() const { return nll / count; }
+  double frames_per_s(int64_t frames_per_step) const { return double(count * frames_per_step) / seconds; }
+};
+
+// Epochs since the best validation free energy (from the metrics, so it survives a resume).
+int EpochsSinceBest(const std::vector<Json>& rows) {
+  double best = std::numeric_limits<double>::infinity();
+  int since = 0;
+  for (const auto& row : rows) {
+    if (!row.contains("val_free_energy")) continue;
+    const double v = row["val_free_energy"].get<double>();
+    since = v < best ? 0 : since + 1;
+    best = std::min(best, v);
+  }
+  return since;
+}
+
+// The reconstructions and open-loop predictions of the first validation windows.
+void WriteReconstructionSample(StateSpaceModel& model, const Batch& b, const SequenceOptions& so,
+                               const TrainConfig& c, const fs::path& out) {
+  torch::NoGradGuard no_grad;
+  model->eval();
+  const int64_t k = std::min<int64_t>(4, b.frames.size(0));
+  const auto frames = b.frames.narrow(0, 0, k), actions = b.prev_actions.narrow(0, 0, k);
+  torch::Tensor recon;
+  SequenceFreeEnergy(model, frames, actions, so, &recon);
+  const int observed = std::max(1, c.train.sequence_length / 2);
+  WriteReconstructions(out, frames, recon, OpenLoopPrediction(model, frames, actions, observed), observed, c.model);
+}
+
+// The optimisation loop of one Train call: epochs of steps, the progress line and metrics rows,
+// validation, checkpoints.
+class TrainingLoop {
+ public:
+  TrainingLoop(const TrainConfig& c, const fs::path& run_dir, StateSpaceModel& model, torch::optim::Adam& optimizer,
+               WindowSampler& sampler, const std::vector<Batch>& val_batches, MetricsLog& metrics,
+               Progress& progress, TrainSummary& summary)
+      : c_(c), run_dir_(run_dir), model_(model), optimizer_(optimizer), sampler_(sampler),
+        val_batches_(val_batches), metrics_(metrics), progress_(progress), summary_(summary),
+        config_json_(config::ToJson(c).dump()), so_{c.train.observation_std, c.train.kl_weight},
+        per_epoch_(int64_t(sampler.batches())),
+        total_steps_(c.train.max_steps > 0 ? std::min<int64_t>(c.train.max_steps, per_epoch_ * c.train.epochs)
+                                           : per_epoch_ * c.train.epochs),
+        frames_per_step_(int64_t(c.train.batch_size) * c.train.sequence_length),
+        tty_(isatty(fileno(stderr)) != 0) {}
+
+  int64_t total_steps() const { return total_steps_; }
+  int64_t per_epoch() const { return per_epoch_; }
+  int64_t frames_per_step() const { return frames_per_step_; }
+  const SequenceOptions& sequence_options() const { return so_; }
+  double step_seconds() const { return step_seconds_; }
+  double wait_seconds() const { return wait_seconds_; }
+  bool finished() const { return progress_.step >= total_steps_; }
+  bool StopEarly() const { return c_.train.patience > 0 && EpochsSinceBest(metrics_.rows()) >= c_.train.patience; }
+
+  void Checkpoint() { SaveCheckpoint(CheckpointPath(run_dir_), model_, optimizer_, progress_, config_json_); }
+
+  // Validation: a metrics row with the epoch's training means and the validation free energy.
+  void Validate() {
+    const FreeEnergy v = Evaluate(model_, val_batches_, so_);
+    const double vfe = v.total.item<double>();
+    if (tty_ && progress_.step > 0) std::fprintf(stderr, "\n");
+    spdlog::info("validation at step {}: free energy {:.2f} (kl {:.3f}, nll {:.2f})", progress_.step, vfe,
+                 v.kl.item<double>(), v.nll.item<double>());
+    Json row = {{"step", progress_.step}, {"epoch", progress_.epoch + (progress_.batch > 0 ? 1 : 0)},
+                {"val_free_energy", vfe}, {"val_kl", v.kl.item<double>()}, {"val_nll", v.nll.item<double>()}};
+    if (epoch_.count > 0) {
+      row["free_energy"] = epoch_.mean_free_energy();
+      row["kl"] = epoch_.mean_kl();
+      row["nll"] = epoch_.mean_nll();
+      row["frames_per_s"] = epoch_.frames_per_s(frames_per_step_);
+    }
+    metrics_.Add(row);
+    if (first_val_) summary_.first_val_free_energy = vfe, first_val_ = false;
+    summary_.last_val_free_energy = vfe;
+    summary_.steps += epoch_.count;
+    epoch_.Reset();
+  }
+
+  // The rest of the current epoch (all of it unless resumed inside it, at most to the last
+  // step), validated when complete, then a checkpoint.
+  void RunEpoch() {
+    sampler_.StartEpoch(int(progress_.epoch));
+    std::future<Batch> next;
+    const auto fetch = [this](int64_t i) {
+      return std::async(std::launch::async, [&sampler = sampler_, i] { return sampler.Get(size_t(i)); });
+    };
+    if (progress_.batch < per_epoch_) next = fetch(progress_.batch);
+    while (progress_.batch < per_epoch_ && progress_.step < total_steps_) {
+      const auto t0 = Clock::now();
+      Batch batch = next.get();
+      const auto t1 = Clock::now();
+      if (progress_.batch + 1 < per_epoch_) next = fetch(progress_.batch + 1);
+      Step(batch, next);
+      const auto t2 = Clock::now();
+      ++progress_.step;
+      ++progress_.batch;
+      wait_seconds_ += Seconds(t0, t1);
+      step_seconds_ += Seconds(t0, t2);
+      window_.Add(fe_, kl_, nll_, Seconds(t0, t2));
+      epoch_.Add(fe_, kl_, nll_, Seconds(t0, t2));
+      if (progress_.step % c_.train.log_every == 0 || progress_.step == total_steps_) Log(Seconds(t0, t1));
+      if (progress_.step % c_.train.checkpoint_every == 0) Checkpoint();
+    }
+    if (next.valid()) next.wait();
+    if (progress_.batch >= per_epoch_) {  // the epoch is complete: validate
+      Validate();
+      ++progress_.epoch;
+      progress_.batch = 0;
+      ++summary_.epochs;
+    }
+    Checkpoint();
+  }
+
+ private:
+  // One optimiser step on the free energy; stops the run on a non-finite one.
+  void Step(const Batch& batch, std::future<Batch>& next) {
+    optimizer_.zero_grad();
+    const FreeEnergy f = SequenceFreeEnergy(model_, batch.frames, batch.prev_actions, so_);
+    fe_ = f.total.item<double>(), kl_ = f.kl.item<double>(), nll_ = f.nll.item<double>();
+    if (!std::isfinite(fe_)) {
+      if (next.valid()) next.wait();
+      throw std::runtime_error(fmt::format(
+          "non-finite free energy at step {} (kl {}, nll {}); stopped. The last good checkpoint "
+          "is {} (step {} or earlier); lower train.optimizer.lr or set train.optimizer.grad_clip",
+          progress_.step + 1, kl_, nll_, CheckpointPath(run_dir_).string(), progress_.step));
+    }
+    f.total.backward();
+    if (c_.train.optimizer.grad_clip > 0) {
+      torch::nn::utils::clip_grad_norm_(model_->parameters(), c_.train.optimizer.grad_clip);
+    }
+    optimizer_.step();
+  }
+
+  // A metrics row with the log window's means, and the progress line.
+  void Log(double data_wait_s) {
+    const double fps = window_.frames_per_s(frames_per_step_);
+    metrics_.Add({{"step", progress_.step}, {"epoch", progress_.epoch + 1}, {"free_energy", window_.mean_free_energy()},
+                  {"kl", window_.mean_kl()}, {"nll", window_.mean_nll()}, {"frames_per_s", fps},
+                  {"data_wait_ms", 1000.0 * data_wait_s}});
+    const double eta = double(total_steps_ - progress_.step) * window_.seconds / window_.count;
+    const int filled = int(30 * progress_.step / total_steps_);
+    const std::string line = fmt::format(
+        "step {:>6}/{} [{}{}] epoch {} | F {:.1f} (kl {:.2f}, nll {:.1f}) | {:.0f} frames/s | ETA {}",
+        progress_.step, total_steps_, std::string(size_t(filled), '#'), std::string(size_t(30 - filled), '.'),
+        progress_.epoch + 1, window_.mean_free_energy(), window_.mean_kl(), window_.mean_nll(), fps, Duration(eta));
+    std::fprintf(stderr, tty_ ? "\r%s" : "%s\n", line.c_str());
+    window_.Reset();
+  }
+
+  const TrainConfig& c_;
+  const fs::path& run_dir_;
+  StateSpaceModel& model_;
+  torch::optim::Adam& optimizer_;
+  WindowSampler& sampler_;
+  const std::vector<Batch>& val_batches_;
+  MetricsLog& metrics_;
+  Progress& progress_;
+  TrainSummary& summary_;
+  const std::string config_json_;
+  const SequenceOptions so_;
+  const int64_t per_epoch_, total_steps_, frames_per_step_;
+  const bool tty_;
+  RunningMeans window_, epoch_;
+  double step_seconds_ = 0, wait_seconds_ = 0;
+  double fe_ = 0, kl_ = 0, nll_ = 0;  // the last step's
+  bool first_val_ = true;
+};
+
 }  // namespace
 
 TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume) {
@@ -151,123 +332,17 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume) {
                  progress.epoch + 1, progress.batch);
   }
   MetricsLog metrics(run_dir / "metrics.jsonl", resume ? progress.step : -1);
-  const std::string config_json = config::ToJson(c).dump();
-  const SequenceOptions so{c.train.observation_std, c.train.kl_weight};
-  const int64_t per_epoch = int64_t(sampler.batches());
-  const int64_t total_steps = c.train.max_steps > 0 ? std::min<int64_t>(c.train.max_steps, per_epoch * c.train.epochs)
-                                                    : per_epoch * c.train.epochs;
-  const int64_t frames_per_step = int64_t(c.train.batch_size) * c.train.sequence_length;
-  const bool tty = isatty(fileno(stderr)) != 0;
+  TrainSummary summary;
+  TrainingLoop loop(c, run_dir, model, optimizer, sampler, val_batches, metrics, progress, summary);
   int64_t val_windows = 0;
   for (const auto& b : val_batches) val_windows += b.frames.size(0);
   spdlog::info("{} training windows ({} batches per epoch), {} validation windows; {} steps",
-               sampler.windows(), per_epoch, val_windows, total_steps);
+               sampler.windows(), loop.per_epoch(), val_windows, loop.total_steps());
 
-  TrainSummary summary;
-  double step_seconds = 0, wait_seconds = 0;
-  double window_fe = 0, window_kl = 0, window_nll = 0, window_time = 0;
-  int window_n = 0;
-  double epoch_fe = 0, epoch_kl = 0, epoch_nll = 0, epoch_seconds = 0;
-  int epoch_n = 0;
-  bool first_val = true;
-  const auto checkpoint = [&] { SaveCheckpoint(CheckpointPath(run_dir), model, optimizer, progress, config_json); };
-  // Validation: a metrics row with the epoch's training means and the validation free energy.
-  const auto validate = [&] {
-    const FreeEnergy v = Evaluate(model, val_batches, so);
-    const double vfe = v.total.item<double>();
-    if (tty && progress.step > 0) std::fprintf(stderr, "\n");
-    spdlog::info("validation at step {}: free energy {:.2f} (kl {:.3f}, nll {:.2f})", progress.step, vfe,
-                 v.kl.item<double>(), v.nll.item<double>());
-    Json row = {{"step", progress.step}, {"epoch", progress.epoch + (progress.batch > 0 ? 1 : 0)},
-                {"val_free_energy", vfe}, {"val_kl", v.kl.item<double>()}, {"val_nll", v.nll.item<double>()}};
-    if (epoch_n > 0) {
-      row["free_energy"] = epoch_fe / epoch_n;
-      row["kl"] = epoch_kl / epoch_n;
-      row["nll"] = epoch_nll / epoch_n;
-      row["frames_per_s"] = double(epoch_n * frames_per_step) / epoch_seconds;
-    }
-    metrics.Add(row);
-    if (first_val) summary.first_val_free_energy = vfe, first_val = false;
-    summary.last_val_free_energy = vfe;
-    summary.steps += epoch_n;
-    epoch_fe = epoch_kl = epoch_nll = epoch_seconds = 0;
-    epoch_n = 0;
-  };
-  if (!resume) validate();  // the untrained model's, so a run shows how far it got
-
-  // Epochs since the best validation free energy (from the metrics, so it survives a resume).
-  const auto epochs_since_best = [&] {
-    double best = std::numeric_limits<double>::infinity();
-    int since = 0;
-    for (const auto& row : metrics.rows()) {
-      if (!row.contains("val_free_energy")) continue;
-      const double v = row["val_free_energy"].get<double>();
-      since = v < best ? 0 : since + 1;
-      best = std::min(best, v);
-    }
-    return since;
-  };
-  const auto stop_early = [&] { return c.train.patience > 0 && epochs_since_best() >= c.train.patience; };
-  while (progress.step < total_steps && !stop_early()) {
-    sampler.StartEpoch(int(progress.epoch));
-    std::future<Batch> next;
-    const auto fetch = [&](int64_t i) { return std::async(std::launch::async, [&sampler, i] { return sampler.Get(size_t(i)); }); };
-    if (progress.batch < per_epoch) next = fetch(progress.batch);
-    while (progress.batch < per_epoch && progress.step < total_steps) {
-      const auto t0 = Clock::now();
-      Batch batch = next.get();
-      const auto t1 = Clock::now();
-      if (progress.batch + 1 < per_epoch) next = fetch(progress.batch + 1);
-
-      optimizer.zero_grad();
-      const FreeEnergy f = SequenceFreeEnergy(model, batch.frames, batch.prev_actions, so);
-      const double fe = f.total.item<double>(), kl = f.kl.item<double>(), nll = f.nll.item<double>();
-      if (!std::isfinite(fe)) {
-        if (next.valid()) next.wait();
-        throw std::runtime_error(fmt::format(
-            "non-finite free energy at step {} (kl {}, nll {}); stopped. The last good checkpoint "
-            "is {} (step {} or earlier); lower train.optimizer.lr or set train.optimizer.grad_clip",
-            progress.step + 1, kl, nll, CheckpointPath(run_dir).string(), progress.step));
-      }
-      f.total.backward();
-      if (o.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model->parameters(), o.grad_clip);
-      optimizer.step();
-      const auto t2 = Clock::now();
-      ++progress.step;
-      ++progress.batch;
-      wait_seconds += Seconds(t0, t1);
-      step_seconds += Seconds(t0, t2);
-      window_fe += fe, window_kl += kl, window_nll += nll, window_time += Seconds(t0, t2), ++window_n;
-      epoch_fe += fe, epoch_kl += kl, epoch_nll += nll, epoch_seconds += Seconds(t0, t2), ++epoch_n;
-
-      if (progress.step % c.train.log_every == 0 || progress.step == total_steps) {
-        const double fps = double(window_n * frames_per_step) / window_time;
-        metrics.Add({{"step", progress.step}, {"epoch", progress.epoch + 1}, {"free_energy", window_fe / window_n},
-                     {"kl", window_kl / window_n}, {"nll", window_nll / window_n}, {"frames_per_s", fps},
-                     {"data_wait_ms", 1000.0 * Seconds(t0, t1)}});
-        const double eta = double(total_steps - progress.step) * window_time / window_n;
-        const int filled = int(30 * progress.step / total_steps);
-        const std::string line = fmt::format(
-            "step {:>6}/{} [{}{}] epoch {} | F {:.1f} (kl {:.2f}, nll {:.1f}) | {:.0f} frames/s | ETA {}",
-            progress.step, total_steps, std::string(size_t(filled), '#'), std::string(size_t(30 - filled), '.'),
-            progress.epoch + 1, window_fe / window_n, window_kl / window_n, window_nll / window_n, fps, Duration(eta));
-        std::fprintf(stderr, tty ? "\r%s" : "%s\n", line.c_str());
-        window_fe = window_kl = window_nll = window_time = 0;
-        window_n = 0;
-      }
-      if (progress.step % c.train.checkpoint_every == 0) checkpoint();
-    }
-    if (next.valid()) next.wait();
-    if (progress.batch >= per_epoch) {  // the epoch is complete: validate
-      validate();
-      ++progress.epoch;
-      progress.batch = 0;
-      ++summary.epochs;
-    }
-    checkpoint();
-  }
-  if (progress.batch > 0) validate();  // stopped by train.max_steps inside an epoch
-  if (stop_early()) {
+  if (!resume) loop.Validate();  // the untrained model's, so a run shows how far it got
+  while (!loop.finished() && !loop.StopEarly()) loop.RunEpoch();
+  if (progress.batch > 0) loop.Validate();  // stopped by train.max_steps inside an epoch
+  if (loop.StopEarly()) {
     spdlog::info("early stop at epoch {}: validation free energy has not improved for {} epochs", progress.epoch,
                  c.train.patience);
   }
@@ -281,20 +356,10 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume) {
         .push_back({double(row["step"]), double(row[row.contains("val_free_energy") ? "val_free_energy" : "free_energy"])});
   }
   WriteLossCurves(run_dir / "loss.png", train_curve, val_curve);
-  {
-    torch::NoGradGuard no_grad;
-    model->eval();
-    const Batch& b = val_batches.front();
-    const int64_t k = std::min<int64_t>(4, b.frames.size(0));
-    const auto frames = b.frames.narrow(0, 0, k), actions = b.prev_actions.narrow(0, 0, k);
-    torch::Tensor recon;
-    SequenceFreeEnergy(model, frames, actions, so, &recon);
-    const int observed = std::max(1, c.train.sequence_length / 2);
-    WriteReconstructions(run_dir / "reconstructions.png", frames, recon,
-                         OpenLoopPrediction(model, frames, actions, observed), observed, c.model);
-  }
-  summary.frames_per_s = step_seconds > 0 ? double(summary.steps * frames_per_step) / step_seconds : 0;
-  summary.data_wait_s = wait_seconds;
+  WriteReconstructionSample(model, val_batches.front(), loop.sequence_options(), c, run_dir / "reconstructions.png");
+  summary.frames_per_s =
+      loop.step_seconds() > 0 ? double(summary.steps * loop.frames_per_step()) / loop.step_seconds() : 0;
+  summary.data_wait_s = loop.wait_seconds();
   summary.seconds = Seconds(t_start, Clock::now());
   return summary;
 }
