@@ -108,6 +108,7 @@ TEST(ExperienceMapTest, SameViewAndPlaceKeepsTheCurrentExperience) {
 TEST(ExperienceMapTest, ClosingASquareLoopPullsTheEndBackToTheStart) {
   const Square sq;
   ExperienceMapOptions options;
+  options.closure_gate_m = 0;  // RatSLAM's closure, without the odometry gate
   ExperienceMap map(options, PoseCellGrid{});
   Pose2 odometry;
   for (int i = 0; i < 40; ++i) {
@@ -196,6 +197,21 @@ TEST(ExperienceMapTest, OdometryGateRefusesClosuresThatOdometryContradicts) {
     EXPECT_EQ(s.refused_closure, per_m == 0) << per_m;
     EXPECT_EQ(s.created, per_m == 0) << per_m;
   }
+}
+
+// Back on an experience it is already linked to (no new link, no closure): the platform's map
+// pose must not jump to that experience; only the experience it is reckoned from changes.
+TEST(ExperienceMapTest, MovingOntoALinkedExperienceKeepsThePose) {
+  ExperienceMap map(ExperienceMapOptions{}, PoseCellGrid{});
+  map.Step({}, 0, Cells({}));                            // A at the origin, view 0
+  map.Step({1.0, 0, 0}, 1, Cells({1.0, 0, 0}));          // B, 1 m on, view 1 (linked A -> B)
+  const ExperienceStep s = map.Step({0.5, 0, 0}, 0, Cells({0.3, 0, 0}));  // view 0 again, near A's cells
+  EXPECT_EQ(s.experience, 0);
+  EXPECT_FALSE(s.loop_closure);
+  EXPECT_FALSE(s.created);
+  EXPECT_NEAR(map.pose().x, 1.5, 1e-12) << "the odometry says 1.5 m; A is at 0";
+  map.Step({0.5, 0, 0}, 0, Cells({0.8, 0, 0}));
+  EXPECT_NEAR(map.pose().x, 2.0, 1e-12);
 }
 
 }  // namespace

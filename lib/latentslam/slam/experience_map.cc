@@ -51,11 +51,16 @@ ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell,
       const bool found = best >= 0 && best_distance < options_.delta_pc_threshold;
       step.refused_closure = found && !Linked(current_, best) && !Plausible(best);
       if (found && !step.refused_closure) {
+        const Pose2 here = pose();
         step.loop_closure = Link(best);
         has_loop_ = has_loop_ || step.loop_closure;
         if (step.loop_closure) flown_since_closure_m_ = 0;
         current_ = best;
-        since_current_ = {};
+        // A closure puts the platform at the experience (the correction the new link then
+        // spreads through the graph). Moving on to an experience it is already linked to adds
+        // no constraint, so the platform keeps its pose: only its reference experience changes.
+        const Motion rel = Between(experiences_[best].pose, here);
+        since_current_ = step.loop_closure ? Pose2{} : Pose2{rel.forward_m, rel.left_m, rel.yaw_rad};
       } else {
         Create(view_cell, peak);
         step.created = true;
