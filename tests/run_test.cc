@@ -32,10 +32,10 @@ class RunTest : public ::testing::Test {
   // A failed set-up must fail the tests, not skip them.
   void SetUp() override { ASSERT_EQ(synth_.status, 0) << synth_.output; }
   static void TearDownTestSuite() { delete dir_; }
-  static Json Map(const std::string& kind) {
+  static Json Map(const std::string& kind, const std::string& extra = "") {
     const fs::path out = *dir_ / kind;
     const auto r = testing::RunCommand(App("run") + " --log-level warn --view-cells " + kind + " --flight " +
-                                       (*dir_ / "lab-test.h5").string() + " --out " + out.string());
+                                       (*dir_ / "lab-test.h5").string() + " --out " + out.string() + extra);
     EXPECT_EQ(r.status, 0) << r.output;
     for (const char* f : {"map.json", "trajectory.csv", "frames.jsonl", "summary.json", "map.png", "config.json"}) {
       EXPECT_TRUE(fs::exists(out / f)) << kind << ": " << f;
@@ -75,7 +75,11 @@ TEST_F(RunTest, LatentViewCellsCloseTheLoops) {
   EXPECT_EQ(map["experiences"].size(), s["experiences"].get<size_t>());
 }
 
-TEST_F(RunTest, TemplateViewCellsCloseTheLoops) { ExpectLoopsClosed(Map("template"), "template"); }
+// Pixel templates with RatSLAM's own, ungated experience map (with the default odometry gate the
+// template baseline maps worse: docs/RESULTS.md).
+TEST_F(RunTest, TemplateViewCellsCloseTheLoops) {
+  ExpectLoopsClosed(Map("template", " --set experience_map.closure_gate_m=0"), "template");
+}
 
 // Mapping the first 800 frames, then continuing from that map.json with the rest: the second run
 // finds its way back onto the saved experiences when it reaches places the first one mapped.

@@ -101,7 +101,7 @@ bool ExperienceMap::Linked(int a, int b) const {
 }
 
 bool ExperienceMap::Plausible(int to) const {
-  if (options_.closure_gate_m <= 0) return true;
+  if (options_.closure_gate_m <= 0 || to < restored_) return true;
   const Pose2 here = pose();
   const Pose2& there = experiences_[to].pose;
   const double gate = options_.closure_gate_m + options_.closure_gate_per_m * flown_since_closure_m_;
@@ -161,6 +161,7 @@ void ExperienceMap::Restore(const std::vector<Experience>& experiences,
   since_current_ = {};
   has_loop_ = false;
   flown_since_closure_m_ = 0;
+  restored_ = static_cast<int>(experiences_.size());
 }
 
 void ExperienceMap::Relax(int loops) {

@@ -27,6 +27,7 @@ struct ExperienceMapOptions {
   // than closure_gate_m + closure_gate_per_m x the distance flown since the last accepted closure
   // (drift grows with distance), or its heading differs by more than closure_gate_yaw_deg. A
   // refused closure makes a new experience instead. 0 for closure_gate_m turns the gate off.
+  // Closures onto experiences of a map restored with --load-map are not gated.
   // The defaults were chosen by tools/experiments/tune.sh on the tuning flights (docs/RESULTS.md).
   double closure_gate_m = 1.0;
   double closure_gate_per_m = 0.0;
@@ -121,6 +122,9 @@ class ExperienceMap {
   Pose2 since_current_;               // odometry since current_, in its frame
   bool has_loop_ = false;
   double flown_since_closure_m_ = 0;
+  // Experiences restored from a saved map (ids below this): this session's odometry did not place
+  // them, so closures onto them are not gated (relocalisation stays RatSLAM's).
+  int restored_ = 0;
 };
 
 }  // namespace lslam
