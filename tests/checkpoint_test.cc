@@ -6,21 +6,13 @@
 
 #include "flight_fixtures.h"
 #include "latentslam/util/errors.h"
+#include "small_model.h"
 
 namespace lslam::train {
 namespace {
 namespace fs = std::filesystem;
 
-ModelOptions Small() {
-  ModelOptions m;
-  m.image_size = 32;
-  m.latent_size = 8;
-  m.encoder_channels = {8, 16, 16, 32};
-  m.decoder_channels = {16, 16, 8};
-  m.encoder_hidden = 24;
-  m.prior_hidden = 20;
-  return m;
-}
+ModelOptions Small() { return lslam::testing::SmallModel(); }
 
 torch::optim::Adam MakeAdam(StateSpaceModel& model) {
   return torch::optim::Adam(model->parameters(), torch::optim::AdamOptions(1e-2));

@@ -9,21 +9,13 @@
 #include "latentslam/train/checkpoint.h"
 #include "latentslam/train/sequence_data.h"
 #include "latentslam/util/errors.h"
+#include "small_model.h"
 
 namespace lslam::train {
 namespace {
 namespace fs = std::filesystem;
 
-ModelOptions Small() {
-  ModelOptions m;
-  m.image_size = 32;
-  m.latent_size = 8;
-  m.encoder_channels = {8, 16, 16, 32};
-  m.decoder_channels = {16, 16, 8};
-  m.encoder_hidden = 24;
-  m.prior_hidden = 20;
-  return m;
-}
+ModelOptions Small() { return lslam::testing::SmallModel(); }
 
 struct Expected {
   torch::Tensor frames, actions, means;  // [T, 1, 3, S, S], [T, 1, A], [T, 1, latent]

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "latentslam/io/flight.h"
 
 namespace lslam::testing {
@@ -55,6 +57,13 @@ std::string PythonWithH5py();
 std::string RealDataDir();
 #define LSLAM_SKIP_UNLESS_EXISTS(path) \
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "real sample data not found: " << (path)
+
+// A message is one line and names every part.
+inline void ExpectOneLineWith(const std::string& message, const std::vector<std::string>& parts) {
+  EXPECT_FALSE(message.empty());
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  for (const auto& p : parts) EXPECT_NE(message.find(p), std::string::npos) << message;
+}
 
 // Runs `open` and returns the message of the exception of type E it throws ("" if none).
 template <class E, class F>

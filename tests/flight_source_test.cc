@@ -16,14 +16,10 @@ namespace lslam {
 namespace {
 namespace fs = std::filesystem;
 using testing::ErrorOf;
+using testing::ExpectOneLineWith;
 
 const std::string kReal = testing::RealDataDir();
 
-void ExpectOneLineWith(const std::string& message, const std::vector<std::string>& parts) {
-  EXPECT_FALSE(message.empty());
-  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-  for (const auto& p : parts) EXPECT_NE(message.find(p), std::string::npos) << message;
-}
 
 TEST(FlightSourceTest, FlightGivesEveryFrameBitExactly) {
   const fs::path dir = testing::TestDir("frame-source-flight");
