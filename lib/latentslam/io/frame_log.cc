@@ -5,24 +5,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "latentslam/util/atomic_file.h"
 #include "latentslam/util/errors.h"
 
 namespace lslam {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
-
-FrameLogWriter::FrameLogWriter(const fs::path& path) : path_(path), tmp_(TemporaryPathFor(path)) {
-  file_ = std::fopen(tmp_.c_str(), "w");
-  if (file_ == nullptr) throw std::runtime_error(tmp_.string() + ": cannot create");
-}
-
-FrameLogWriter::~FrameLogWriter() {
-  if (file_ == nullptr) return;
-  std::fclose(file_);
-  std::error_code ec;
-  fs::remove(tmp_, ec);
-}
 
 void FrameLogWriter::Add(int64_t frame, double timestamp, const FrameResult& r) {
   const Json row = {{"frame", frame},
@@ -41,13 +28,7 @@ void FrameLogWriter::Add(int64_t frame, double timestamp, const FrameResult& r) 
                     {"ms", {{"view_cells", r.ms_view}, {"pose_cells", r.ms_pose_cells},
                             {"experience_map", r.ms_experience}, {"total", r.ms_total}}}};
   const std::string line = row.dump() + "\n";
-  std::fputs(line.c_str(), file_);
-}
-
-void FrameLogWriter::Commit() {
-  std::fclose(file_);
-  file_ = nullptr;
-  CommitFile(tmp_, path_);
+  std::fputs(line.c_str(), file_.get());
 }
 
 std::vector<FrameLogRow> ReadFrameLog(const fs::path& path) {

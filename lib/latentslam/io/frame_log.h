@@ -6,12 +6,12 @@
 #pragma once
 
 #include <cstdint>
-#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <vector>
 
 #include "latentslam/slam/slam_runtime.h"
+#include "latentslam/util/atomic_file.h"
 
 namespace lslam {
 
@@ -33,17 +33,14 @@ struct FrameLogRow {
 
 class FrameLogWriter {
  public:
-  explicit FrameLogWriter(const std::filesystem::path& path);
-  ~FrameLogWriter();  // without Commit(): removes the temporary file
-  FrameLogWriter(const FrameLogWriter&) = delete;
-  FrameLogWriter& operator=(const FrameLogWriter&) = delete;
+  // Without Commit() the temporary file is removed.
+  explicit FrameLogWriter(const std::filesystem::path& path) : file_(path) {}
 
   void Add(int64_t frame, double timestamp, const FrameResult& result);
-  void Commit();
+  void Commit() { file_.Commit(); }
 
  private:
-  std::filesystem::path path_, tmp_;
-  std::FILE* file_ = nullptr;
+  StreamedFile file_;
 };
 
 // Throws DataError naming the file and line when it is missing or a line is not a row.

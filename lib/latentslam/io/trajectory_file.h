@@ -4,31 +4,28 @@
 #pragma once
 
 #include <cstdint>
-#include <cstdio>
 #include <filesystem>
 #include <optional>
 
 #include <Eigen/Core>
 
 #include "latentslam/slam/slam_runtime.h"
+#include "latentslam/util/atomic_file.h"
 
 namespace lslam {
 
 class TrajectoryWriter {
  public:
+  // Writes the header row. Without Commit() the temporary file is removed.
   explicit TrajectoryWriter(const std::filesystem::path& path);
-  ~TrajectoryWriter();  // without Commit(): removes the temporary file
-  TrajectoryWriter(const TrajectoryWriter&) = delete;
-  TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
 
   // `odometry` and `groundtruth` are x, y, z, yaw.
   void Add(int64_t frame, double timestamp, const FrameResult& result, const std::optional<Eigen::Vector4f>& odometry,
            const std::optional<Eigen::Vector4f>& groundtruth);
-  void Commit();
+  void Commit() { file_.Commit(); }
 
  private:
-  std::filesystem::path path_, tmp_;
-  std::FILE* file_ = nullptr;
+  StreamedFile file_;
 };
 
 }  // namespace lslam

@@ -105,7 +105,7 @@ bool ExperienceMap::Plausible(int to) const {
   const Pose2 here = pose();
   const Pose2& there = experiences_[to].pose;
   const double gate = options_.closure_gate_m + options_.closure_gate_per_m * flown_since_closure_m_;
-  const double yaw_gate = options_.closure_gate_yaw_deg * 3.14159265358979323846 / 180.0;
+  const double yaw_gate = options_.closure_gate_yaw_deg * kPi / 180.0;
   return std::hypot(here.x - there.x, here.y - there.y) <= gate && std::abs(WrapAngle(here.yaw - there.yaw)) <= yaw_gate;
 }
 

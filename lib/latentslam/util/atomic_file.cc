@@ -71,4 +71,22 @@ void WriteFileAtomically(const std::filesystem::path& path, std::string_view con
   CommitFile(tmp, path);
 }
 
+StreamedFile::StreamedFile(const std::filesystem::path& path) : path_(path), tmp_(TemporaryPathFor(path)) {
+  file_ = std::fopen(tmp_.c_str(), "w");
+  if (file_ == nullptr) throw std::runtime_error(tmp_.string() + ": cannot create");
+}
+
+StreamedFile::~StreamedFile() {
+  if (file_ == nullptr) return;
+  std::fclose(file_);
+  std::error_code ec;
+  std::filesystem::remove(tmp_, ec);
+}
+
+void StreamedFile::Commit() {
+  std::fclose(file_);
+  file_ = nullptr;
+  CommitFile(tmp_, path_);
+}
+
 }  // namespace lslam

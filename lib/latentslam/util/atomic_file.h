@@ -2,6 +2,7 @@
 // same directory, flush it to disk, then rename it over the destination.
 #pragma once
 
+#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -18,5 +19,23 @@ std::filesystem::path TemporaryPathFor(const std::filesystem::path& path);
 
 // Renames `from` onto `to` atomically, after flushing `from` to disk.
 void CommitFile(const std::filesystem::path& from, const std::filesystem::path& to);
+
+// A file written as a stream (rows appended during a run) under its temporary name, renamed into
+// place by Commit(). Destroyed without Commit() it removes the temporary: nothing is left.
+class StreamedFile {
+ public:
+  // Throws std::runtime_error naming the temporary when it cannot be created.
+  explicit StreamedFile(const std::filesystem::path& path);
+  ~StreamedFile();
+  StreamedFile(const StreamedFile&) = delete;
+  StreamedFile& operator=(const StreamedFile&) = delete;
+
+  std::FILE* get() const { return file_; }
+  void Commit();
+
+ private:
+  std::filesystem::path path_, tmp_;
+  std::FILE* file_ = nullptr;
+};
 
 }  // namespace lslam
