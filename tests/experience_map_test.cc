@@ -214,5 +214,50 @@ TEST(ExperienceMapTest, MovingOntoALinkedExperienceKeepsThePose) {
   EXPECT_NEAR(map.pose().x, 2.0, 1e-12);
 }
 
+// Seeing a view again a few frames later (here after 0.6 m and an 11 degree turn) closes no loop:
+// RatSLAM would link back and tell relaxation that the turn never happened. With
+// closure_min_loop_m it makes a new experience instead.
+TEST(ExperienceMapTest, ShortLoopsAreNoClosures) {
+  for (const double min_loop : {0.0, 3.0}) {
+    ExperienceMapOptions options;
+    options.closure_min_loop_m = min_loop;
+    ExperienceMap map(options, PoseCellGrid{});
+    map.Step({}, 0, Cells({}));
+    map.Step({0.3, 0, 0.1}, 1, Cells({0.3, 0, 0.1}));
+    map.Step({0.3, 0, 0.1}, 2, Cells({0.6, 0.03, 0.2}));
+    const ExperienceStep s = map.Step({0, 0, 0}, 0, Cells({0.6, 0.03, 0.2}));
+    EXPECT_EQ(s.loop_closure, min_loop == 0) << min_loop;
+    EXPECT_EQ(s.created, min_loop > 0) << min_loop;
+    EXPECT_FALSE(s.refused_closure) << min_loop;
+  }
+}
+
+// Beyond closure_gate_m (the drifted square ends > 5 m from its start) a closure inside the wider
+// gate needs closure_sequence candidates in a row that step through the map as odometry steps:
+// flying the second lap as the first, the third candidate closes; flying it at twice the speed
+// odometry had on the first lap (the matched experiences 1 m apart, odometry 2.1 m), none does.
+TEST(ExperienceMapTest, SequenceOfClosuresMustAgreeWithOdometry) {
+  const Square sq;
+  for (const double speed : {1.0, 2.0}) {
+    ExperienceMapOptions options;
+    options.closure_gate_m = 1.0;
+    options.closure_gate_per_m = 0.2;
+    options.closure_sequence = 3;
+    ExperienceMap map(options, PoseCellGrid{});
+    for (int i = 0; i < 40; ++i) map.Step(Drifted(sq.motion[i]), i, Cells(sq.truth[i]));
+    std::vector<ExperienceStep> lap;
+    for (int i = 0; i < 3; ++i) {
+      Motion m = Drifted(sq.motion[i == 0 ? 40 : i]);
+      if (i > 0) m.forward_m *= speed;
+      lap.push_back(map.Step(m, i, Cells(sq.truth[i])));
+    }
+    for (int i = 0; i < 3; ++i) {
+      const bool closes = speed == 1.0 && i == 2;
+      EXPECT_EQ(lap[i].loop_closure, closes) << speed << " " << i;
+      EXPECT_EQ(lap[i].refused_closure, !closes) << speed << " " << i;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace lslam

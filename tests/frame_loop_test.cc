@@ -71,14 +71,14 @@ TEST(FrameLoopTest, SkipsFirstFramesAndStopsAfterMaxFrames) {
 
 TEST(FrameLoopTest, MapsEveryFrameOfASource) {
   Rig rig;
-  auto source = OpenFlightSource(testing::TinyLabFlight().string());
+  auto source = OpenFlightSource(testing::TinyLabFlight(testing::kTinyLabTwoLaps).string());
   int closures = 0;
   const FrameLoopStats s = RunFrameLoop(*source, rig.loop, {}, [&](const Frame&, const FrameResult& r) {
     closures += r.experience.loop_closure;
   });
-  EXPECT_EQ(s.frames, 300);
+  EXPECT_EQ(s.frames, testing::kTinyLabTwoLaps);
   EXPECT_EQ(s.overruns, 0);
-  EXPECT_GT(closures, 0);
+  EXPECT_GT(closures, 0) << "the second lap comes back over the first";
 }
 
 }  // namespace

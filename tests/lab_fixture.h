@@ -12,4 +12,8 @@ namespace lslam::testing {
 // The path of the tiny lab flight with `frames` frames (written on first use).
 std::filesystem::path TinyLabFlight(int frames = 300);
 
+// Frames that fly the tiny loop (36 m) more than once: 300 frames cover 21 m of it and revisit
+// nothing; by 600 the flight is back over its first lap, where the view cells close real loops.
+inline constexpr int kTinyLabTwoLaps = 600;
+
 }  // namespace lslam::testing

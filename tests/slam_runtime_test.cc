@@ -38,19 +38,22 @@ std::vector<FrameResult> MapFlight(SlamRuntime& rt, const FlightReader& f) {
 }
 
 TEST(SlamRuntimeTest, MapsARealFlightBridgingResetsAndClosingLoops) {
-  const FlightReader f(testing::TinyLabFlight());
+  const FlightReader f(testing::TinyLabFlight(testing::kTinyLabTwoLaps));
   SlamRuntime rt = TemplateRuntime(TemplateConfig());
   const auto results = MapFlight(rt, f);
+  const int first_lap = results[300].experience.experience;  // experiences made in 30 s (21 m)
   int resets = 0, closures = 0, made = 0;
   for (const auto& r : results) {
     resets += r.odometry.reset;
     closures += r.experience.loop_closure;
+    // A closure links back to the first lap: no short loop onto a place seen moments ago.
+    if (r.experience.loop_closure) EXPECT_LT(r.experience.experience, first_lap);
     made += r.view.created;
     // A reset is bridged: the map never jumps back to the origin with the estimate.
     if (r.odometry.reset) EXPECT_TRUE(r.odometry.bridged);
   }
   EXPECT_GT(resets, 0) << "the tiny preset's odometry resets";
-  EXPECT_GT(closures, 0) << "the loop around row 2 is flown more than once";
+  EXPECT_GT(closures, 0) << "the second lap around row 2 comes back over the first";
   EXPECT_EQ(made, rt.view_cells().size());
   EXPECT_EQ(rt.pose_cells().view_cells(), rt.view_cells().size());
   EXPECT_GE(int(rt.experience_map().experiences().size()), rt.view_cells().size());

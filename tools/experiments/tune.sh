@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# Chooses the back end's thresholds on the tuning flights only (docs/RESULTS.md, "Flights"):
-# the lab-test route (seeds 100 and 200). For each kind of view cells it sweeps the match
-# threshold and the experience map's odometry gate (closure_gate_m, closure_gate_per_m), maps
-# both tuning flights, evaluates them, and picks the setting with no false loop closure on either
-# flight and, among those, the lowest mean map RMS relative to dead reckoning.
+# Chooses the back end's thresholds on the tuning flights only (docs/RESULTS.md, "Flights"): the
+# lab-test route with its own odometry (seeds 100 and 200) and with the large-drift odometry of
+# docs/synth.md (seeds 101, 102 and 103, taken in order). For each kind of view cells it sweeps
+# the match threshold and the experience map's closure rules (minimum loop, odometry gate, the
+# gate's growth per metre and the sequence it then needs), maps every tuning flight, evaluates
+# it, and picks the setting with the fewest false loop closures over all of them and, among
+# those, the lowest mean map RMS relative to dead reckoning.
 #   tools/experiments/tune.sh [--model MODEL.pt] [--out DIR]
 # Prints the table (DIR/tuning.tsv) and the chosen settings (DIR/chosen.txt). Build first.
 set -euo pipefail
@@ -20,57 +22,60 @@ while [ $# -gt 0 ]; do
   shift
 done
 mkdir -p "$out/flights"
-seeds="100 200"
-for s in $seeds; do
-  f=$out/flights/lab-test-$s.h5
-  [ -f "$f" ] || "$bin/lslam-synth" --log-level warn --preset lab-test --seed "$s" --out "$f"
+flights="lab-test-100 lab-test-200 lab-test-drift-101 lab-test-drift-102 lab-test-drift-103"
+drift="--set odometry.velocity_scale=0.12 --set odometry.velocity_bias=0.05 --set odometry.yaw_drift=0.02"
+for f in $flights; do
+  [ -f "$out/flights/$f.h5" ] && continue
+  odometry=""
+  case "$f" in lab-test-drift-*) odometry=$drift ;; esac
+  # shellcheck disable=SC2086
+  "$bin/lslam-synth" --log-level warn --preset lab-test --seed "${f##*-}" $odometry --out "$out/flights/$f.h5"
 done
 table=$out/tuning.tsv
-printf 'kind\tthreshold\tgate_m\tgate_per_m\tseed\tfalse_closures\ttrue_closures\tmap_rms\tdead_reckoning_rms\tratio\n' > "$table"
-sweep() {  # kind threshold gate_m gate_per_m
-  local kind=$1 t=$2 g=$3 p=$4 key
+printf 'kind\tthreshold\tmin_loop_m\tgate_m\tgate_per_m\tsequence\tflight\tfalse_closures\ttrue_closures\tmap_rms\tdead_reckoning_rms\tratio\n' > "$table"
+sweep() {  # kind threshold min_loop_m gate_m gate_per_m sequence
+  local kind=$1 t=$2 key
   key=$([ "$kind" = latent ] && echo latent_threshold || echo template_threshold)
-  for s in $seeds; do
-    local run=$out/runs/$kind-$t-$g-$p-$s
+  for f in $flights; do
+    local run=$out/runs/$kind-$t-$3-$4-$5-$6-$f
     rm -rf "$run" "$run-eval"
-    "$bin/lslam-run" --log-level warn --view-cells "$kind" --model "$model" --flight "$out/flights/lab-test-$s.h5" \
-      --set "view_cells.$key=$t" --set "experience_map.closure_gate_m=$g" --set "experience_map.closure_gate_per_m=$p" \
-      --out "$run"
-    "$bin/lslam-eval" --log-level warn --run "$run" --flight "$out/flights/lab-test-$s.h5" --out "$run-eval"
-    python3 - "$run-eval/report.json" "$kind" "$t" "$g" "$p" "$s" >> "$table" <<'PY'
+    "$bin/lslam-run" --log-level warn --view-cells "$kind" --model "$model" --flight "$out/flights/$f.h5" \
+      --set "view_cells.$key=$t" --set "experience_map.closure_min_loop_m=$3" --set "experience_map.closure_gate_m=$4" \
+      --set "experience_map.closure_gate_per_m=$5" --set "experience_map.closure_sequence=$6" --out "$run"
+    "$bin/lslam-eval" --log-level warn --run "$run" --flight "$out/flights/$f.h5" --out "$run-eval"
+    python3 - "$run-eval/report.json" "$@" "$f" >> "$table" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))["runs"][0]
 c = r["accepted_closures"]
-print("\t".join(sys.argv[2:7] + [str(c["false"]), str(c["true"]), "%.3f" % r["map_error_m"]["rms"],
+print("\t".join(sys.argv[2:9] + [str(c["false"]), str(c["true"]), "%.3f" % r["map_error_m"]["rms"],
                  "%.3f" % r["dead_reckoning_error_m"]["rms"], "%.3f" % r["map_rms_vs_dead_reckoning"]]))
 PY
   done
 }
-for g in 0 1 2 3; do
-  for p in 0 0.03 0.06; do
-    [ "$g" = 0 ] && [ "$p" != 0 ] && continue   # gate off: the rate does not matter
-    for t in 0.02 0.04; do sweep latent $t $g $p; done
-    sweep template 0.01 $g $p
+# Gate settings: off; 1 or 2 m; 1 m growing by 0.1 m per metre flown, needing 1, 3 or 5 agreeing
+# candidates beyond the first metre.
+gates="0,0,1 1,0,1 2,0,1 1,0.1,1 1,0.1,3 1,0.1,5"
+for min_loop in 0 3; do
+  for g in $gates; do
+    IFS=, read -r gate_m per_m sequence <<< "$g"
+    for t in 0.03 0.04; do sweep latent $t $min_loop $gate_m $per_m $sequence; done
+    sweep template 0.01 $min_loop $gate_m $per_m $sequence
   done
 done
 python3 - "$table" > "$out/chosen.txt" <<'PY'
 import csv, sys, collections
 rows = list(csv.DictReader(open(sys.argv[1]), delimiter="\t"))
+keys = ("kind", "threshold", "min_loop_m", "gate_m", "gate_per_m", "sequence")
 groups = collections.defaultdict(list)
 for r in rows:
-    groups[(r["kind"], r["threshold"], r["gate_m"], r["gate_per_m"])].append(r)
+    groups[tuple(r[k] for k in keys)].append(r)
 for kind in ("latent", "template"):
-    cands = []
-    for key, rs in groups.items():
-        if key[0] != kind:
-            continue
-        false = sum(int(r["false_closures"]) for r in rs)
-        ratio = sum(float(r["ratio"]) for r in rs) / len(rs)
-        cands.append((false, ratio, key))
-    cands.sort()
+    cands = sorted((sum(int(r["false_closures"]) for r in rs), sum(float(r["ratio"]) for r in rs) / len(rs), key)
+                   for key, rs in groups.items() if key[0] == kind)
     false, ratio, key = cands[0]
-    print(f"{kind}: threshold {key[1]}, closure_gate_m {key[2]}, closure_gate_per_m {key[3]}: "
-          f"{false} false closures on the tuning flights, map RMS {ratio:.2f} x dead reckoning")
+    print(f"{kind}: threshold {key[1]}, closure_min_loop_m {key[2]}, closure_gate_m {key[3]}, "
+          f"closure_gate_per_m {key[4]}, closure_sequence {key[5]}: {false} false closures on the tuning flights, "
+          f"map RMS {ratio:.2f} x dead reckoning on average")
 PY
 column -t "$table"
 cat "$out/chosen.txt"

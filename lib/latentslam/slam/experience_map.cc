@@ -19,7 +19,10 @@ Pose2 ExperienceMap::pose() const {
 ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell,
                                    const PoseCellPosition& peak) {
   since_current_ = Apply(since_current_, motion);
-  flown_since_closure_m_ += std::hypot(motion.forward_m, motion.left_m);
+  odometry_ = Apply(odometry_, motion);
+  const double flown = std::hypot(motion.forward_m, motion.left_m);
+  flown_m_ += flown;
+  flown_since_closure_m_ += flown;
   ExperienceStep step;
   if (view_cell < 0) {
     // No view, no decision: keep accumulating odometry.
@@ -37,11 +40,13 @@ ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell,
     const double moved =
         PoseCellDistance(peak, experiences_[current_].pose_cells, dim_xy_, dim_th_);
     if (moved > options_.delta_pc_threshold || view_cell != last_view_) {
-      // The nearest other experience of this view cell in pose-cell space.
+      // The nearest other experience of this view cell in pose-cell space, among those linked to
+      // the current one or made far enough back to close a loop.
       int best = -1;
       double best_distance = std::numeric_limits<double>::infinity();
       for (int e = first_of_view_[view_cell]; e >= 0; e = experiences_[e].next_of_view) {
         if (e == current_) continue;
+        if (flown_m_ - made_at_m_[e] < options_.closure_min_loop_m && !Linked(current_, e)) continue;
         const double d = PoseCellDistance(peak, experiences_[e].pose_cells, dim_xy_, dim_th_);
         if (d < best_distance) {
           best_distance = d;
@@ -54,7 +59,10 @@ ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell,
         const Pose2 here = pose();
         step.loop_closure = Link(best);
         has_loop_ = has_loop_ || step.loop_closure;
-        if (step.loop_closure) flown_since_closure_m_ = 0;
+        if (step.loop_closure) {
+          flown_since_closure_m_ = 0;
+          candidates_.clear();
+        }
         current_ = best;
         // A closure puts the platform at the experience (the correction the new link then
         // spreads through the graph). Moving on to an experience it is already linked to adds
@@ -83,6 +91,7 @@ int ExperienceMap::Create(int view_cell, const PoseCellPosition& peak) {
   e.next_of_view = first_of_view_[view_cell];
   const int id = static_cast<int>(experiences_.size());
   experiences_.push_back(e);
+  made_at_m_.push_back(flown_m_);
   first_of_view_[view_cell] = id;
   if (current_ >= 0) Link(id);
   current_ = id;
@@ -100,13 +109,31 @@ bool ExperienceMap::Linked(int a, int b) const {
   return false;
 }
 
-bool ExperienceMap::Plausible(int to) const {
+bool ExperienceMap::Plausible(int to) {
   if (options_.closure_gate_m <= 0 || to < restored_) return true;
+  if (static_cast<int>(candidates_.size()) == options_.closure_sequence) candidates_.erase(candidates_.begin());
+  candidates_.push_back({to, odometry_});
   const Pose2 here = pose();
   const Pose2& there = experiences_[to].pose;
-  const double gate = options_.closure_gate_m + options_.closure_gate_per_m * flown_since_closure_m_;
-  const double yaw_gate = options_.closure_gate_yaw_deg * kPi / 180.0;
-  return std::hypot(here.x - there.x, here.y - there.y) <= gate && std::abs(WrapAngle(here.yaw - there.yaw)) <= yaw_gate;
+  if (std::abs(WrapAngle(here.yaw - there.yaw)) > options_.closure_gate_yaw_deg * kPi / 180.0) return false;
+  const double off = std::hypot(here.x - there.x, here.y - there.y);
+  if (off <= options_.closure_gate_m) return true;
+  return off <= options_.closure_gate_m + options_.closure_gate_per_m * flown_since_closure_m_ && SequenceAgrees();
+}
+
+bool ExperienceMap::SequenceAgrees() const {
+  if (static_cast<int>(candidates_.size()) < options_.closure_sequence) return false;
+  for (size_t i = 1; i < candidates_.size(); ++i) {
+    const Candidate& a = candidates_[i - 1];
+    const Candidate& b = candidates_[i];
+    if (a.experience == b.experience) return false;
+    const Motion mapped = Between(experiences_[a.experience].pose, experiences_[b.experience].pose);
+    const Motion flown = Between(a.odometry, b.odometry);
+    if (std::hypot(mapped.forward_m - flown.forward_m, mapped.left_m - flown.left_m) > options_.closure_sequence_m) {
+      return false;
+    }
+  }
+  return true;
 }
 
 bool ExperienceMap::Link(int to) {
@@ -129,6 +156,8 @@ bool ExperienceMap::Link(int to) {
 void ExperienceMap::Restore(const std::vector<Experience>& experiences,
                             const std::vector<ExperienceLink>& links) {
   experiences_.clear();
+  made_at_m_.clear();
+  candidates_.clear();
   links_.clear();
   first_of_view_.clear();
   for (const Experience& saved : experiences) {
@@ -141,6 +170,7 @@ void ExperienceMap::Restore(const std::vector<Experience>& experiences,
     e.next_of_view = first_of_view_[e.view_cell];
     first_of_view_[e.view_cell] = static_cast<int>(experiences_.size());
     experiences_.push_back(e);
+    made_at_m_.push_back(-std::numeric_limits<double>::infinity());
   }
   const int n = static_cast<int>(experiences_.size());
   for (const ExperienceLink& saved : links) {

@@ -22,16 +22,25 @@ struct ExperienceMapOptions {
   // OpenRatSLAM relaxes every frame (once the graph has a loop); false relaxes only on the
   // frames that close a loop.
   bool relax_every_frame = true;
-  // Odometry gate on loop closures (not in OpenRatSLAM): a closure to an experience it is not yet
-  // linked to is refused when the experience's map pose is farther from the pose odometry gives
-  // than closure_gate_m + closure_gate_per_m x the distance flown since the last accepted closure
-  // (drift grows with distance), or its heading differs by more than closure_gate_yaw_deg. A
-  // refused closure makes a new experience instead. 0 for closure_gate_m turns the gate off.
+  // Odometry gate on loop closures (not in OpenRatSLAM). A closure to an experience the current
+  // one is not yet linked to is accepted when that experience's map pose lies within
+  // closure_gate_m of the pose odometry gives and faces within closure_gate_yaw_deg of it. Up to
+  // closure_gate_m + closure_gate_per_m x the distance flown since the last accepted closure
+  // (drift grows with distance), it is accepted only when the last closure_sequence candidate
+  // closures agree with odometry: each step from one matched experience to the next is the step
+  // odometry flew between the two frames, within closure_sequence_m (1 = one frame is enough).
+  // A refused closure makes a new experience instead. 0 for closure_gate_m turns the gate off.
   // Closures onto experiences of a map restored with --load-map are not gated.
-  // The defaults were chosen by tools/experiments/tune.sh on the tuning flights (docs/RESULTS.md).
   double closure_gate_m = 1.0;
   double closure_gate_per_m = 0.0;
   double closure_gate_yaw_deg = 180.0;
+  int closure_sequence = 1;
+  double closure_sequence_m = 0.5;
+  // A closure onto an experience made less than this many metres of flight ago closes no loop
+  // (hovering, turning on the spot, a view seen again a few frames later): its link would only
+  // say that the last few frames of odometry did not happen, so it is refused. 0 turns it off.
+  double closure_min_loop_m = 3.0;
+  // The defaults were chosen by tools/experiments/tune.sh on the tuning flights (docs/RESULTS.md).
 };
 
 template <class V>
@@ -43,6 +52,9 @@ void VisitFields(V& v, ExperienceMapOptions& o) {
   v("closure_gate_m", o.closure_gate_m, config::AtLeast(0));
   v("closure_gate_per_m", o.closure_gate_per_m, config::AtLeast(0));
   v("closure_gate_yaw_deg", o.closure_gate_yaw_deg, config::Between(0, 180));
+  v("closure_sequence", o.closure_sequence, config::AtLeast(1));
+  v("closure_sequence_m", o.closure_sequence_m, config::AtLeast(0));
+  v("closure_min_loop_m", o.closure_min_loop_m, config::AtLeast(0));
 }
 
 struct Experience {
@@ -108,8 +120,11 @@ class ExperienceMap {
   // Adds a link current_ -> to from the odometry since current_; false if the two were linked.
   bool Link(int to);
   bool Linked(int a, int b) const;
-  // The odometry gate: may the platform, now at pose(), be at experience `to`?
-  bool Plausible(int to) const;
+  // The odometry gate: may the platform, now at pose(), be at experience `to`? Records `to` as a
+  // closure candidate.
+  bool Plausible(int to);
+  // Do the last closure_sequence candidates step through the map as odometry stepped?
+  bool SequenceAgrees() const;
 
   ExperienceMapOptions options_;
   int dim_xy_ = 0;
@@ -121,7 +136,17 @@ class ExperienceMap {
   int last_view_ = -1;
   Pose2 since_current_;               // odometry since current_, in its frame
   bool has_loop_ = false;
+  double flown_m_ = 0;                // distance flown in this session
   double flown_since_closure_m_ = 0;
+  std::vector<double> made_at_m_;     // per experience: flown_m_ when it was made
+  Pose2 odometry_;                    // this session's odometry alone, never corrected
+  // Recent closure candidates (oldest first, at most closure_sequence): the experience matched and
+  // where odometry was then. Cleared by an accepted closure.
+  struct Candidate {
+    int experience;
+    Pose2 odometry;
+  };
+  std::vector<Candidate> candidates_;
   // Experiences restored from a saved map (ids below this): this session's odometry did not place
   // them, so closures onto them are not gated (relocalisation stays RatSLAM's).
   int restored_ = 0;
