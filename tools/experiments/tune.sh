@@ -23,7 +23,10 @@ while [ $# -gt 0 ]; do
 done
 mkdir -p "$out/flights"
 flights="lab-test-100 lab-test-200 lab-test-drift-101 lab-test-drift-102 lab-test-drift-103"
-drift="--set odometry.velocity_scale=0.12 --set odometry.velocity_bias=0.05 --set odometry.yaw_drift=0.02"
+# The drift flights' odometry is lab-eval-drift's (its route and seed stay held out).
+drift=$(python3 -c 'import json, sys
+print(" ".join(f"--set odometry.{k}={v}" for k, v in json.load(open(sys.argv[1]))["odometry"].items()))' \
+  "$root/configs/synth/lab-eval-drift.json")
 for f in $flights; do
   [ -f "$out/flights/$f.h5" ] && continue
   odometry=""
