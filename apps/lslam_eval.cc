@@ -8,6 +8,7 @@
 #include "latentslam/util/atomic_file.h"
 #include "latentslam/eval/place_recognition.h"
 #include "latentslam/eval/report.h"
+#include "latentslam/util/progress.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Evaluate lslam-run outputs against a flight's ground truth.", "lslam-eval"};
@@ -49,13 +50,16 @@ int main(int argc, char** argv) {
     if (runs.empty()) throw lslam::ConfigError("--run: give at least one lslam-run output folder");
     if (out.empty()) throw lslam::ConfigError("--out: required (the report folder)");
     std::vector<lslam::MapEvaluation> results;
+    lslam::ProgressLine progress("runs", int64_t(runs.size()));
     for (const auto& r : runs) {
       results.push_back(lslam::EvaluateMap(r, flight, config));
       const auto& e = results.back();
       spdlog::info("{} ({}): precision {:.3f}, recall {:.3f} at threshold {}, PR-AUC {:.3f}, {} far merges; map RMS "
                    "{:.2f} m (raw odometry {:.2f} m)", e.name, e.kind, e.loops.precision, e.loops.recall, e.threshold,
                    e.loops.pr_auc, e.loops.far_merges, e.map_rms, e.odometry_rms);
+      progress.Update(int64_t(results.size()));
     }
+    progress.Finish();
     lslam::WriteReport(out, results, {{"flight", flight_path}, {"config", lslam::config::ToJson(config)}});
     lslam::config::WriteResolved(out, lslam::config::ToJson(config));
     spdlog::info("report: {}/report.md, {}/pr_curves.png", out, out);

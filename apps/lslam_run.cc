@@ -16,13 +16,15 @@
 #include "latentslam/slam/frame_loop.h"
 #include "latentslam/slam/slam_runtime.h"
 #include "latentslam/slam/template_view_cells.h"
+#include "latentslam/util/progress.h"
+#include "latentslam/util/stop_signal.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Build a topological map from a flight, video or camera with learned view cells.",
                "lslam-run"};
   lslam::app::CommonFlags flags;
   lslam::app::AddCommonFlags(app, flags, 1);  // onboard: one inference thread by default
-  std::string model, flight_path, video, crop, images, odometry_csv, out, view_cells, load_map;
+  std::string model, flight_path, video, crop, images, odometry_csv, out, view_cells, load_map, save_every;
   int camera = -1;
   long long max_frames = 0, first_frame = 0;
   bool realtime = false;
@@ -45,6 +47,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-frames", max_frames, "stop after this many frames (0: all)")->check(CLI::NonNegativeNumber);
   app.add_option("--first-frame", first_frame, "skip the source's frames before this one")->check(CLI::NonNegativeNumber);
   app.add_option("--load-map", load_map, "continue from a saved map.json (relocalising in it)")->check(CLI::ExistingFile);
+  app.add_option("--save-every", save_every, "also save map.json while running, every N frames (100) or seconds "
+                 "(30s): a killed run loses at most that much");
 
   return lslam::app::Main(app, argc, argv, flags, [&] {
     std::vector<std::string> sets = flags.sets;
@@ -76,6 +80,7 @@ int main(int argc, char** argv) {
       cells = std::make_unique<lslam::TemplateViewCells>(config.view_cells.templates);
     }
     const auto saved = load_map.empty() ? std::optional<lslam::MapSnapshot>() : lslam::ReadMapFile(load_map);
+    lslam::SaveSchedule save_schedule = lslam::SaveSchedule::Parse(save_every);
     const auto resolved = lslam::config::ToJson(config);
     if (flags.check) {
       lslam::app::PrintConfig(resolved.dump(2));
@@ -89,17 +94,28 @@ int main(int argc, char** argv) {
       spdlog::info("continuing from {}: {} view cells, {} experiences, {} links", load_map, saved->view_cells(),
                    saved->experiences.size(), saved->links.size());
     }
+    // From here Ctrl-C (or SIGTERM) stops after the current frame and writes every output.
+    lslam::InstallStopHandlers();
     lslam::MapOutput output(out, resolved);
     lslam::FrameLoop loop(runtime, config.visual_odometry);
+    int64_t total = std::max<int64_t>(0, source->frame_count() - first_frame);
+    if (max_frames > 0) total = total > 0 ? std::min<int64_t>(total, max_frames) : max_frames;
+    lslam::ProgressLine progress("frames", total);
+    int64_t done = 0;
     const lslam::FrameLoopStats stats = lslam::RunFrameLoop(
-        *source, loop, {first_frame, max_frames, realtime}, [&](const lslam::Frame& frame, const lslam::FrameResult& r) {
+        *source, loop, {first_frame, max_frames, realtime, &lslam::StopFlag()},
+        [&](const lslam::Frame& frame, const lslam::FrameResult& r) {
           lslam::FrameRecord record{frame.index, frame.timestamp, frame.odometry, std::nullopt};
           if (frame.groundtruth) record.groundtruth = frame.groundtruth->head<4>();
           output.Add(record, r);
           if (r.experience.loop_closure) spdlog::debug("frame {}: loop closure at experience {}", frame.index, r.experience.experience);
+          progress.Update(++done);
+          if (save_schedule.Due(done, lslam::SteadySeconds())) output.SaveMap(runtime);
         });
+    progress.Finish();
     nlohmann::json extra = {{"source", source->label()}, {"view_cells_kind", config.view_cells.kind},
-                            {"inference_threads", lslam::infer::TorchThreads()}};
+                            {"inference_threads", lslam::infer::TorchThreads()}, {"interrupted", stats.stopped}};
+    if (stats.stopped) spdlog::warn("stopped by signal {} after {} frames: writing the outputs", lslam::StopSignal(), stats.frames);
     if (posterior) extra["model"] = model;
     if (realtime) extra["realtime_overruns"] = stats.overruns;
     lslam::config::WriteResolved(out, resolved);

@@ -6,6 +6,7 @@
 #include "latentslam/synth/flight_generator.h"
 #include "latentslam/synth/scene.h"
 #include "latentslam/synth/synth_config.h"
+#include "latentslam/util/progress.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Generate a synthetic warehouse flight with ground truth (HDF5, format v1).",
@@ -38,7 +39,9 @@ int main(int argc, char** argv) {
     if (out.empty()) throw lslam::ConfigError("--out: required (the flight file to write)");
     spdlog::info("scene: {} boxes, {} lights; flying {} frames at {}x{}", scene.boxes.size(),
                  scene.lights.size(), config.frames, config.camera.width, config.camera.height);
-    const FlightStats s = GenerateFlight(config, scene, out, preview);
+    lslam::ProgressLine progress("frames", config.frames);
+    const FlightStats s = GenerateFlight(config, scene, out, preview, [&](int n) { progress.Update(n); });
+    progress.Finish();
     spdlog::info("{}: {} frames, {:.1f} m flown, {} waypoints, {} odometry resets; {:.1f} s "
                  "({:.0f} frames/s rendering)", out, s.frames, s.distance_m, s.waypoints_reached,
                  s.resets, s.total_seconds, s.frames / std::max(1e-9, s.render_seconds));

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "flight_fixtures.h"
@@ -51,6 +53,35 @@ TEST(AtomicFileTest, CommitMovesTheTemporaryIntoPlace) {
   CommitFile(tmp, dir / "b.txt");
   EXPECT_FALSE(fs::exists(tmp));
   EXPECT_EQ(Read(dir / "b.txt"), "streamed\n");
+}
+
+// What a second Ctrl-C does before it exits: every temporary still being written is removed.
+TEST(AtomicFileTest, RemoveTemporariesNowRemovesOpenStreamedFiles) {
+  const fs::path dir = testing::TestDir("atomic-signal");
+  StreamedFile a(dir / "frames.jsonl"), b(dir / "trajectory.csv");
+  std::fputs("row\n", a.get());
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2);
+  RemoveTemporariesNow();
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+// After a kill -9 a run's temporaries stay; the next run in the folder removes those whose
+// process is gone and keeps those of a process that still writes.
+TEST(AtomicFileTest, RemovesStaleTemporariesOfDeadProcessesOnly) {
+  const fs::path dir = testing::TestDir("atomic-stale");
+  // A pid that does not run: the highest pid this kernel can give, plus one.
+  std::ifstream max_pid("/proc/sys/kernel/pid_max");
+  long dead = 4194304;
+  max_pid >> dead;
+  const fs::path stale = dir / ("map.json.tmp-" + std::to_string(dead + 1) + "-0");
+  const fs::path live = TemporaryPathFor(dir / "map.json");  // this process's
+  std::ofstream(stale) << "half";
+  std::ofstream(live) << "being written";
+  std::ofstream(dir / "notes.tmp-x") << "not ours";
+  EXPECT_EQ(RemoveStaleTemporaries(dir), 1);
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(dir / "notes.tmp-x"));
 }
 
 }  // namespace

@@ -81,5 +81,23 @@ TEST(FrameLoopTest, MapsEveryFrameOfASource) {
   EXPECT_GT(closures, 0) << "the second lap comes back over the first";
 }
 
+// A safe stop: the flag (set here by the tenth frame's callback, in lslam-run by Ctrl-C) ends the
+// loop before the next frame.
+TEST(FrameLoopTest, StopsBeforeTheNextFrameWhenAsked) {
+  Rig rig;
+  auto source = OpenFlightSource(testing::TinyLabFlight().string());
+  std::atomic<bool> stop{false};
+  int seen = 0;
+  const FrameLoopStats s = RunFrameLoop(*source, rig.loop, {0, 0, false, &stop}, [&](const Frame&, const FrameResult&) {
+    if (++seen == 10) stop = true;
+  });
+  EXPECT_EQ(s.frames, 10);
+  EXPECT_EQ(seen, 10);
+  EXPECT_TRUE(s.stopped);
+  const FrameLoopStats all = RunFrameLoop(*source, rig.loop, {}, [](const Frame&, const FrameResult&) {});
+  EXPECT_FALSE(all.stopped);
+  EXPECT_EQ(all.frames, 300 - 10) << "the source goes on where the stop left it";
+}
+
 }  // namespace
 }  // namespace lslam

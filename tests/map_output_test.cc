@@ -4,6 +4,7 @@
 
 #include <fstream>
 #include <memory>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -13,6 +14,7 @@
 #include "latentslam/io/map_file.h"
 #include "latentslam/slam/frame_loop.h"
 #include "latentslam/slam/template_view_cells.h"
+#include "latentslam/util/errors.h"
 
 namespace lslam {
 namespace {
@@ -67,6 +69,33 @@ TEST(MapOutputTest, AnUnfinishedRunLeavesNoPartialFiles) {
   Mapped m;
   MapInto(m, out, false);
   EXPECT_TRUE(fs::is_empty(out));
+}
+
+TEST(SaveScheduleTest, ParsesFramesOrSecondsAndRefusesTheRest) {
+  EXPECT_EQ(SaveSchedule::Parse("100").frames, 100);
+  EXPECT_EQ(SaveSchedule::Parse("30s").seconds, 30.0);
+  EXPECT_EQ(SaveSchedule::Parse("").frames, 0);
+  for (const char* bad : {"x", "0", "-5", "1.5", "s", "10m", "1e99"}) {
+    const std::string msg = testing::ErrorOf<ConfigError>([&] { SaveSchedule::Parse(bad); });
+    EXPECT_NE(msg.find("--save-every: '" + std::string(bad) + "'"), std::string::npos) << msg;
+  }
+}
+
+TEST(SaveScheduleTest, IsDueEveryNFramesOrSeconds) {
+  SaveSchedule frames = SaveSchedule::Parse("3");
+  std::vector<int> due;
+  for (int n = 1; n <= 7; ++n) {
+    if (frames.Due(n, 0.0)) due.push_back(n);
+  }
+  EXPECT_EQ(due, (std::vector<int>{3, 6}));
+  SaveSchedule seconds = SaveSchedule::Parse("2s");
+  due.clear();
+  for (int n = 0; n <= 10; ++n) {
+    if (seconds.Due(n, 0.5 * n)) due.push_back(n);   // two frames a second
+  }
+  EXPECT_EQ(due, (std::vector<int>{4, 8}));
+  SaveSchedule never = SaveSchedule::Parse("");
+  EXPECT_FALSE(never.Due(1000000, 1e6));
 }
 
 }  // namespace

@@ -50,6 +50,11 @@ class CaptureSource : public FrameSource {
     return true;
   }
   double frame_rate_hz() const override { return rate_; }
+  // What the container declares (a camera declares nothing, some videos a wrong count).
+  int64_t frame_count() const override {
+    const double n = cap_.get(cv::CAP_PROP_FRAME_COUNT);
+    return n > 0 && n < 1e12 ? static_cast<int64_t>(n) : 0;
+  }
   std::string label() const override {
     std::string s = name_ + ": " + SizeText(width_, height_);
     if (crop_) s += ", crop " + RectText(*crop_) + " -> " + SizeText(crop_->width, crop_->height);

@@ -35,6 +35,7 @@ class FlightSource final : public FrameSource {
     return true;
   }
   double frame_rate_hz() const override { return rate_; }
+  int64_t frame_count() const override { return static_cast<int64_t>(reader_.size()); }
   std::vector<std::string> action_names() const override { return reader_.tracks().action_names; }
   std::string label() const override { return "flight " + Summarize(reader_); }
 

@@ -130,6 +130,7 @@ class ImageFolderSource final : public FrameSource {
     return true;
   }
   double frame_rate_hz() const override { return rate_; }
+  int64_t frame_count() const override { return static_cast<int64_t>(files_.size()); }
   std::string label() const override {
     return "images " + dir_ + ": " + std::to_string(files_.size()) + " frames " +
            SizeText(width_, height_) + ", " + (csv_.empty() ? "no odometry" : "odometry " + csv_) +

@@ -7,6 +7,7 @@
 #include "latentslam/util/alignment.h"
 #include "latentslam/io/map_file.h"
 #include "latentslam/util/atomic_file.h"
+#include "latentslam/util/errors.h"
 #include "latentslam/util/plot.h"
 
 namespace lslam {
@@ -42,7 +43,7 @@ plot::Axes& Panel(plot::Figure& fig, int i, int width, int height, const std::st
 }  // namespace
 
 MapOutput::MapOutput(const fs::path& dir, Json parameters)
-    : dir_((fs::create_directories(dir), dir)),
+    : dir_((fs::create_directories(dir), RemoveStaleTemporaries(dir), dir)),
       parameters_(std::move(parameters)),
       frames_(dir / "frames.jsonl"),
       trajectory_(dir / "trajectory.csv") {}
@@ -66,10 +67,45 @@ void MapOutput::Add(const FrameRecord& f, const FrameResult& r) {
   resets_ += r.odometry.reset;
 }
 
+SaveSchedule SaveSchedule::Parse(const std::string& text) {
+  SaveSchedule s;
+  if (text.empty()) return s;
+  const bool in_seconds = text.back() == 's';
+  const std::string number = in_seconds ? text.substr(0, text.size() - 1) : text;
+  size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(number, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != number.size() || !(v > 0) || v > 1e9 || (!in_seconds && v != std::floor(v))) {
+    throw ConfigError("--save-every: '" + text + "' is not a number of frames (e.g. 100) or of seconds (e.g. 30s)");
+  }
+  if (in_seconds) {
+    s.seconds = v;
+  } else {
+    s.frames = static_cast<int64_t>(v);
+  }
+  return s;
+}
+
+bool SaveSchedule::Due(int64_t frames_done, double now_s) {
+  if (last_s_ < 0) last_s_ = now_s;
+  const bool due = (frames > 0 && frames_done - last_frames_ >= frames) || (seconds > 0 && now_s - last_s_ >= seconds);
+  if (due) {
+    last_frames_ = frames_done;
+    last_s_ = now_s;
+  }
+  return due;
+}
+
+void MapOutput::SaveMap(const SlamRuntime& rt) const { WriteMapFile(dir_ / "map.json", rt.Snapshot(), parameters_); }
+
 Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   const ExperienceMap& em = rt.experience_map();
   const ViewCells& vc = rt.view_cells();
-  WriteMapFile(dir_ / "map.json", rt.Snapshot(), parameters_);
+  SaveMap(rt);
 
   // summary.json
   Json summary = extra_summary;

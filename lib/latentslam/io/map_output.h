@@ -28,15 +28,34 @@ struct FrameRecord {
   std::optional<Eigen::Vector4f> groundtruth; // x, y, z, yaw
 };
 
+// When --save-every saves the map while running: every `frames` frames, or every `seconds`.
+struct SaveSchedule {
+  int64_t frames = 0;
+  double seconds = 0;
+  // "N" (frames) or "Ns" (seconds); "" never saves. Throws ConfigError naming --save-every.
+  static SaveSchedule Parse(const std::string& text);
+  // Whether a save is due after `frames_done` frames at `now_s` (seconds on a steady clock);
+  // when it is, the next one is counted from here.
+  bool Due(int64_t frames_done, double now_s);
+
+ private:
+  int64_t last_frames_ = 0;
+  double last_s_ = -1;
+};
+
 class MapOutput {
  public:
-  // Creates `dir` and starts the streamed files. `parameters` is the resolved run config.
+  // Creates `dir`, removes temporaries that killed runs left in it, and starts the streamed
+  // files. `parameters` is the resolved run config.
   MapOutput(const std::filesystem::path& dir, nlohmann::json parameters);
   // Without Finish() the streamed files' temporary files are removed.
   MapOutput(const MapOutput&) = delete;
   MapOutput& operator=(const MapOutput&) = delete;
 
   void Add(const FrameRecord& frame, const FrameResult& result);
+  // Writes map.json now, atomically, from the runtime as it stands (--save-every): a run killed
+  // later still leaves the map of this frame, which --load-map continues from.
+  void SaveMap(const SlamRuntime& runtime) const;
   // Writes map.json, summary.json, map.png and renames the streamed files into place.
   // `extra_summary` is merged into summary.json (e.g. the source and the model).
   nlohmann::json Finish(const SlamRuntime& runtime, const nlohmann::json& extra_summary);

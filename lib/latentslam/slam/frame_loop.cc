@@ -39,7 +39,12 @@ FrameLoopStats RunFrameLoop(FrameSource& source, FrameLoop& loop, const FrameLoo
   Frame frame;
   for (int64_t n = 0; n < options.first_frame && source.Next(frame); ++n) loop.Skip(frame);
   auto deadline = Clock::now();
-  while ((options.max_frames == 0 || stats.frames < options.max_frames) && source.Next(frame)) {
+  while (options.max_frames == 0 || stats.frames < options.max_frames) {
+    if (options.stop != nullptr && options.stop->load()) {
+      stats.stopped = true;
+      break;
+    }
+    if (!source.Next(frame)) break;
     on_frame(frame, loop.Process(frame));
     ++stats.frames;
     if (options.realtime) {

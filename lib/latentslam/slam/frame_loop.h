@@ -5,6 +5,7 @@
 // A live callback (a ROS node, a camera loop) calls FrameLoop::Process itself.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -39,12 +40,15 @@ struct FrameLoopOptions {
   int64_t first_frame = 0;   // frames before this one are skipped
   int64_t max_frames = 0;    // stop after this many mapped frames; 0: all
   bool realtime = false;     // pace at the source's nominal frame rate
+  // Checked before each frame: once true, the loop stops (a safe stop on Ctrl-C). May be null.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct FrameLoopStats {
   int64_t frames = 0;        // mapped
   int64_t overruns = 0;      // with realtime: frames that took longer than their budget
   double budget_ms = 0;      // 1000 / the source's frame rate
+  bool stopped = false;      // ended by `stop`, not by the source or max_frames
 };
 
 // Maps every frame of `source`; `on_frame` sees each frame and its result.

@@ -31,6 +31,7 @@ class FrameSource {
   virtual ~FrameSource() = default;
   virtual bool Next(Frame& frame) = 0;          // false at the end (and from then on)
   virtual double frame_rate_hz() const = 0;     // nominal, for --realtime pacing
+  virtual int64_t frame_count() const { return 0; }  // frames in all, 0 when unknown (a camera)
   virtual std::vector<std::string> action_names() const { return {}; }
   virtual std::string label() const = 0;     // one line for logs
 };

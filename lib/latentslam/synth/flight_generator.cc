@@ -11,7 +11,8 @@
 namespace lslam::synth {
 
 FlightStats GenerateFlight(const SynthConfig& c, const Scene& scene, const std::filesystem::path& out,
-                           const std::filesystem::path& preview_dir) {
+                           const std::filesystem::path& preview_dir,
+                           const std::function<void(int frames_done)>& on_frame) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   FlightStats stats;
@@ -58,6 +59,7 @@ FlightStats GenerateFlight(const SynthConfig& c, const Scene& scene, const std::
     }
     stats.distance_m += (drone.state().position - s.position).norm();
     odo = odometry.Update(drone.state(), dt);
+    if (on_frame) on_frame(n + 1);
   }
   writer.Finish();
   if (preview) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 
 #include "latentslam/synth/scene.h"
 #include "latentslam/synth/synth_config.h"
@@ -19,9 +20,11 @@ struct FlightStats {
 };
 
 // Writes `out` atomically. With a non-empty `preview_dir`, also writes contact_sheet.png and
-// route.png there. `config` must have passed CheckSynthConfig for `scene`.
+// route.png there. `config` must have passed CheckSynthConfig for `scene`. `on_frame`, when set,
+// hears the number of frames written after each one (a progress line).
 FlightStats GenerateFlight(const SynthConfig& config, const Scene& scene,
                            const std::filesystem::path& out,
-                           const std::filesystem::path& preview_dir = {});
+                           const std::filesystem::path& preview_dir = {},
+                           const std::function<void(int frames_done)>& on_frame = {});
 
 }  // namespace lslam::synth

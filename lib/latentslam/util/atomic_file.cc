@@ -1,11 +1,15 @@
 #include "latentslam/util/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <cerrno>
+#include <climits>
 #include <cstring>
+#include <regex>
 #include <stdexcept>
 
 namespace lslam {
@@ -14,6 +18,40 @@ namespace {
 std::runtime_error IoError(const std::filesystem::path& path, const char* what) {
   return std::runtime_error(path.string() + ": " + what + ": " + std::strerror(errno));
 }
+
+// The open temporaries, in fixed slots a signal handler can read: a slot is claimed (1), filled,
+// then published (2); the handler unlinks published slots only. More temporaries than slots at
+// once are still written, only not listed (a run has three or four open at a time).
+struct TemporarySlot {
+  std::atomic<int> state{0};
+  char path[PATH_MAX];
+};
+std::array<TemporarySlot, 32> g_temporaries;
+
+// Lists `path` as an open temporary; returns its slot, -1 when none is free or the path is long.
+int ListTemporary(const std::filesystem::path& path) {
+  const std::string& p = path.native();
+  if (p.size() >= PATH_MAX) return -1;
+  for (size_t i = 0; i < g_temporaries.size(); ++i) {
+    int free = 0;
+    if (g_temporaries[i].state.compare_exchange_strong(free, 1)) {
+      std::memcpy(g_temporaries[i].path, p.c_str(), p.size() + 1);
+      g_temporaries[i].state.store(2);
+      return int(i);
+    }
+  }
+  return -1;
+}
+
+void UnlistTemporary(int slot) {
+  if (slot >= 0) g_temporaries[size_t(slot)].state.store(0);
+}
+
+// Unlists a slot at the end of a scope (its temporary was renamed into place or removed).
+struct Unlist {
+  int slot;
+  ~Unlist() { UnlistTemporary(slot); }
+};
 
 void SyncFile(const std::filesystem::path& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
@@ -47,10 +85,32 @@ void CommitFile(const std::filesystem::path& from, const std::filesystem::path& 
   }
 }
 
+void RemoveTemporariesNow() {
+  for (TemporarySlot& slot : g_temporaries) {
+    if (slot.state.load() == 2) ::unlink(slot.path);
+  }
+}
+
+int RemoveStaleTemporaries(const std::filesystem::path& dir) {
+  static const std::regex kTemporary(R"(.*\.tmp-([0-9]{1,9})-[0-9]+)");
+  std::error_code ec;
+  int removed = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    std::smatch m;
+    const std::string name = entry.path().filename().string();
+    if (!std::regex_match(name, m, kTemporary)) continue;
+    const long pid = std::stol(m[1].str());
+    if (pid == ::getpid() || (::kill(pid_t(pid), 0) == 0 || errno == EPERM)) continue;  // its writer runs
+    removed += std::filesystem::remove(entry.path(), ec) ? 1 : 0;
+  }
+  return removed;
+}
+
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view contents) {
   const std::filesystem::path tmp = TemporaryPathFor(path);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw IoError(path, "cannot create");
+  const Unlist listed{ListTemporary(tmp)};
   size_t written = 0;
   while (written < contents.size()) {
     const ssize_t n = ::write(fd, contents.data() + written, contents.size() - written);
@@ -74,6 +134,7 @@ void WriteFileAtomically(const std::filesystem::path& path, std::string_view con
 StreamedFile::StreamedFile(const std::filesystem::path& path) : path_(path), tmp_(TemporaryPathFor(path)) {
   file_ = std::fopen(tmp_.c_str(), "w");
   if (file_ == nullptr) throw std::runtime_error(tmp_.string() + ": cannot create");
+  slot_ = ListTemporary(tmp_);
 }
 
 StreamedFile::~StreamedFile() {
@@ -81,11 +142,13 @@ StreamedFile::~StreamedFile() {
   std::fclose(file_);
   std::error_code ec;
   std::filesystem::remove(tmp_, ec);
+  UnlistTemporary(slot_);
 }
 
 void StreamedFile::Commit() {
   std::fclose(file_);
   file_ = nullptr;
+  const Unlist listed{slot_};
   CommitFile(tmp_, path_);
 }
 

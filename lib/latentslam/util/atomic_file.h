@@ -20,6 +20,15 @@ std::filesystem::path TemporaryPathFor(const std::filesystem::path& path);
 // Renames `from` onto `to` atomically, after flushing `from` to disk.
 void CommitFile(const std::filesystem::path& from, const std::filesystem::path& to);
 
+// Every temporary this process has open (being written, not yet renamed) is listed where a
+// signal handler can reach it: RemoveTemporariesNow() unlinks them all and is async-signal-safe
+// (for a second Ctrl-C that must exit at once and leave nothing half-written).
+void RemoveTemporariesNow();
+
+// Removes the temporaries in `dir` (TemporaryPathFor's names) left by processes that no longer
+// run, e.g. after a kill -9; returns how many. Those of live processes are kept.
+int RemoveStaleTemporaries(const std::filesystem::path& dir);
+
 // A file written as a stream (rows appended during a run) under its temporary name, renamed into
 // place by Commit(). Destroyed without Commit() it removes the temporary: nothing is left.
 class StreamedFile {
@@ -36,6 +45,8 @@ class StreamedFile {
  private:
   std::filesystem::path path_, tmp_;
   std::FILE* file_ = nullptr;
+  int slot_ = -1;   // where RemoveTemporariesNow() finds tmp_
+
 };
 
 }  // namespace lslam

@@ -12,6 +12,7 @@
 
 #include "latentslam/util/atomic_file.h"
 #include "latentslam/util/errors.h"
+#include "latentslam/util/progress.h"
 #include "latentslam/train/checkpoint.h"
 #include "latentslam/train/export.h"
 #include "latentslam/train/free_energy.h"
@@ -26,11 +27,6 @@ using Json = nlohmann::json;
 namespace {
 
 double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
-
-std::string Duration(double s) {
-  const int t = int(std::max(0.0, s));
-  return t >= 3600 ? fmt::format("{}h{:02}m", t / 3600, t / 60 % 60) : fmt::format("{}m{:02}s", t / 60, t % 60);
-}
 
 // metrics.jsonl: appended row by row; on resume, rows after the checkpoint are dropped so the
 // curve continues from where the checkpoint left it.
@@ -266,11 +262,10 @@ class TrainingLoop {
                   {"kl", window_.mean_kl()}, {"nll", window_.mean_nll()}, {"frames_per_s", fps},
                   {"data_wait_ms", 1000.0 * data_wait_s}});
     const double eta = double(total_steps_ - progress_.step) * window_.seconds / window_.count;
-    const int filled = int(30 * progress_.step / total_steps_);
     const std::string line = fmt::format(
-        "step {:>6}/{} [{}{}] epoch {} | F {:.1f} (kl {:.2f}, nll {:.1f}) | {:.0f} frames/s | ETA {}",
-        progress_.step, total_steps_, std::string(size_t(filled), '#'), std::string(size_t(30 - filled), '.'),
-        progress_.epoch + 1, window_.mean_free_energy(), window_.mean_kl(), window_.mean_nll(), fps, Duration(eta));
+        "step {:>6}/{} [{}] epoch {} | F {:.1f} (kl {:.2f}, nll {:.1f}) | {:.0f} frames/s | ETA {}", progress_.step,
+        total_steps_, ProgressBar(double(progress_.step) / double(total_steps_), 30), progress_.epoch + 1,
+        window_.mean_free_energy(), window_.mean_kl(), window_.mean_nll(), fps, FormatDuration(eta));
     std::fprintf(stderr, tty_ ? "\r%s" : "%s\n", line.c_str());
     window_.Reset();
   }
