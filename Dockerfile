@@ -17,6 +17,10 @@ RUN apt-get update -q \
       libopencv-imgcodecs406 libopencv-videoio406 \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /opt/latentslam /opt/latentslam
+# No ROS in the runtime image: lslam-ros needs the ROS 1 libraries, so it stays in the build stage
+# (docs/ros.md: build where ROS is installed).
+RUN rm -f /opt/latentslam/bin/lslam-ros /opt/latentslam/share/latentslam/lslam-ros \
+ && rm -rf /opt/latentslam/share/latentslam/launch /opt/latentslam/share/latentslam/package.xml
 COPY tools/docker-entrypoint.sh /usr/local/bin/docker-entrypoint.sh
 ENV PATH=/opt/latentslam/bin:$PATH
 ENTRYPOINT ["/usr/local/bin/docker-entrypoint.sh"]

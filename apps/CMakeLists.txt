@@ -9,9 +9,29 @@ foreach(name train run synth eval)
   lslam_warnings(lslam-${name})
 endforeach()
 target_link_libraries(lslam-train PRIVATE latentslam_train latentslam_infer)
-target_link_libraries(lslam-run PRIVATE latentslam_infer)
+# The view-cell set-up lslam-run and lslam-ros share.
+add_library(lslam_view_cells_setup STATIC view_cells_setup.cc)
+target_link_libraries(lslam_view_cells_setup PUBLIC lslam_app latentslam_infer)
+lslam_warnings(lslam_view_cells_setup)
+target_link_libraries(lslam-run PRIVATE lslam_view_cells_setup)
 target_link_libraries(lslam-synth PRIVATE latentslam_synth)
 target_link_libraries(lslam-eval PRIVATE latentslam_eval)
 set_target_properties(lslam-train lslam-run lslam-synth lslam-eval PROPERTIES
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS lslam-train lslam-run lslam-synth lslam-eval RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The ROS 1 node, where Debian's ROS packages are installed (ros/CMakeLists.txt).
+if(LSLAM_HAVE_ROS)
+  add_executable(lslam-ros lslam_ros.cc)
+  target_link_libraries(lslam-ros PRIVATE lslam_view_cells_setup latentslam_ros)
+  lslam_warnings(lslam-ros)
+  set_target_properties(lslam-ros PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+  install(TARGETS lslam-ros RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # A ROS package beside the configs, so that roslaunch finds the node and its launch file
+  # (ROS_PACKAGE_PATH=<prefix>/share; docs/ros.md): roslaunch looks for a node's executable inside
+  # its package folder, hence the link there.
+  install(FILES ${PROJECT_SOURCE_DIR}/ros/package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/latentslam)
+  install(FILES ${PROJECT_SOURCE_DIR}/ros/launch/lslam.launch DESTINATION ${CMAKE_INSTALL_DATADIR}/latentslam/launch)
+  install(CODE "file(CREATE_LINK ../../${CMAKE_INSTALL_BINDIR}/lslam-ros
+                \$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/latentslam/lslam-ros SYMBOLIC)")
+endif()

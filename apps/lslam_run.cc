@@ -3,19 +3,17 @@
 #include <spdlog/spdlog.h>
 
 #include "app.h"
+#include "view_cells_setup.h"
 #include "latentslam/util/errors.h"
 #include "latentslam/io/capture_source.h"
 #include "latentslam/io/flight_source.h"
 #include "latentslam/io/image_folder_source.h"
-#include "latentslam/infer/posterior_filter.h"
 #include "latentslam/infer/torch_threads.h"
-#include "latentslam/slam/latent_view_cells.h"
 #include "latentslam/io/map_file.h"
 #include "latentslam/io/map_output.h"
 #include "latentslam/slam/slam_config.h"
 #include "latentslam/slam/frame_loop.h"
 #include "latentslam/slam/slam_runtime.h"
-#include "latentslam/slam/template_view_cells.h"
 #include "latentslam/util/progress.h"
 #include "latentslam/util/stop_signal.h"
 
@@ -65,20 +63,7 @@ int main(int argc, char** argv) {
         : !images.empty()    ? lslam::OpenImageFolderSource(images, odometry_csv)
                              : lslam::OpenCameraSource(camera, crop_rect);
     spdlog::info("source: {}", source->label());
-    std::unique_ptr<lslam::infer::PosteriorFilter> posterior;
-    std::unique_ptr<lslam::ViewCells> cells;
-    if (config.view_cells.kind == "latent") {
-      if (model.empty()) model = lslam::infer::DefaultModelPath();
-      posterior = std::make_unique<lslam::infer::PosteriorFilter>(model);
-      const auto actions = source->action_names();
-      if (!actions.empty()) posterior->CheckActions(int(actions.size()), source->label());
-      else spdlog::warn("the source gives no actions: the posterior gets zero commands");
-      spdlog::info("model: {} ({}x{} input, {}-d latent), {} inference thread(s)", model, posterior->info().image_size,
-                   posterior->info().image_size, posterior->info().latent_size, lslam::infer::TorchThreads());
-      cells = std::make_unique<lslam::LatentViewCells>(config.view_cells.latent, *posterior);
-    } else {
-      cells = std::make_unique<lslam::TemplateViewCells>(config.view_cells.templates);
-    }
+    lslam::app::ViewCellsSetup cells = lslam::app::MakeViewCells(config, model, source->action_names(), source->label());
     const auto saved = load_map.empty() ? std::optional<lslam::MapSnapshot>() : lslam::ReadMapFile(load_map);
     lslam::SaveSchedule save_schedule = lslam::SaveSchedule::Parse(save_every);
     const auto resolved = lslam::config::ToJson(config);
@@ -88,7 +73,7 @@ int main(int argc, char** argv) {
     }
     if (out.empty()) throw lslam::ConfigError("--out: required (the folder for the map)");
 
-    lslam::SlamRuntime runtime(config, std::move(cells));
+    lslam::SlamRuntime runtime(config, std::move(cells.cells));
     if (saved) {
       runtime.Restore(*saved);
       spdlog::info("continuing from {}: {} view cells, {} experiences, {} links", load_map, saved->view_cells(),
@@ -116,7 +101,7 @@ int main(int argc, char** argv) {
     nlohmann::json extra = {{"source", source->label()}, {"view_cells_kind", config.view_cells.kind},
                             {"inference_threads", lslam::infer::TorchThreads()}, {"interrupted", stats.stopped}};
     if (stats.stopped) spdlog::warn("stopped by signal {} after {} frames: writing the outputs", lslam::StopSignal(), stats.frames);
-    if (posterior) extra["model"] = model;
+    if (cells.posterior) extra["model"] = cells.model;
     if (realtime) extra["realtime_overruns"] = stats.overruns;
     lslam::config::WriteResolved(out, resolved);
     const auto s = output.Finish(runtime, extra);

@@ -36,6 +36,7 @@ lslam_test(progress_test spdlog::spdlog)
 lslam_test(png_file_test opencv_imgcodecs)
 lslam_test(map_file_test)
 lslam_test(frame_log_test)
+lslam_test(stamp_sync_test)
 lslam_test(trajectory_file_test)
 lslam_test(dead_reckoning_test)
 foreach(t slam_runtime_test frame_loop_test map_output_test)
@@ -86,3 +87,10 @@ add_test(NAME install_consumer
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
 target_link_libraries(training_plots_test PRIVATE opencv_imgcodecs)
 target_link_libraries(preview_test PRIVATE opencv_imgcodecs)
+
+# The ROS 1 node against a real roscore and a real bag (where ROS is installed).
+if(LSLAM_HAVE_ROS)
+  lslam_test(ros_conversions_test latentslam_ros)
+  lslam_test(ros_node_test lslam_lab_fixture latentslam_ros nlohmann_json::nlohmann_json)
+  add_dependencies(ros_node_test lslam-ros lslam-run)
+endif()

@@ -8,6 +8,7 @@ lslam_layer(slam
   odometry_filter.cc
   pose_cells.cc
   slam_runtime.cc
+  stamp_sync.cc
   template_view_cells.cc
   visual_odometry.cc
 )

@@ -1,0 +1,166 @@
+// lslam-ros: the onboard runtime as a ROS 1 node (docs/ros.md). Wiring only: the library under
+// lslam-run (view cells, frame loop, runtime, outputs) fed by a camera and an odometry topic,
+// paired by stamp (slam/stamp_sync.h); it publishes the experience map as rviz markers, the pose
+// in the map frame with the map -> odom transform, the active view cell and the per-frame latency.
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <spdlog/spdlog.h>
+#include <std_msgs/Float32.h>
+#include <std_msgs/Float32MultiArray.h>
+#include <std_msgs/Int32.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include "app.h"
+#include "view_cells_setup.h"
+#include "latentslam/infer/torch_threads.h"
+#include "latentslam/io/map_file.h"
+#include "latentslam/io/map_output.h"
+#include "latentslam/ros/conversions.h"
+#include "latentslam/ros/map_markers.h"
+#include "latentslam/ros/parameters.h"
+#include "latentslam/slam/frame_loop.h"
+#include "latentslam/slam/slam_runtime.h"
+#include "latentslam/slam/stamp_sync.h"
+#include "latentslam/util/errors.h"
+#include "latentslam/util/stop_signal.h"
+
+int main(int argc, char** argv) {
+  // ROS strips its remappings (name:=value) from argv; Ctrl-C is ours, as in lslam-run.
+  ros::init(argc, argv, "lslam", ros::init_options::NoSigintHandler);
+  CLI::App app{"The latentslam runtime as a ROS 1 node (private parameters: docs/ros.md).", "lslam-ros"};
+  lslam::app::CommonFlags flags;
+  lslam::app::AddCommonFlags(app, flags, 1);
+  return lslam::app::Main(app, argc, argv, flags, [&] {
+    using namespace lslam;
+    ::ros::NodeHandle nh, pnh("~");
+    const ros1::NodeParameters p = ros1::ReadNodeParameters(pnh);
+    std::vector<std::string> sets = flags.sets;
+    sets.insert(sets.end(), p.overrides.begin(), p.overrides.end());
+    if (!p.view_cells.empty()) sets.push_back("view_cells.kind=" + p.view_cells);
+    const auto doc = config::LoadDocument(p.config.empty() ? flags.config : p.config, sets);
+    const auto config = config::Parse<SlamConfig>(doc);
+    infer::SetTorchThreads(flags.threads);
+    const std::vector<std::string> actions;  // commands come as a bare array: not checked by name
+    app::ViewCellsSetup cells = app::MakeViewCells(config, p.model, actions, "ROS topic " + p.image_topic);
+    const auto saved = p.load_map.empty() ? std::optional<MapSnapshot>() : ReadMapFile(p.load_map);
+    const auto resolved = config::ToJson(config);
+    if (flags.check) {
+      app::PrintConfig(resolved.dump(2));
+      return kExitOk;
+    }
+    SlamRuntime runtime(config, std::move(cells.cells));
+    if (saved) runtime.Restore(*saved);
+    InstallStopHandlers();
+    std::optional<MapOutput> output;
+    if (!p.out.empty()) output.emplace(p.out, resolved);
+    FrameLoop loop(runtime, config.visual_odometry);
+    StampSync sync({p.sync_tolerance_s, 0.5});
+
+    auto markers = pnh.advertise<visualization_msgs::MarkerArray>("map_markers", 1, true);
+    auto pose = pnh.advertise<geometry_msgs::PoseStamped>("pose", 10);
+    auto view_cell = pnh.advertise<std_msgs::Int32>("view_cell", 10);
+    auto latency = pnh.advertise<std_msgs::Float32>("latency_ms", 10);
+    auto tf = nh.advertise<tf2_msgs::TFMessage>("/tf", 10);
+    int64_t frames = 0, bad_images = 0;
+    std::vector<float> command;
+    double last_markers = -1e300;
+    const auto publish_markers = [&](const ::ros::Time& stamp) {
+      markers.publish(ros1::MapMarkers(runtime.experience_map(), p.map_frame, stamp));
+    };
+    const auto map = [&](std::vector<Frame> ready) {
+      for (Frame& f : ready) {
+        f.index = frames++;
+        const FrameResult r = loop.Process(f);
+        if (output) output->Add({f.index, f.timestamp, f.odometry, std::nullopt}, r);
+        std_msgs::Header h;
+        h.stamp.fromSec(f.timestamp);
+        h.frame_id = p.map_frame;
+        pose.publish(ros1::MapPose(r.map_pose, (*f.odometry)[2], h));
+        tf2_msgs::TFMessage t;
+        t.transforms.push_back(ros1::MapToOdom(r.map_pose, *f.odometry, h, p.odom_frame));
+        tf.publish(t);
+        std_msgs::Int32 cell;
+        cell.data = r.view.cell;
+        view_cell.publish(cell);
+        std_msgs::Float32 ms;
+        ms.data = float(r.ms_total);
+        latency.publish(ms);
+        if (f.timestamp - last_markers >= p.markers_period_s) {
+          publish_markers(h.stamp);
+          last_markers = f.timestamp;
+        }
+      }
+    };
+    const auto on_image = [&](const std_msgs::Header& header, const std::function<cv::Mat()>& decode) {
+      Frame f;
+      f.timestamp = header.stamp.toSec();
+      try {
+        f.rgb = decode();
+      } catch (const DataError& e) {
+        ++bad_images;
+        spdlog::warn("dropped an image: {}", e.what());
+        return;
+      }
+      f.action = command;
+      if (!sync.AddImage(std::move(f))) spdlog::debug("dropped a stale image stamped {:.3f}", header.stamp.toSec());
+      map(sync.Ready());
+    };
+    ::ros::Subscriber image;
+    if (p.compressed) {
+      image = nh.subscribe<sensor_msgs::CompressedImage>(p.image_topic, 100, [&](const sensor_msgs::CompressedImageConstPtr& m) {
+        on_image(m->header, [&] { return ros1::CompressedToRgb(*m, p.image_topic); });
+      });
+    } else {
+      image = nh.subscribe<sensor_msgs::Image>(p.image_topic, 100, [&](const sensor_msgs::ImageConstPtr& m) {
+        on_image(m->header, [&] { return ros1::ImageToRgb(*m, p.image_topic); });
+      });
+    }
+    auto odometry = nh.subscribe<nav_msgs::Odometry>(p.odom_topic, 100, [&](const nav_msgs::OdometryConstPtr& m) {
+      if (!sync.AddOdometry(m->header.stamp.toSec(), ros1::OdometryPose(*m))) {
+        spdlog::debug("dropped stale odometry stamped {:.3f}", m->header.stamp.toSec());
+      }
+      map(sync.Ready());
+    });
+    ::ros::Subscriber commands;
+    if (!p.commands_topic.empty()) {
+      commands = nh.subscribe<std_msgs::Float32MultiArray>(p.commands_topic, 10, [&](const std_msgs::Float32MultiArrayConstPtr& m) {
+        command.assign(m->data.begin(), m->data.end());
+      });
+    }
+    auto save = pnh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+        "save_map", [&](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+          if (!output) {
+            res.message = "no ~out folder to save into";
+            return true;
+          }
+          output->SaveMap(runtime);
+          publish_markers(::ros::Time::now());
+          res.success = true;
+          res.message = p.out + "/map.json: " + std::to_string(runtime.experience_map().experiences().size()) + " experiences";
+          return true;
+        });
+    spdlog::info("listening: images on {}{}, odometry on {}; publishing {}/map_markers, {}/pose", p.image_topic,
+                 p.compressed ? " (compressed)" : "", p.odom_topic, pnh.getNamespace(), pnh.getNamespace());
+    while (::ros::ok() && !StopRequested()) ::ros::getGlobalCallbackQueue()->callAvailable(::ros::WallDuration(0.05));
+
+    map(sync.Flush());
+    publish_markers(::ros::Time::now());
+    const StampSyncStats& s = sync.stats();
+    spdlog::info("{} frames mapped; {} images, {} stale, {} without odometry within {} s, {} undecodable; {} stale odometry",
+                 frames, s.images, s.stale_images, s.unpaired, p.sync_tolerance_s, bad_images, s.stale_odometry);
+    if (output) {
+      const nlohmann::json extra = {{"source", "ROS " + p.image_topic + " + " + p.odom_topic},
+                                    {"view_cells_kind", config.view_cells.kind},
+                                    {"interrupted", StopRequested()},
+                                    {"sync", {{"images", s.images}, {"stale_images", s.stale_images},
+                                              {"unpaired_images", s.unpaired}, {"undecodable_images", bad_images},
+                                              {"stale_odometry", s.stale_odometry}}}};
+      config::WriteResolved(p.out, resolved);
+      output->Finish(runtime, extra);
+      spdlog::info("outputs in {}", p.out);
+    }
+    ::ros::shutdown();
+    return kExitOk;
+  });
+}

@@ -1,0 +1,28 @@
+#include "view_cells_setup.h"
+
+#include <spdlog/spdlog.h>
+
+#include "latentslam/infer/torch_threads.h"
+#include "latentslam/slam/latent_view_cells.h"
+#include "latentslam/slam/template_view_cells.h"
+
+namespace lslam::app {
+
+ViewCellsSetup MakeViewCells(const SlamConfig& config, const std::string& model,
+                             const std::vector<std::string>& action_names, const std::string& source) {
+  ViewCellsSetup s;
+  if (config.view_cells.kind != "latent") {
+    s.cells = std::make_unique<TemplateViewCells>(config.view_cells.templates);
+    return s;
+  }
+  s.model = model.empty() ? infer::DefaultModelPath() : model;
+  s.posterior = std::make_unique<infer::PosteriorFilter>(s.model);
+  if (!action_names.empty()) s.posterior->CheckActions(int(action_names.size()), source);
+  else spdlog::warn("the source gives no actions: the posterior gets zero commands");
+  spdlog::info("model: {} ({}x{} input, {}-d latent), {} inference thread(s)", s.model, s.posterior->info().image_size,
+               s.posterior->info().image_size, s.posterior->info().latent_size, infer::TorchThreads());
+  s.cells = std::make_unique<LatentViewCells>(config.view_cells.latent, *s.posterior);
+  return s;
+}
+
+}  // namespace lslam::app

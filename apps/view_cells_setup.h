@@ -1,0 +1,26 @@
+// The view cells a run asks for, shared by lslam-run and lslam-ros: latent cells over the
+// TorchScript posterior (the shipped model unless one is given), checked against the source's
+// commands, or RatSLAM's pixel templates. Wiring only.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "latentslam/infer/posterior_filter.h"
+#include "latentslam/slam/slam_config.h"
+#include "latentslam/slam/view_cells.h"
+
+namespace lslam::app {
+
+struct ViewCellsSetup {
+  std::string model;                                 // the model used ("" for templates)
+  std::unique_ptr<infer::PosteriorFilter> posterior; // the latent cells' descriptor provider
+  std::unique_ptr<ViewCells> cells;
+};
+
+// `action_names` and `source` are the source's (empty names: it gives no commands).
+ViewCellsSetup MakeViewCells(const SlamConfig& config, const std::string& model,
+                             const std::vector<std::string>& action_names, const std::string& source);
+
+}  // namespace lslam::app

@@ -1,0 +1,64 @@
+#include "latentslam/ros/parameters.h"
+
+#include <map>
+#include <sstream>
+
+#include <xmlrpcpp/XmlRpcValue.h>
+
+#include "latentslam/util/errors.h"
+
+namespace lslam::ros1 {
+namespace {
+
+// A parameter value as config text (JSON literals).
+std::string Text(XmlRpc::XmlRpcValue& v, const std::string& name) {
+  std::ostringstream s;
+  switch (v.getType()) {
+    case XmlRpc::XmlRpcValue::TypeBoolean: return bool(v) ? "true" : "false";
+    case XmlRpc::XmlRpcValue::TypeInt: return std::to_string(int(v));
+    case XmlRpc::XmlRpcValue::TypeDouble: s.precision(17); s << double(v); return s.str();
+    case XmlRpc::XmlRpcValue::TypeString: return std::string(v);
+    default: throw ConfigError("ROS parameter " + name + ": only booleans, numbers and strings override the config");
+  }
+}
+
+}  // namespace
+
+NodeParameters ReadNodeParameters(const ::ros::NodeHandle& pnh) {
+  NodeParameters p;
+  const std::map<std::string, std::string*> strings = {
+      {"config", &p.config},           {"model", &p.model},           {"view_cells", &p.view_cells},
+      {"out", &p.out},                 {"load_map", &p.load_map},     {"image_topic", &p.image_topic},
+      {"odom_topic", &p.odom_topic},   {"commands_topic", &p.commands_topic},
+      {"map_frame", &p.map_frame},     {"odom_frame", &p.odom_frame}};
+  const std::map<std::string, double*> numbers = {{"sync_tolerance", &p.sync_tolerance_s},
+                                                  {"markers_period", &p.markers_period_s}};
+  const std::string prefix = pnh.getNamespace() + "/";
+  std::vector<std::string> names;
+  pnh.getParamNames(names);
+  for (const std::string& full : names) {
+    if (full.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string name = full.substr(prefix.size());
+    XmlRpc::XmlRpcValue v;
+    pnh.getParam(name, v);
+    const auto wrong = [&](const char* type) { return ConfigError("ROS parameter " + full + ": must be " + type); };
+    if (const auto s = strings.find(name); s != strings.end()) {
+      if (v.getType() != XmlRpc::XmlRpcValue::TypeString) throw wrong("a string");
+      *s->second = std::string(v);
+    } else if (const auto n = numbers.find(name); n != numbers.end()) {
+      if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble) *n->second = double(v);
+      else if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) *n->second = int(v);
+      else throw wrong("a number");
+    } else if (name == "compressed") {
+      if (v.getType() != XmlRpc::XmlRpcValue::TypeBoolean) throw wrong("true or false");
+      p.compressed = bool(v);
+    } else {
+      std::string key = name;
+      for (char& c : key) c = c == '/' ? '.' : c;
+      p.overrides.push_back(key + "=" + Text(v, full));
+    }
+  }
+  return p;
+}
+
+}  // namespace lslam::ros1
