@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
                "lslam-run"};
   lslam::app::CommonFlags flags;
   lslam::app::AddCommonFlags(app, flags, 1);  // onboard: one inference thread by default
-  std::string model, flight_path, video, crop, images, odometry_csv, out, view_cells, load_map, save_every;
+  std::string model, flight_path, video, crop, images, odometry_csv, out, view_cells, load_map, save_every = "30s";
   int camera = -1;
   long long max_frames = 0, first_frame = 0;
   bool realtime = false;
@@ -46,7 +46,8 @@ int main(int argc, char** argv) {
   app.add_option("--first-frame", first_frame, "skip the source's frames before this one")->check(CLI::NonNegativeNumber);
   app.add_option("--load-map", load_map, "continue from a saved map.json (relocalising in it)")->check(CLI::ExistingFile);
   app.add_option("--save-every", save_every, "also save map.json while running, every N frames (100) or seconds "
-                 "(30s): a killed run loses at most that much");
+                 "(30s), 0 never: a killed run loses at most that much")
+      ->capture_default_str();
 
   return lslam::app::Main(app, argc, argv, flags, [&] {
     std::vector<std::string> sets = flags.sets;

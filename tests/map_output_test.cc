@@ -75,7 +75,9 @@ TEST(SaveScheduleTest, ParsesFramesOrSecondsAndRefusesTheRest) {
   EXPECT_EQ(SaveSchedule::Parse("100").frames, 100);
   EXPECT_EQ(SaveSchedule::Parse("30s").seconds, 30.0);
   EXPECT_EQ(SaveSchedule::Parse("").frames, 0);
-  for (const char* bad : {"x", "0", "-5", "1.5", "s", "10m", "1e99"}) {
+  EXPECT_EQ(SaveSchedule::Parse("0").frames, 0);
+  EXPECT_EQ(SaveSchedule::Parse("0").seconds, 0.0);
+  for (const char* bad : {"x", "-5", "1.5", "s", "10m", "1e99", "0.5"}) {
     const std::string msg = testing::ErrorOf<ConfigError>([&] { SaveSchedule::Parse(bad); });
     EXPECT_NE(msg.find("--save-every: '" + std::string(bad) + "'"), std::string::npos) << msg;
   }

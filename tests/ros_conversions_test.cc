@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "flight_fixtures.h"
 #include "latentslam/util/errors.h"
 
@@ -33,6 +35,16 @@ TEST(RosConversionsTest, ImagesBecomeRgbWhateverTheirEncoding) {
   const cv::Vec3b mono = ImageToRgb(Image2x1("mono8", 1), "/cam").at<cv::Vec3b>(0, 0);
   EXPECT_EQ(mono, cv::Vec3b(10, 10, 10));
   EXPECT_EQ(ImageToRgb(Image2x1("rgb8", 3), "/cam").size(), cv::Size(2, 1));
+}
+
+TEST(RosConversionsTest, CompressedImagesDecodeToRgb) {
+  cv::Mat bgr(1, 2, CV_8UC3, cv::Scalar(30, 20, 10));   // blue 30, green 20, red 10
+  sensor_msgs::CompressedImage m;
+  m.format = "png";
+  cv::imencode(".png", bgr, m.data);
+  const cv::Mat rgb = CompressedToRgb(m, "/cam/compressed");
+  ASSERT_EQ(rgb.size(), cv::Size(2, 1));
+  EXPECT_EQ(rgb.at<cv::Vec3b>(0, 1), cv::Vec3b(10, 20, 30));
 }
 
 TEST(RosConversionsTest, BadImagesNameTheTopicAndTheProblem) {

@@ -69,7 +69,7 @@ void MapOutput::Add(const FrameRecord& f, const FrameResult& r) {
 
 SaveSchedule SaveSchedule::Parse(const std::string& text) {
   SaveSchedule s;
-  if (text.empty()) return s;
+  if (text.empty() || text == "0" || text == "0s") return s;
   const bool in_seconds = text.back() == 's';
   const std::string number = in_seconds ? text.substr(0, text.size() - 1) : text;
   size_t used = 0;

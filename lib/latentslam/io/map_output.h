@@ -32,7 +32,7 @@ struct FrameRecord {
 struct SaveSchedule {
   int64_t frames = 0;
   double seconds = 0;
-  // "N" (frames) or "Ns" (seconds); "" never saves. Throws ConfigError naming --save-every.
+  // "N" (frames) or "Ns" (seconds); "0", "0s" or "" never saves. Throws ConfigError naming --save-every.
   static SaveSchedule Parse(const std::string& text);
   // Whether a save is due after `frames_done` frames at `now_s` (seconds on a steady clock);
   // when it is, the next one is counted from here.
