@@ -23,6 +23,7 @@
 #include "latentslam/slam/slam_runtime.h"
 #include "latentslam/slam/stamp_sync.h"
 #include "latentslam/util/errors.h"
+#include "latentslam/util/progress.h"
 #include "latentslam/util/stop_signal.h"
 
 int main(int argc, char** argv) {
@@ -44,6 +45,7 @@ int main(int argc, char** argv) {
     const std::vector<std::string> actions;  // commands come as a bare array: not checked by name
     app::ViewCellsSetup cells = app::MakeViewCells(config, p.model, actions, "ROS topic " + p.image_topic);
     const auto saved = p.load_map.empty() ? std::optional<MapSnapshot>() : ReadMapFile(p.load_map);
+    SaveSchedule save_schedule = SaveSchedule::Parse(p.save_every);
     const auto resolved = config::ToJson(config);
     if (flags.check) {
       app::PrintConfig(resolved.dump(2));
@@ -72,7 +74,10 @@ int main(int argc, char** argv) {
       for (Frame& f : ready) {
         f.index = frames++;
         const FrameResult r = loop.Process(f);
-        if (output) output->Add({f.index, f.timestamp, f.odometry, std::nullopt}, r);
+        if (output) {
+          output->Add({f.index, f.timestamp, f.odometry, std::nullopt}, r);
+          if (save_schedule.Due(frames, SteadySeconds())) output->SaveMap(runtime);
+        }
         std_msgs::Header h;
         h.stamp.fromSec(f.timestamp);
         h.frame_id = p.map_frame;

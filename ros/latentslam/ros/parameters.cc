@@ -28,7 +28,8 @@ NodeParameters ReadNodeParameters(const ::ros::NodeHandle& pnh) {
   NodeParameters p;
   const std::map<std::string, std::string*> strings = {
       {"config", &p.config},           {"model", &p.model},           {"view_cells", &p.view_cells},
-      {"out", &p.out},                 {"load_map", &p.load_map},     {"image_topic", &p.image_topic},
+      {"out", &p.out},                 {"load_map", &p.load_map},     {"save_every", &p.save_every},
+      {"image_topic", &p.image_topic},
       {"odom_topic", &p.odom_topic},   {"commands_topic", &p.commands_topic},
       {"map_frame", &p.map_frame},     {"odom_frame", &p.odom_frame}};
   const std::map<std::string, double*> numbers = {{"sync_tolerance", &p.sync_tolerance_s},

@@ -17,6 +17,7 @@ struct NodeParameters {
   std::string view_cells;             // ~view_cells: latent or template ("" for the config's)
   std::string out;                    // ~out: folder for the outputs written at shutdown ("" none)
   std::string load_map;               // ~load_map: continue from this map.json
+  std::string save_every = "30s";     // ~save_every: also save map.json while running, as lslam-run
   std::string image_topic = "camera/image_raw";
   bool compressed = false;            // ~compressed: image_topic carries sensor_msgs/CompressedImage
   std::string odom_topic = "/mavros/local_position/odom";
