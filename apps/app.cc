@@ -21,7 +21,7 @@ void AddCommonFlags(CLI::App& app, CommonFlags& flags, int default_threads) {
                  default_threads == 0 ? "compute threads (default: every core)"
                                       : "compute threads")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 1024));
   app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error, off")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
@@ -59,6 +59,8 @@ int Main(CLI::App& app, int argc, char** argv, const CommonFlags& flags,
     return fail(kExitBadData, e.what());
   } catch (const std::exception& e) {
     return fail(kExitFailure, e.what());
+  } catch (...) {  // a library's own exception type (HDF5's is not a std::exception)
+    return fail(kExitFailure, "an unexpected error that is not a std::exception");
   }
 }
 

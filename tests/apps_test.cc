@@ -33,6 +33,10 @@ TEST_P(AppsTest, UsageAndConfigErrorsExit2) {
   }
   auto r = testing::RunCommand(app + " --no-such-flag");
   EXPECT_EQ(r.status, 2) << r.output;
+  // No 100,000-thread pool: the thread count has a range, checked before anything runs.
+  r = testing::RunCommand(app + " --check --threads 100000");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--threads"), std::string::npos) << r.output;
   r = testing::RunCommand(app + " --check --set no.such.key=1");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("error: --set no.such.key=1: no: unknown key"), std::string::npos) << r.output;
@@ -69,6 +73,27 @@ TEST(AppsTest, BadFlightExits3WithOneLine) {
         << r.output;
     EXPECT_EQ(r.output.find("HDF5-DIAG"), std::string::npos) << "HDF5 error stack leaked:\n" << r.output;
   }
+}
+
+// Issue 12's reproduction: one flipped byte in the format attribute of a tiny synthetic flight
+// made HDF5 throw an H5::Exception (not a std::exception) and the app abort. It is one line
+// naming the file now, exit 3, and nothing written.
+TEST(AppsTest, DamagedHdf5MetadataExits3NamingTheFile) {
+  const fs::path dir = testing::TestDir("apps-flipped-byte");
+  const fs::path f = dir / "f.h5";
+  auto r = testing::RunCommand(App("synth") + " --log-level warn --preset tiny --set frames=40 --seed 12 --out " + f.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::fstream file(f, std::ios::in | std::ios::out | std::ios::binary);
+  file.seekg(887);
+  const char byte = char(file.get() ^ 0x04);
+  file.seekp(887);
+  file.put(byte);
+  file.close();
+  r = testing::RunCommand(App("run") + " --view-cells template --flight " + f.string() + " --out " + (dir / "run").string());
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("error: " + f.string() + ": "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("terminate called"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "run"));
 }
 
 TEST(AppsTest, CheckPrintsResolvedConfigAndWritesNothing) {

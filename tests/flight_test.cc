@@ -305,6 +305,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"groundtruth_3_columns",
                 [](auto& p) { testing::ReplaceDataset(p, "/groundtruth/pose", kF32, {6, 3}, Ramp(18)); },
                 {"/groundtruth/pose", "expected at least 4 columns"}},
+        BadCase{"rgb_oversize",  // declared only: the file stays small, reading it would take 48 GB
+                [](auto& p) { testing::ReplaceDataset(p, "/camera/rgb", (long long)H5T_STD_U8LE, {6, 20000, 20000, 3}, {}); },
+                {"/camera/rgb", "image size [6, 20000, 20000, 3]", "over the 4096 pixels per side"}},
+        BadCase{"rgb_too_many_frames",
+                [](auto& p) { testing::ReplaceDataset(p, "/camera/rgb", (long long)H5T_STD_U8LE, {20000000, 4, 5, 3}, {}); },
+                {"/camera/rgb", "20000000 frames is over the 10000000"}},
         BadCase{"wrong_format",
                 [](auto& p) { testing::SetStringAttribute(p, "/", "format", {"something-else"}); },
                 {"attribute /format", "expected \"lslam-flight\""}},

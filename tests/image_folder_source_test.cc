@@ -174,6 +174,13 @@ TEST(ImageFolderSourceTest, BadImageFoldersAreDataErrors) {
   WriteText(broken / "img1.png", "garbage");
   ExpectOneLineWith(ErrorOf<DataError>([&] { OpenImageFolderSource(broken.string(), ""); }),
                     {(broken / "img1.png").string(), "cannot be decoded"});
+
+  // One broken midway is an error when it is reached, not a repeat of the frame before.
+  const fs::path midway = MakeImageFolder("frame-source-broken-midway", 3);
+  WriteText(midway / "img2.png", "garbage");
+  auto s = OpenImageFolderSource(midway.string(), "");
+  ASSERT_TRUE(s->Next(frame));
+  ExpectOneLineWith(ErrorOf<DataError>([&] { s->Next(frame); }), {(midway / "img2.png").string(), "cannot be decoded"});
 }
 }  // namespace
 }  // namespace lslam

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "flight_fixtures.h"
+#include "latentslam/util/errors.h"
 #include "latentslam/util/random.h"
 
 namespace lslam {
@@ -15,6 +17,7 @@ class FixedProvider : public DescriptorProvider {
   explicit FixedProvider(int n) : d(size_t(n)) {}
   int size() const override { return int(d.size()); }
   const float* Encode(const FrameView&) override { return d.data(); }
+  std::string name() const override { return "model.pt"; }
   std::vector<float> d;
 };
 
@@ -47,6 +50,20 @@ TEST(LatentViewCellsTest, CosineMatchingMakesAndReusesCells) {
   EXPECT_TRUE(cells.Observe({}).created);
   EXPECT_EQ(cells.size(), 3);
   EXPECT_FLOAT_EQ(cells.descriptor(1)[1], 1.0f);  // stored unit length
+}
+
+// A model that outputs NaN or Inf would make every frame a new cell: refused, naming the model.
+TEST(LatentViewCellsTest, NonFiniteDescriptorsAreRefused) {
+  FixedProvider p(3);
+  LatentViewCells cells(Options(0.1), p);
+  p.d = {1, 0, 0};
+  cells.Observe({});
+  for (const float bad : {std::nanf(""), INFINITY}) {
+    p.d = {1, bad, 0};
+    const std::string msg = testing::ErrorOf<DataError>([&] { cells.Observe({}); });
+    testing::ExpectOneLineWith(msg, {"model.pt", "frame 1", "NaN or Inf"});
+  }
+  EXPECT_EQ(cells.size(), 1) << "no cell made of it";
 }
 
 // With many cells the matrix-vector match finds exactly the brute-force nearest cell.

@@ -1,7 +1,7 @@
 // Safe stops of a real lslam-run process (util/stop_signal.h, issue 15): real signals sent by a
 // shell to the running binary, and the files checked afterwards. The run maps the two-lap tiny
-// lab flight at its real frame rate (--realtime, 10 frames/s: a minute), so a signal after a
-// second or two lands mid-run.
+// lab flight at its real frame rate (--realtime, 10 frames/s: a minute), so a signal a second
+// after it starts mapping lands mid-run.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -30,6 +30,12 @@ testing::CommandResult RunAndSignal(const std::string& run, const std::string& t
   return testing::RunCommand("bash -c '" + run + " & p=$!; " + then + "; wait $p'");
 }
 
+// Shell: wait (up to 60 s) until the run in `out` is mapping, i.e. its streamed files exist (its
+// signal handlers are installed by then; a background job ignores SIGINT until they are).
+std::string WhenMapping(const fs::path& out) {
+  return "for i in $(seq 600); do ls " + out.string() + "/*.tmp-* >/dev/null 2>&1 && break; sleep 0.1; done";
+}
+
 std::vector<std::string> Temporaries(const fs::path& dir) {
   std::vector<std::string> t;
   for (const auto& e : fs::directory_iterator(dir)) {
@@ -56,7 +62,8 @@ int Rows(const fs::path& p) {
 TEST(SafeStopTest, FirstSignalFinishesTheFrameAndWritesEveryOutput) {
   for (const char* sig : {"INT", "TERM"}) {
     const fs::path out = testing::TestDir(std::string("safe-stop-") + sig);
-    const auto r = RunAndSignal(RunCommandLine() + " --realtime --out " + out.string(), std::string("sleep 1.5; kill -") + sig + " $p");
+    const auto r = RunAndSignal(RunCommandLine() + " --realtime --out " + out.string(),
+                                WhenMapping(out) + "; sleep 1; kill -" + sig + " $p");
     ASSERT_EQ(r.status, 0) << sig << ": " << r.output;
     for (const char* f : {"map.json", "trajectory.csv", "frames.jsonl", "summary.json", "map.png", "config.json"}) {
       EXPECT_TRUE(fs::exists(out / f)) << sig << ": " << f;
@@ -78,7 +85,8 @@ TEST(SafeStopTest, FirstSignalFinishesTheFrameAndWritesEveryOutput) {
 TEST(SafeStopTest, SecondSignalExitsAtOnceLeavingNoPartialFile) {
   const fs::path out = testing::TestDir("safe-stop-twice");
   // Two different signals: a second SIGINT could merge with a first one not yet handled.
-  const auto r = RunAndSignal(RunCommandLine() + " --realtime --out " + out.string(), "sleep 1.5; kill -INT $p; kill -TERM $p");
+  const auto r = RunAndSignal(RunCommandLine() + " --realtime --out " + out.string(),
+                              WhenMapping(out) + "; sleep 1; kill -INT $p; kill -TERM $p");
   // 128 + whichever of the two was handled second.
   EXPECT_TRUE(r.status == 128 + 2 || r.status == 128 + 15) << r.status << ": " << r.output;
   EXPECT_TRUE(Temporaries(out).empty()) << Join(Temporaries(out));
@@ -94,7 +102,9 @@ TEST(SafeStopTest, SecondSignalExitsAtOnceLeavingNoPartialFile) {
 // folder clears the dead run's temporaries, and --load-map continues from the saved map.
 TEST(SafeStopTest, KillNineKeepsTheLastSavedMapToContinueFrom) {
   const fs::path out = testing::TestDir("safe-stop-kill9");
-  const auto killed = RunAndSignal(RunCommandLine() + " --realtime --save-every 5 --out " + out.string(), "sleep 2; kill -9 $p");
+  const auto killed = RunAndSignal(RunCommandLine() + " --realtime --save-every 5 --out " + out.string(),
+                                   "for i in $(seq 600); do [ -f " + (out / "map.json").string() +
+                                       " ] && break; sleep 0.1; done; sleep 1; kill -9 $p");
   EXPECT_EQ(killed.status, 128 + 9) << killed.output;
   ASSERT_TRUE(fs::exists(out / "map.json"));
   EXPECT_FALSE(Temporaries(out).empty()) << "the killed run's streamed files";

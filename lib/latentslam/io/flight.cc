@@ -190,7 +190,7 @@ std::vector<std::string> ReadNames(const fs::path& file, const H5::DataSet& ds, 
   }
   try {
     return ReadStrings(ds.openAttribute(attr_name));
-  } catch (const std::exception&) {
+  } catch (...) {  // std::exception or H5::Exception
     Fail(file, std::string(where) + " attribute '" + attr_name + "'",
          "expected an array of strings");
   }
@@ -263,7 +263,9 @@ struct FlightReader::Impl {
   FlightTracks tracks;
 };
 
-FlightReader::FlightReader(const fs::path& path) : impl_(std::make_unique<Impl>()) {
+// A function-try-block: whatever HDF5 call trips on damaged metadata (H5::Exception is not a
+// std::exception) becomes the same one-line DataError as the checks below.
+FlightReader::FlightReader(const fs::path& path) try : impl_(std::make_unique<Impl>()) {
   SilenceHdf5();
   Impl& d = *impl_;
   d.path = path;
@@ -287,7 +289,7 @@ FlightReader::FlightReader(const fs::path& path) : impl_(std::make_unique<Impl>(
   std::vector<std::string> format;
   try {
     format = ReadStrings(root.openAttribute("format"));
-  } catch (const std::exception&) {
+  } catch (...) {  // std::exception or H5::Exception
     Fail(path, "attribute /format", "expected a string");
   }
   if (format.size() != 1 || format[0] != kFlightFormatName) {
@@ -316,6 +318,12 @@ FlightReader::FlightReader(const fs::path& path) : impl_(std::make_unique<Impl>(
   if (dims[3] != 3) Fail(path, kRgb, "expected 3 colour channels, got shape " + Shape(dims));
   if (dims[0] == 0) Fail(path, kRgb, "zero frames");
   if (dims[1] == 0 || dims[2] == 0) Fail(path, kRgb, "empty image size " + Shape(dims));
+  if (dims[1] > kMaxFrameSide || dims[2] > kMaxFrameSide) {
+    Fail(path, kRgb, "image size " + Shape(dims) + " is over the " + std::to_string(kMaxFrameSide) + " pixels per side a flight may have");
+  }
+  if (dims[0] > kMaxFrames) {
+    Fail(path, kRgb, std::to_string(dims[0]) + " frames is over the " + std::to_string(kMaxFrames) + " a flight may have");
+  }
   d.frames = dims[0];
   d.height = static_cast<int>(dims[1]);
   d.width = static_cast<int>(dims[2]);
@@ -379,6 +387,8 @@ FlightReader::FlightReader(const fs::path& path) : impl_(std::make_unique<Impl>(
       }
     }
   }
+} catch (const H5::Exception& e) {
+  Fail(path, "", "damaged HDF5 metadata (" + std::string(e.getCDetailMsg()) + ")");
 }
 
 FlightReader::~FlightReader() = default;

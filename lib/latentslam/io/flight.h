@@ -14,6 +14,10 @@ namespace lslam {
 
 inline constexpr const char* kFlightFormatName = "lslam-flight";
 inline constexpr int kFlightFormatVersion = 1;
+// Bounds checked on open, before anything is allocated for the frames: a side of at most 4096
+// pixels and at most 10 million frames (about 12 days at 10 frames/s).
+inline constexpr unsigned long long kMaxFrameSide = 4096;
+inline constexpr unsigned long long kMaxFrames = 10'000'000;
 
 using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 

@@ -141,6 +141,9 @@ class ImageFolderSource final : public FrameSource {
   void Decode(size_t i) {
     ReadBytes(files_[i], bytes_);
     bool ok = false;
+    // imdecode leaves its output as it was when it fails: without the release a broken image
+    // would silently repeat the previous frame.
+    bgr_.release();
     try {
       ok = !bytes_.empty() && !cv::imdecode(bytes_, cv::IMREAD_COLOR, &bgr_).empty();
     } catch (const cv::Exception&) {

@@ -2,6 +2,8 @@
 // other model. Kept to this small interface so the SLAM core needs no libtorch.
 #pragma once
 
+#include <string>
+
 #include "latentslam/slam/view_cells.h"
 
 namespace lslam {
@@ -13,6 +15,8 @@ class DescriptorProvider {
   // The frame's descriptor: size() floats, valid until the next call. Providers may keep state
   // from frame to frame (a filter).
   virtual const float* Encode(const FrameView& frame) = 0;
+  // What messages call it (the model file).
+  virtual std::string name() const { return "the descriptor provider"; }
 };
 
 }  // namespace lslam

@@ -3,6 +3,9 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <string>
+
+#include "latentslam/util/errors.h"
 
 namespace lslam {
 
@@ -31,6 +34,12 @@ ViewCellMatch LatentViewCells::ObserveDescriptor(const float* descriptor) {
   using Matrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   Eigen::Map<Eigen::VectorXf> q(query_.data(), dim_);
   q = Eigen::Map<const Eigen::VectorXf>(descriptor, dim_);
+  // A NaN or Inf would make every frame a new cell and fill map.json with nulls: refuse it.
+  if (!q.allFinite()) {
+    throw DataError(provider_.name() + ": the descriptor of frame " + std::to_string(observed_) +
+                    " holds NaN or Inf (the model's output is not finite)");
+  }
+  ++observed_;
   const float norm = q.norm();
   if (norm > 0) q /= norm;
 

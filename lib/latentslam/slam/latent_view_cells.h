@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "latentslam/slam/descriptor_provider.h"
@@ -42,6 +43,7 @@ class LatentViewCells : public ViewCells {
   DescriptorProvider& provider_;
   int dim_;
   int count_ = 0;
+  int64_t observed_ = 0;          // descriptors seen, for messages
   std::vector<float> cells_;      // count_ x dim_, unit rows
   std::vector<float> query_;      // dim_
   std::vector<float> scores_;     // count_
