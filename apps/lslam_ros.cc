@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
     auto view_cell = pnh.advertise<std_msgs::Int32>("view_cell", 10);
     auto latency = pnh.advertise<std_msgs::Float32>("latency_ms", 10);
     auto tf = nh.advertise<tf2_msgs::TFMessage>("/tf", 10);
-    int64_t frames = 0, bad_images = 0;
+    int64_t frames = 0, bad_images = 0, bad_commands = 0;
     std::vector<float> command;
     double last_markers = -1e300;
     const auto publish_markers = [&](const ::ros::Time& stamp) {
@@ -129,7 +129,13 @@ int main(int argc, char** argv) {
     });
     ::ros::Subscriber commands;
     if (!p.commands_topic.empty()) {
-      commands = nh.subscribe<std_msgs::Float32MultiArray>(p.commands_topic, 10, [&](const std_msgs::Float32MultiArrayConstPtr& m) {
+      const size_t wanted = cells.posterior ? size_t(cells.posterior->info().action_size) : 0;
+      commands = nh.subscribe<std_msgs::Float32MultiArray>(p.commands_topic, 10, [&, wanted](const std_msgs::Float32MultiArrayConstPtr& m) {
+        if (wanted > 0 && m->data.size() != wanted) {
+          ++bad_commands;
+          spdlog::warn("dropped a command of {} values on {}: the model takes {}", m->data.size(), p.commands_topic, wanted);
+          return;
+        }
         command.assign(m->data.begin(), m->data.end());
       });
     }
@@ -160,7 +166,7 @@ int main(int argc, char** argv) {
                                     {"interrupted", StopRequested()},
                                     {"sync", {{"images", s.images}, {"stale_images", s.stale_images},
                                               {"unpaired_images", s.unpaired}, {"undecodable_images", bad_images},
-                                              {"stale_odometry", s.stale_odometry}}}};
+                                              {"stale_odometry", s.stale_odometry}, {"dropped_commands", bad_commands}}}};
       config::WriteResolved(p.out, resolved);
       output->Finish(runtime, extra);
       spdlog::info("outputs in {}", p.out);

@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <functional>
 #include <thread>
 
 #include <geometry_msgs/PoseStamped.h>
@@ -87,19 +88,24 @@ TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
                            "_experience_map/closure_gate_m:=2.5 _out:=" + (dir / "node").string(), dir / "node.log");
   ASSERT_TRUE(::ros::service::waitForService("/lslam/save_map", 20000)) << Read(dir / "node.log");
 
+  // Spins this process's subscribers until `done` or `seconds` pass (a loaded machine is slow).
+  const auto spin_until = [](const std::function<bool()>& done, double seconds) {
+    for (int i = 0; i < int(seconds * 20) && !done(); ++i) {
+      ::ros::spinOnce();
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  };
   const auto play = testing::RunCommand("rosbag play -q -r 4 " + (dir / "tiny.bag").string());
   EXPECT_EQ(play.status, 0) << play.output;
-  for (int i = 0; i < 40; ++i) {
-    ::ros::spinOnce();
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  spin_until([&] { return poses >= int(f.size()); }, 30);
   std_srvs::Trigger save;
   ASSERT_TRUE(::ros::service::call("/lslam/save_map", save));
   EXPECT_TRUE(save.response.success) << save.response.message;
-  for (int i = 0; i < 20; ++i) {
-    ::ros::spinOnce();
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  // "<out>/map.json: N experiences"; the service publishes the markers of that map too.
+  const size_t colon = save.response.message.rfind(": ");
+  ASSERT_NE(colon, std::string::npos) << save.response.message;
+  const size_t saved = std::stoul(save.response.message.substr(colon + 2));
+  spin_until([&] { return marked == saved; }, 10);
   EXPECT_TRUE(Stop(node, SIGINT, 20)) << Read(dir / "node.log");
   ::ros::shutdown();
   EXPECT_TRUE(Stop(core, SIGINT, 20));
