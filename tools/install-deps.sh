@@ -13,7 +13,7 @@ PACKAGES=(
   libspdlog-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-torch python3-h5py python3-numpy   # interoperability tests only
-  # ROS 1 (Debian's Noetic-era packages): lslam-ros, its test's roscore, rosbag and bag writer
+  # ROS 1 (Debian's own packages, ROS core 1.15-1.16): lslam-ros, its test's roscore, rosbag and bag writer
   ros-core libroscpp-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
   libvisualization-msgs-dev libtf2-msgs-dev libstd-srvs-dev libstd-msgs-dev
   python3-rosbag python3-rospy python3-sensor-msgs python3-nav-msgs python3-std-msgs
