@@ -2,20 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include "small_model.h"
+
 namespace lslam::train {
 namespace {
 
 using Shape = std::vector<int64_t>;
 
 ModelOptions Small() {
-  ModelOptions m;
-  m.image_size = 32;
-  m.latent_size = 8;
+  ModelOptions m = testing::SmallModel();
   m.action_size = 3;
-  m.encoder_channels = {8, 16, 16, 32};
-  m.decoder_channels = {16, 16, 8};
-  m.encoder_hidden = 24;
-  m.prior_hidden = 20;
   return m;
 }
 

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "flight_fixtures.h"
+#include "small_model.h"
 #include "latentslam/train/export.h"
 #include "latentslam/train/sequence_data.h"
 #include "latentslam/util/errors.h"
@@ -48,13 +49,7 @@ TEST(PosteriorFilterTest, MatchesTheExportedModuleStepByStep) {
 // in-place path. The same uint8 frames through all three agree, for a frame that is resized and
 // one already at the model's size, with a normalisation other than the default.
 TEST(PosteriorFilterTest, PreprocessingIsOneContract) {
-  train::ModelOptions m;
-  m.image_size = 32;
-  m.latent_size = 8;
-  m.encoder_channels = {8, 16, 16, 32};
-  m.decoder_channels = {16, 16, 8};
-  m.encoder_hidden = 24;
-  m.prior_hidden = 20;
+  train::ModelOptions m = testing::SmallModel();
   m.pixel_mean = 0.4;
   m.pixel_std = 0.3;
   const fs::path path = testing::TestDir("posterior-preprocess") / "model.pt";
