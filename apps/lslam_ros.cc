@@ -167,7 +167,6 @@ int main(int argc, char** argv) {
                                     {"sync", {{"images", s.images}, {"stale_images", s.stale_images},
                                               {"unpaired_images", s.unpaired}, {"undecodable_images", bad_images},
                                               {"stale_odometry", s.stale_odometry}, {"dropped_commands", bad_commands}}}};
-      config::WriteResolved(p.out, resolved);
       output->Finish(runtime, extra);
       spdlog::info("outputs in {}", p.out);
     }

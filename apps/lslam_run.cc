@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   src->add_option("--images", images, "folder of .png/.jpg frames")->check(CLI::ExistingDirectory);
   src->add_option("--camera", camera, "live camera (OpenCV device index)")->check(CLI::NonNegativeNumber);
   src->require_option(1);
-  app.add_option("--crop", crop, "x,y,w,h: use this rectangle of each video or camera frame");
+  auto* crop_opt = app.add_option("--crop", crop, "x,y,w,h: use this rectangle of each video or camera frame");
   app.add_option("--odometry", odometry_csv, "odometry CSV for --images: columns x, y, yaw (absolute) or vx, vy, vyaw "
                  "(body-frame velocity), optional z, timestamp")
       ->check(CLI::ExistingFile);
@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
     lslam::infer::SetTorchThreads(flags.threads);
 
     // Every input is opened and checked before anything is written.
-    const std::optional<cv::Rect> crop_rect = crop.empty() ? std::nullopt : std::optional(lslam::ParseCrop(crop));
+    const std::optional<cv::Rect> crop_rect = crop_opt->count() == 0 ? std::nullopt : std::optional(lslam::ParseCrop(crop));
     std::unique_ptr<lslam::FrameSource> source =
         !flight_path.empty() ? lslam::OpenFlightSource(flight_path)
         : !video.empty()     ? lslam::OpenVideoSource(video, crop_rect)
@@ -104,7 +104,6 @@ int main(int argc, char** argv) {
     if (stats.stopped) spdlog::warn("stopped by signal {} after {} frames: writing the outputs", lslam::StopSignal(), stats.frames);
     if (cells.posterior) extra["model"] = cells.model;
     if (realtime) extra["realtime_overruns"] = stats.overruns;
-    lslam::config::WriteResolved(out, resolved);
     const auto s = output.Finish(runtime, extra);
     spdlog::info("{} frames: {} view cells, {} experiences, {} links, {} loop closures", s["frames"].get<int>(),
                  s["view_cells"].get<int>(), s["experiences"].get<int>(), s["links"].get<int>(),

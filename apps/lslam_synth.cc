@@ -17,7 +17,8 @@ int main(int argc, char** argv) {
   long long seed = -1;
   auto* preset_opt = app.add_option("--preset", preset, "named preset (configs/synth/NAME.json): "
                                     "lab-train-1 ... lab-train-7, lab-test, tiny");
-  app.add_option("--seed", seed, "flight seed (overrides the preset's seed)")->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", seed, "flight seed (overrides the preset's seed)")
+      ->check(CLI::Range(0LL, static_cast<long long>(lslam::config::kMaxSeed)));
   app.add_option("--out", out, "flight file to write (HDF5)");
   app.add_option("--preview", preview, "also write contact_sheet.png and route.png here");
   preset_opt->excludes(app.get_option("--config"));

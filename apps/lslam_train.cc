@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
       ->excludes(app.get_option("--config"));
   auto* export_cmd = app.add_subcommand("export", "export a checkpoint as model.pt");
   std::string checkpoint, export_out;
-  export_cmd->add_option("--checkpoint", checkpoint, "run folder or checkpoint file")->required()->check(CLI::ExistingPath);
+  export_cmd->add_option("--checkpoint", checkpoint, "run folder or checkpoint file (or a model.pt of an older export, to stamp its weights checksum)")->required()->check(CLI::ExistingPath);
   export_cmd->add_option("--out", export_out, "model file to write")->required();
 
   return lslam::app::Main(app, argc, argv, flags, [&] {

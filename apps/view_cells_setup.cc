@@ -17,7 +17,7 @@ ViewCellsSetup MakeViewCells(const SlamConfig& config, const std::string& model,
   }
   s.model = model.empty() ? infer::DefaultModelPath() : model;
   s.posterior = std::make_unique<infer::PosteriorFilter>(s.model);
-  if (!action_names.empty()) s.posterior->CheckActions(int(action_names.size()), source);
+  if (!action_names.empty()) s.posterior->CheckActions(action_names, source);
   else spdlog::warn("the source gives no actions: the posterior gets zero commands");
   spdlog::info("model: {} ({}x{} input, {}-d latent), {} inference thread(s)", s.model, s.posterior->info().image_size,
                s.posterior->info().image_size, s.posterior->info().latent_size, infer::TorchThreads());

@@ -3,6 +3,7 @@
 add_library(latentslam_infer SHARED
   latentslam/infer/posterior_filter.cc
   latentslam/infer/torch_threads.cc
+  latentslam/infer/weights_checksum.cc
 )
 add_library(latentslam::infer ALIAS latentslam_infer)
 set_target_properties(latentslam_infer PROPERTIES EXPORT_NAME infer

@@ -80,6 +80,8 @@ add_dependencies(run_test lslam-run lslam-synth)
 lslam_test(safe_stop_test lslam_lab_fixture nlohmann_json::nlohmann_json)
 add_dependencies(safe_stop_test lslam-run)
 add_dependencies(apps_test lslam-train lslam-run lslam-synth lslam-eval)
+lslam_test(full_disk_test)
+add_dependencies(full_disk_test lslam-train lslam-run lslam-synth)
 
 add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}

@@ -56,7 +56,7 @@ TEST(ConfigTest, IntegersRangesAndChoicesAreChecked) {
                 .find("pose_cells.dim_xy: expected integer, got 2.5"),
             std::string::npos);
   EXPECT_NE(ErrorOf<SlamConfig>(WriteConfig("range", R"({"pose_cells": {"dim_xy": 1}})"))
-                .find("pose_cells.dim_xy: 1 is out of range [3, inf]"),
+                .find("pose_cells.dim_xy: 1 is out of range [3, 256]"),
             std::string::npos);
   EXPECT_NE(ErrorOf<SlamConfig>(WriteConfig("choice", R"({"view_cells": {"kind": "sift"}})"))
                 .find("view_cells.kind: expected one of latent, template, got \"sift\""),
@@ -76,6 +76,13 @@ TEST(ConfigTest, InvalidJsonNamesTheFile) {
   EXPECT_EQ(ErrorOf<SlamConfig>("/nonexistent/c.json"), "/nonexistent/c.json: cannot open config file");
   EXPECT_NE(ErrorOf<SlamConfig>(WriteConfig("top", "[1, 2]")).find("expected a JSON object"),
             std::string::npos);
+  // A file of the wrong shape is the file's fault, not the override's.
+  const std::string array = WriteConfig("top-set", "[1, 2]");
+  EXPECT_EQ(ErrorOf<SlamConfig>(array, {"pose_cells.dim_xy=21"}),
+            array + ": expected a JSON object at the top level, got array");
+  // A number JSON cannot hold is a JSON error of the file.
+  const std::string huge = WriteConfig("huge", R"({"pose_cells": {"cell_size_m": 1e400}})");
+  EXPECT_EQ(ErrorOf<SlamConfig>(huge).rfind(huge + ": not valid JSON: number overflow", 0), 0u) << ErrorOf<SlamConfig>(huge);
 }
 
 TEST(ConfigTest, SetOverridesFileValues) {

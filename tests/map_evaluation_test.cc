@@ -8,6 +8,7 @@
 #include <iterator>
 
 #include "flight_fixtures.h"
+#include "latentslam/io/run_manifest.h"
 
 namespace lslam {
 namespace {
@@ -83,6 +84,19 @@ TEST(MapEvaluationTest, FlagsAPlantedFalseLoopClosure) {
       if (row["frame"] == far) row["experience"] = 0, row["loop_closure"] = true, row["new_experience"] = false;
       out << row.dump() << "\n";
     }
+  }
+  // A changed file no longer matches its summary: the folder is refused as a whole ...
+  r = testing::RunCommand(App("eval") + " --log-level warn --run " + (dir / "planted").string() + " --flight " + flight +
+                          " --out " + (dir / "refused").string());
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find((dir / "planted" / "frames.jsonl").string() + ": is not the file summary.json lists"),
+            std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "refused" / "report.json"));
+  // ... so the planted log gets the summary it would have had.
+  {
+    Json summary = Json::parse(std::ifstream(dir / "planted" / "summary.json"));
+    summary["files"] = RunManifest(dir / "planted", {"config.json", "map.json", "map.png", "frames.jsonl", "trajectory.csv"});
+    std::ofstream(dir / "planted" / "summary.json") << summary.dump(2);
   }
   r = testing::RunCommand(App("eval") + " --log-level warn --run " + (dir / "honest").string() + " --run " +
                           (dir / "planted").string() + " --flight " + flight + " --out " + (dir / "report").string());

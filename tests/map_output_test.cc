@@ -12,6 +12,7 @@
 #include "lab_fixture.h"
 #include "latentslam/io/flight_source.h"
 #include "latentslam/io/map_file.h"
+#include "latentslam/io/run_manifest.h"
 #include "latentslam/slam/frame_loop.h"
 #include "latentslam/slam/template_view_cells.h"
 #include "latentslam/util/errors.h"
@@ -46,7 +47,7 @@ TEST(MapOutputTest, WritesEveryOutputMatchingTheRuntime) {
   const fs::path out = testing::TestDir("mapout") / "run";
   Mapped m;
   const auto s = MapInto(m, out, true);
-  for (const char* f : {"map.json", "frames.jsonl", "trajectory.csv", "summary.json", "map.png"}) {
+  for (const char* f : {"map.json", "config.json", "frames.jsonl", "trajectory.csv", "summary.json", "map.png"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   EXPECT_EQ(s["frames"], 300);
@@ -61,7 +62,10 @@ TEST(MapOutputTest, WritesEveryOutputMatchingTheRuntime) {
   EXPECT_FALSE(png.empty());
   int files = 0;
   for (const auto& e : fs::directory_iterator(out)) files += e.is_regular_file();
-  EXPECT_EQ(files, 5) << "no temporary files left";
+  EXPECT_EQ(files, 6) << "no temporary files left";
+  // summary.json lists the others, as they are.
+  EXPECT_EQ(s["files"], RunManifest(out, {"config.json", "map.json", "map.png", "frames.jsonl", "trajectory.csv"}));
+  EXPECT_NO_THROW(CheckRunFolder(out));
 }
 
 TEST(MapOutputTest, AnUnfinishedRunLeavesNoPartialFiles) {

@@ -20,6 +20,7 @@ ModelMetadata Sample() {
   m.config = {{"model", {{"image_size", 32}}}, {"train", {{"epochs", 3}}}};
   m.flights = {"a.h5", "b.h5"};
   m.step = 45;
+  m.weights_checksum = "0123456789abcdef";
   return m;
 }
 
@@ -41,10 +42,11 @@ TEST(ModelMetadataTest, RoundTrips) {
   EXPECT_EQ(back.config, m.config);
   EXPECT_EQ(back.flights, m.flights);
   EXPECT_EQ(back.step, 45);
+  EXPECT_EQ(back.weights_checksum, "0123456789abcdef");
   EXPECT_EQ(ToJson(back), j);
 }
 
-// The keys and shapes docs/model-format.md lists, as the models exported before this module.
+// The keys and shapes docs/model-format.md lists.
 TEST(ModelMetadataTest, WritesTheDocumentedKeys) {
   const Json j = ToJson(Sample());
   const Json expected = Json::parse(R"({
@@ -53,7 +55,7 @@ TEST(ModelMetadataTest, WritesTheDocumentedKeys) {
     "format": "lslam-posterior", "image_size": 32, "latent_size": 8,
     "normalisation": {"channels": "RGB", "layout": "NCHW", "mean": 0.4, "resize": "adaptive_avg_pool2d",
                       "scale": 0.00392156862745098, "std": 0.3},
-    "recurrent_size": 20, "step": 45, "version": 1})");
+    "recurrent_size": 20, "step": 45, "version": 1, "weights_checksum": "0123456789abcdef"})");
   EXPECT_EQ(j, expected) << j.dump(2);
 }
 
@@ -83,6 +85,41 @@ TEST(ModelMetadataTest, AMissingOrWrongFieldIsNamed) {
   j["action_names"] = 3;
   EXPECT_EQ(ErrorOf(j).rfind("dir/model.pt: metadata.json: action_names: has the wrong type", 0), 0u) << ErrorOf(j);
   EXPECT_THROW(ParseModelMetadata("{not json", "m.pt"), DataError);
+  j = ToJson(Sample());
+  j.erase("weights_checksum");
+  EXPECT_EQ(ErrorOf(j).rfind("dir/model.pt: metadata.json: weights_checksum: missing (a model exported before", 0), 0u)
+      << ErrorOf(j);
+}
+
+// Values that would make the filter allocate absurd sizes or read frames another way than the
+// contract are refused before the model runs.
+TEST(ModelMetadataTest, SizesVersionAndContractAreChecked) {
+  const auto with = [](const char* key, const Json& value) {
+    Json j = ToJson(Sample());
+    j[key] = value;
+    return ErrorOf(j);
+  };
+  for (const Json& v : {Json(0), Json(-64), Json(1e6), Json(65536)}) {
+    EXPECT_EQ(with("image_size", v).rfind("dir/model.pt: metadata.json: image_size: ", 0), 0u) << v;
+  }
+  EXPECT_EQ(with("image_size", 65536), "dir/model.pt: metadata.json: image_size: 65536 is out of range [8, 1024]");
+  EXPECT_EQ(with("action_size", 1000000000),
+            "dir/model.pt: metadata.json: action_size: 1000000000 is out of range [1, 64]");
+  EXPECT_EQ(with("action_size", 3), "dir/model.pt: metadata.json: action_names: has 4 names for action_size 3");
+  EXPECT_EQ(with("version", 2), "dir/model.pt: metadata.json: version: 2 is out of range [1, 1]");
+  EXPECT_EQ(with("version", "1"), "dir/model.pt: metadata.json: version: expected an integer, got \"1\"");
+  EXPECT_EQ(with("action_names", Json::array({"yaw", "pitch", "", "thrust"})),
+            "dir/model.pt: metadata.json: action_names: holds an empty or non-UTF-8 name");
+  EXPECT_EQ(with("action_names", Json::array({"yaw", "pitch", "roll", std::string("thr\xffust")})),
+            "dir/model.pt: metadata.json: action_names: holds an empty or non-UTF-8 name");
+  EXPECT_EQ(with("step", -1), "dir/model.pt: metadata.json: step: is negative");
+  Json j = ToJson(Sample());
+  j["normalisation"]["std"] = 0;
+  EXPECT_EQ(ErrorOf(j), "dir/model.pt: metadata.json: normalisation.std: must be above 0");
+  j = ToJson(Sample());
+  j["normalisation"]["layout"] = "NHWC";
+  EXPECT_EQ(ErrorOf(j), "dir/model.pt: metadata.json: normalisation.layout: \"NHWC\" is not supported (expected \"NCHW\")");
+  EXPECT_EQ(ErrorOf(ToJson(Sample())), "(no error)");
 }
 
 }  // namespace

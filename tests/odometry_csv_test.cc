@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <fstream>
 
 #include "flight_fixtures.h"
@@ -32,6 +33,20 @@ TEST(OdometryCsvTest, VelocityColumnsAndErrorsNamingLineAndColumn) {
   EXPECT_NE(msg.find("bad.csv"), std::string::npos) << msg;
   EXPECT_NE(msg.find("line 3"), std::string::npos) << msg;
   EXPECT_NE(msg.find("y"), std::string::npos) << msg;
+}
+
+TEST(OdometryCsvTest, ExtraFieldsAndBinaryContentAreRefusedInOneReadableLine) {
+  const auto dir = testing::TestDir("odomcsv-extra");
+  std::ofstream(dir / "extra.csv") << "x,y,yaw\n1,2,3\n1,2,3,4\n";
+  EXPECT_EQ(testing::ErrorOf<DataError>([&] { ReadOdometryCsv((dir / "extra.csv").string(), 2, "imgs"); }),
+            (dir / "extra.csv").string() + ": line 3: has 4 fields, the header 3");
+  std::string binary = "x,y,yaw\n1,\x01\x02\x7f";
+  binary += std::string(200, '\xff') + ",3\n";
+  std::ofstream(dir / "binary.csv", std::ios::binary) << binary;
+  const std::string msg = testing::ErrorOf<DataError>([&] { ReadOdometryCsv((dir / "binary.csv").string(), 1, "imgs"); });
+  testing::ExpectOneLineWith(msg, {"binary.csv: line 2, column y: '????????", "...' is not a finite number"});
+  EXPECT_LT(msg.size(), (dir / "binary.csv").string().size() + 120) << msg;
+  for (const char c : msg) EXPECT_TRUE(std::isprint(static_cast<unsigned char>(c))) << msg;
 }
 
 }  // namespace

@@ -55,7 +55,9 @@ TEST(PosteriorFilterTest, PreprocessingIsOneContract) {
   const fs::path path = testing::TestDir("posterior-preprocess") / "model.pt";
   torch::manual_seed(9);
   train::StateSpaceModel model(m);
-  train::ExportPosterior(model, ModelMetadata{}, path);
+  ModelMetadata meta;
+  meta.action_names = DefaultActionNames();
+  train::ExportPosterior(model, meta, path);
   PosteriorFilter filter(path.string());
   auto exported = torch::jit::load(path.string());
   for (const auto& [height, width] : {std::pair{48, 64}, std::pair{32, 32}, std::pair{120, 160}}) {
@@ -94,8 +96,15 @@ TEST(PosteriorFilterTest, RejectsWhatIsNotAnExportedPosterior) {
     EXPECT_NE(std::string(e.what()).find("metadata.json: missing"), std::string::npos) << e.what();
   }
   PosteriorFilter ok(DefaultModelPath());
-  EXPECT_THROW(ok.CheckActions(3, "flight x.h5"), DataError);
-  EXPECT_NO_THROW(ok.CheckActions(4, "flight x.h5"));
+  EXPECT_THROW(ok.CheckActions({"yaw", "pitch", "roll"}, "flight x.h5"), DataError);
+  EXPECT_NO_THROW(ok.CheckActions({"yaw", "pitch", "roll", "thrust"}, "flight x.h5"));
+  try {
+    ok.CheckActions({"pitch", "yaw", "roll", "thrust"}, "flight x.h5");
+    FAIL() << "the same actions in another order are other actions";
+  } catch (const DataError& e) {
+    EXPECT_EQ(std::string(e.what()), "flight x.h5: gives the actions (pitch, yaw, roll, thrust) but the model " +
+                                         DefaultModelPath() + " was trained on (yaw, pitch, roll, thrust)");
+  }
 }
 
 }  // namespace

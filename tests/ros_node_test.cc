@@ -95,7 +95,9 @@ TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
   };
-  const auto play = testing::RunCommand("rosbag play -q -r 4 " + (dir / "tiny.bag").string());
+  // --wait-for-subscribers: publishing starts once the node is connected to both topics (on a
+  // loaded machine the first image was otherwise sent before the connection was up).
+  const auto play = testing::RunCommand("timeout 120 rosbag play -q --wait-for-subscribers -r 4 " + (dir / "tiny.bag").string());
   EXPECT_EQ(play.status, 0) << play.output;
   spin_until([&] { return poses >= int(f.size()); }, 30);
   std_srvs::Trigger save;

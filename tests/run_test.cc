@@ -156,5 +156,21 @@ TEST(RunVideoTest, RealDroneClipFromVideo) {
   EXPECT_LT(s["view_cells"].get<int>(), 152);
 }
 
+// The clip cut in half (an interrupted copy): FFmpeg finds no index ("moov atom not found") and
+// says so on stderr unless told not to; the user must see our one line only.
+TEST(RunVideoTest, TruncatedVideoIsOneErrorLine) {
+  const fs::path clip = fs::path(LSLAM_SOURCE_DIR) / "../shared/data/real/drone-clip/dataset_drone.mp4";
+  if (!fs::exists(clip)) GTEST_SKIP() << clip << " is absent (the shared data sits beside the checkout in CI)";
+  const fs::path dir = testing::TestDir("run-clip-cut");
+  fs::copy_file(clip, dir / "cut.mp4");
+  fs::resize_file(dir / "cut.mp4", fs::file_size(clip) / 2);
+  const auto r = testing::RunCommand(App("run") + " --log-level warn --video " + (dir / "cut.mp4").string() +
+                                     " --out " + (dir / "out").string());
+  EXPECT_EQ(r.status, 3) << r.output;
+  testing::ExpectOneLineWith(r.output.substr(0, r.output.find_last_not_of('\n') + 1),
+                             {"lslam-run: error: " + (dir / "cut.mp4").string() + ": video: cannot be opened"});
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 }  // namespace
 }  // namespace lslam

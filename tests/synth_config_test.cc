@@ -72,7 +72,7 @@ TEST(SynthConfigTest, ZeroFramesAndUnknownPreset) {
     config::Load<SynthConfig>("", {"frames=0"});
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()), "--set frames=0: frames: 0 is out of range [1, inf]");
+    EXPECT_EQ(std::string(e.what()), "--set frames=0: frames: 0 is out of range [1, 1e+07]");
   }
   try {
     PresetPath("lab-tset");

@@ -109,6 +109,16 @@ TEST_F(TrainerTest, ResumeContinuesWhereItStopped) {
   }
   EXPECT_EQ(last, 45);
   EXPECT_NEAR(LastValidation(b), LastValidation(a), 1e-6 * std::abs(LastValidation(a)));
+  // A run killed before its first checkpoint holds only its config.json: --resume trains it from
+  // the start, to the same result.
+  const fs::path early = dir_ / "early";
+  fs::create_directories(early);
+  fs::copy_file(full / "config.json", early / "config.json");
+  r = testing::RunCommand(App("train") + " --threads 1 --log-level warn --resume " + early.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("no checkpoint yet"), std::string::npos) << r.output;
+  EXPECT_EQ(Metrics(early).back()["step"], 45);
+  EXPECT_NEAR(LastValidation(Metrics(early)), LastValidation(a), 1e-6 * std::abs(LastValidation(a)));
   // And a finished run is not overwritten by a new one.
   r = testing::RunCommand(Train("--out " + full.string()));
   EXPECT_EQ(r.status, 2) << r.output;

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "latentslam/infer/weights_checksum.h"
 #include "latentslam/io/model_metadata.h"
 #include "latentslam/util/errors.h"
 
@@ -60,8 +61,14 @@ PosteriorFilter::PosteriorFilter(const std::string& path) : impl_(std::make_uniq
   d.info.image_size = meta.image_size;
   d.info.latent_size = meta.latent_size;
   d.info.action_size = meta.action_size;
+  d.info.action_names = meta.action_names;
   d.pixel_mean = meta.normalisation.mean;
   d.pixel_std = meta.normalisation.std;
+  const std::string checksum = WeightsChecksum(d.module);
+  if (checksum != meta.weights_checksum) {
+    Bad(path, "the weights' checksum is " + checksum + " but metadata.json says " + meta.weights_checksum +
+                  ": the file is damaged (copy or export it again)");
+  }
   for (const char* method : {"initial_state", "step"}) {
     if (!d.module.find_method(method)) Bad(path, std::string("no method ") + method + "() (not a posterior filter)");
   }
@@ -103,10 +110,20 @@ PosteriorFilter::PosteriorFilter(const std::string& path) : impl_(std::make_uniq
 
 PosteriorFilter::~PosteriorFilter() = default;
 
-void PosteriorFilter::CheckActions(int action_size, const std::string& source) const {
-  if (action_size != impl_->info.action_size) {
-    throw DataError(source + ": gives " + std::to_string(action_size) + " actions per frame but the model " +
-                    impl_->info.path + " expects " + std::to_string(impl_->info.action_size));
+void PosteriorFilter::CheckActions(const std::vector<std::string>& names, const std::string& source) const {
+  const ModelInfo& m = impl_->info;
+  if (int(names.size()) != m.action_size) {
+    throw DataError(source + ": gives " + std::to_string(names.size()) + " actions per frame but the model " + m.path +
+                    " expects " + std::to_string(m.action_size));
+  }
+  if (names != m.action_names) {
+    const auto list = [](const std::vector<std::string>& v) {
+      std::string s;
+      for (const auto& n : v) s += (s.empty() ? "" : ", ") + n;
+      return s;
+    };
+    throw DataError(source + ": gives the actions (" + list(names) + ") but the model " + m.path +
+                    " was trained on (" + list(m.action_names) + ")");
   }
 }
 

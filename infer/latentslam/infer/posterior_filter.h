@@ -18,6 +18,7 @@ struct ModelInfo {
   int image_size = 0;
   int latent_size = 0;
   int action_size = 0;
+  std::vector<std::string> action_names;
   nlohmann::json metadata;   // the archive's metadata.json (lib/latentslam/io/model_metadata.h)
 };
 
@@ -32,8 +33,9 @@ class PosteriorFilter : public DescriptorProvider {
   explicit PosteriorFilter(const std::string& model_path);
   ~PosteriorFilter() override;
 
-  // Throws DataError when the frames' source gives a different number of actions.
-  void CheckActions(int action_size, const std::string& source) const;
+  // Throws DataError when the frames' source gives other actions than the model was trained
+  // on: another number of them, or other names (in another order).
+  void CheckActions(const std::vector<std::string>& action_names, const std::string& source) const;
 
   int size() const override;
   const float* Encode(const FrameView& frame) override;  // runs one filter step

@@ -15,10 +15,10 @@ struct EvalOptions {
 
 template <class V>
 void VisitFields(V& v, EvalOptions& c) {
-  v("match_radius_m", c.match_radius_m, config::AtLeast(0));
+  v("match_radius_m", c.match_radius_m, config::Between(0, 1000));
   v("match_heading_deg", c.match_heading_deg, config::Between(0, 180));
-  v("exclude_recent_s", c.exclude_recent_s, config::AtLeast(0));
-  v("far_merge_m", c.far_merge_m, config::AtLeast(0));
+  v("exclude_recent_s", c.exclude_recent_s, config::Between(0, 1e6));
+  v("far_merge_m", c.far_merge_m, config::Between(0, 1000));
 }
 
 }  // namespace lslam

@@ -7,6 +7,7 @@
 #include "latentslam/util/errors.h"
 #include "latentslam/io/frame_log.h"
 #include "latentslam/io/map_file.h"
+#include "latentslam/io/run_manifest.h"
 #include "latentslam/slam/dead_reckoning.h"
 #include "latentslam/slam/slam_config.h"
 
@@ -68,6 +69,7 @@ MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const
   MapEvaluation r;
   r.name = dir.filename().string();
   if (r.name.empty()) r.name = dir.parent_path().filename().string();
+  CheckRunFolder(dir);  // one finished run, not a mix (io/run_manifest.h)
   const std::string map_path = (dir / "map.json").string();
   const MapSnapshot map = ReadMapFile(map_path);
   r.summary = ReadJsonFile(dir / "summary.json");

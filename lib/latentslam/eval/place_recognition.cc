@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "latentslam/io/frame_log.h"
+#include "latentslam/io/run_manifest.h"
 #include "latentslam/util/errors.h"
 
 namespace lslam {
@@ -36,6 +37,8 @@ PlaceRecognitionResult ScorePlaceRecognition(const std::vector<int>& best, const
 PlaceRecognitionResult EvaluatePlaceRecognition(const std::filesystem::path& reference_run,
                                                 const std::filesystem::path& query_run,
                                                 const std::filesystem::path& gt_csv) {
+  CheckRunFolder(reference_run);
+  CheckRunFolder(query_run);
   // Reference: which frame made each view cell.
   std::vector<int> frame_of_cell;
   for (const FrameLogRow& row : ReadFrameLog(reference_run / "frames.jsonl")) {

@@ -8,6 +8,7 @@ lslam_layer(io
   map_output.cc
   model_metadata.cc
   odometry_csv.cc
+  run_manifest.cc
   source_support.cc
   trajectory_file.cc
 )

@@ -120,6 +120,10 @@ class VideoSource final : public CaptureSource {
       throw DataError(path + ": video: is a folder (a folder of images is an image source)");
     }
     bool opened = false;
+    // FFmpeg's own log ("moov atom not found", ...) would print beside our one error line: OpenCV
+    // reads this variable when its FFmpeg backend starts, and -8 is AV_LOG_QUIET. A user's own
+    // setting wins.
+    ::setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", /*overwrite=*/0);
     try {
       // FFmpeg alone when there: the other backends flood stderr when they fail.
       const bool ffmpeg = cv::videoio_registry::hasBackend(cv::CAP_FFMPEG);

@@ -2,13 +2,16 @@
 
 #include <H5Cpp.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cerrno>
 #include <cstring>
 #include <sstream>
 #include <system_error>
 
 #include "latentslam/util/atomic_file.h"
 #include "latentslam/util/errors.h"
+#include "latentslam/util/utf8.h"
 
 namespace lslam {
 namespace fs = std::filesystem;
@@ -221,6 +224,13 @@ void WriteStringsAttr(H5::H5Object& obj, const char* name, const std::vector<std
 }
 
 // Creation properties without modification times, so the same flight gives the same bytes.
+// Why a write HDF5 reports as failed failed: the system's reason (a full disk, say) when the
+// library left it in errno, which its own message ("H5Dwrite failed") does not give.
+std::string WriteFailure(const H5::Exception& e) {
+  const int err = errno;
+  return (err != 0 ? std::string(std::strerror(err)) + " (" : std::string("(")) + e.getDetailMsg() + ")";
+}
+
 H5::DSetCreatPropList UntimedDatasetProps() {
   H5::DSetCreatPropList props;
   H5Pset_obj_track_times(props.getId(), false);
@@ -238,12 +248,23 @@ H5::Group CreateGroup(H5::H5File& file, const char* name) {
   return group;
 }
 
+// Chunked (filters need chunks) with the Fletcher-32 checksum filter: a damaged chunk is an
+// HDF5 read error ("checksum verification failed") instead of wrong numbers.
+H5::DSetCreatPropList ChecksummedProps(int rank, const hsize_t* dims) {
+  H5::DSetCreatPropList props = UntimedDatasetProps();
+  std::vector<hsize_t> chunk(dims, dims + rank);
+  chunk[0] = std::min<hsize_t>(chunk[0], 4096);
+  props.setChunk(rank, chunk.data());
+  props.setFletcher32();
+  return props;
+}
+
 void WriteFloatMatrix(H5::Group& group, const char* name, const std::vector<float>& data,
                       hsize_t rows, hsize_t cols, const std::vector<std::string>& columns,
                       const char* columns_attr) {
   const hsize_t dims[2] = {rows, cols};
   H5::DataSet ds = group.createDataSet(name, H5::PredType::IEEE_F32LE, H5::DataSpace(2, dims),
-                                       UntimedDatasetProps());
+                                       ChecksummedProps(2, dims));
   ds.write(data.data(), H5::PredType::NATIVE_FLOAT);
   WriteStringsAttr(ds, columns_attr, columns);
 }
@@ -350,11 +371,15 @@ FlightReader::FlightReader(const fs::path& path) try : impl_(std::make_unique<Im
   const H5::DataSet act = OpenChecked(d.file, path, kAction, Kind::kFloat32, 2, dims);
   CheckRows(path, kAction, dims, n);
   if (dims[1] == 0) Fail(path, kAction, "has zero columns");
+  if (dims[1] > kMaxActions) Fail(path, kAction, "has " + std::to_string(dims[1]) + " columns, over the " + std::to_string(kMaxActions) + " a flight may have");
   d.tracks.action_names = ReadNames(path, act, kAction, "names");
   if (d.tracks.action_names.size() != dims[1]) {
     Fail(path, std::string(kAction) + " attribute 'names'",
          "names " + std::to_string(d.tracks.action_names.size()) + " columns but the dataset has " +
              std::to_string(dims[1]));
+  }
+  for (const auto& name : d.tracks.action_names) {
+    if (name.empty() || !IsValidUtf8(name)) Fail(path, std::string(kAction) + " attribute 'names'", "holds an empty or non-UTF-8 name");
   }
   d.tracks.actions = ReadMatrix(path, kAction, act, dims);
 
@@ -475,8 +500,15 @@ FlightWriter::FlightWriter(const fs::path& path, Options options) : impl_(std::m
   d.path = path;
   d.temporary = TemporaryPathFor(path);
   d.options = std::move(options);
+  errno = 0;
   try {
-    d.file = H5::H5File(d.temporary.string(), H5F_ACC_TRUNC);
+    // HDF5 1.10's file format: superblock v3 and v2 object headers, both checksummed, so that
+    // damaged metadata is refused on open rather than tripping the library later.
+    H5::FileAccPropList access;
+    H5Pset_libver_bounds(access.getId(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
+    H5::FileCreatPropList create;  // the root group's too: no times, so the same flight is the same bytes
+    H5Pset_obj_track_times(create.getId(), false);
+    d.file = H5::H5File(d.temporary.string(), H5F_ACC_TRUNC, create, access);
     d.open = true;
     H5::Group root = d.file.openGroup("/");
     WriteStringAttr(root, "format", kFlightFormatName);
@@ -494,12 +526,14 @@ FlightWriter::FlightWriter(const fs::path& path, Options options) : impl_(std::m
     H5::DSetCreatPropList props = UntimedDatasetProps();
     props.setChunk(4, chunk);
     if (d.options.compression_level > 0) props.setDeflate(d.options.compression_level);
+    props.setFletcher32();  // after deflate: the checksum covers the stored bytes
     d.rgb = camera.createDataSet("rgb", H5::PredType::STD_U8LE, H5::DataSpace(4, dims, max_dims),
                                  props);
     WriteStringAttr(d.rgb, "channels", "RGB");
   } catch (const H5::Exception& e) {
+    const std::string why = WriteFailure(e);
     d.Discard();
-    throw std::runtime_error(path.string() + ": cannot create flight file (" + e.getDetailMsg() + ")");
+    throw std::runtime_error(path.string() + ": cannot create flight file: " + why);
   }
 }
 
@@ -516,6 +550,7 @@ void FlightWriter::Append(const uint8_t* rgb, double timestamp, const float* act
   }
   SilenceHdf5();
   const hsize_t h = hsize_t(d.options.height), w = hsize_t(d.options.width);
+  errno = 0;
   try {
     const hsize_t new_dims[4] = {d.frames + 1, h, w, 3};
     d.rgb.extend(new_dims);
@@ -525,8 +560,8 @@ void FlightWriter::Append(const uint8_t* rgb, double timestamp, const float* act
     file_space.selectHyperslab(H5S_SELECT_SET, extent, start);
     d.rgb.write(rgb, H5::PredType::NATIVE_UINT8, H5::DataSpace(4, extent), file_space);
   } catch (const H5::Exception& e) {
-    throw std::runtime_error(d.path.string() + ": cannot write frame " + std::to_string(d.frames) +
-                             " (" + e.getDetailMsg() + ")");
+    throw std::runtime_error(d.path.string() + ": cannot write frame " + std::to_string(d.frames) + ": " +
+                             WriteFailure(e));
   }
   d.timestamps.push_back(timestamp);
   d.actions.insert(d.actions.end(), action, action + d.options.action_names.size());
@@ -546,11 +581,12 @@ void FlightWriter::Finish() {
     throw std::runtime_error(d.path.string() + ": refusing to write a flight with zero frames");
   }
   SilenceHdf5();
+  errno = 0;
   try {
     const hsize_t n = d.frames;
     H5::Group camera = d.file.openGroup("/camera");
     H5::DataSet ts = camera.createDataSet("timestamp", H5::PredType::IEEE_F64LE, H5::DataSpace(1, &n),
-                                          UntimedDatasetProps());
+                                          ChecksummedProps(1, &n));
     ts.write(d.timestamps.data(), H5::PredType::NATIVE_DOUBLE);
     WriteStringAttr(ts, "units", "s");
     H5::Group root = d.file.openGroup("/");
@@ -566,8 +602,9 @@ void FlightWriter::Finish() {
     d.rgb.close();
     d.file.close();
   } catch (const H5::Exception& e) {
+    const std::string why = WriteFailure(e);
     d.Discard();
-    throw std::runtime_error(d.path.string() + ": cannot write flight (" + e.getDetailMsg() + ")");
+    throw std::runtime_error(d.path.string() + ": cannot write flight: " + why);
   }
   d.open = false;
   CommitFile(d.temporary, d.path);

@@ -18,6 +18,7 @@ inline constexpr int kFlightFormatVersion = 1;
 // pixels and at most 10 million frames (about 12 days at 10 frames/s).
 inline constexpr unsigned long long kMaxFrameSide = 4096;
 inline constexpr unsigned long long kMaxFrames = 10'000'000;
+inline constexpr unsigned long long kMaxActions = 64;  // action columns (commands per frame)
 
 using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 

@@ -18,11 +18,22 @@ PoseCellPosition PoseCell(const Json& j) {
   return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
 }
 
+// Ids are positions: experience i and view cell i have id i (links and experiences refer to
+// them by it), so a duplicate or a gap means the file was edited or damaged.
+void CheckId(const Json& item, size_t position) {
+  const auto id = item.at("id").get<long long>();
+  if (id != static_cast<long long>(position)) {
+    throw std::runtime_error("id " + std::to_string(id) + " at position " + std::to_string(position) +
+                             " (ids must be 0, 1, 2, ... in order: a duplicate or a gap)");
+  }
+}
+
 Json ReadMapJson(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw DataError(path + ": cannot open map file");
   const Json j = Json::parse(in, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded()) throw DataError(path + ": not valid JSON");
+  if (!j.is_object()) throw DataError(path + ": expected a JSON object (an lslam-run map.json), got " + std::string(j.type_name()));
   if (j.value("format", "") != "lslam-map") throw DataError(path + ": format: expected \"lslam-map\" (an lslam-run map.json)");
   if (j.value("version", 0) != 1) throw DataError(path + ": version: unsupported (this build reads 1)");
   return j;
@@ -67,10 +78,13 @@ MapSnapshot ReadMapFile(const std::string& path) {
   try {
     const Json& vc = j.at("view_cells");
     m.kind = vc.at("kind").get<std::string>();
+    if (m.kind != "latent" && m.kind != "template") throw std::runtime_error("kind: expected latent or template");
     m.descriptor_size = vc.at("descriptor_size").get<int>();
+    if (m.descriptor_size < 1 || m.descriptor_size > kMaxDescriptorSize) throw std::runtime_error("descriptor_size: out of range");
     const Json& cells = vc.at("cells");
     for (size_t i = 0; i < cells.size(); ++i) {
       field = "view_cells.cells[" + std::to_string(i) + "]";
+      CheckId(cells[i], i);
       const auto d = cells[i].at("descriptor").get<std::vector<float>>();
       if (int(d.size()) != m.descriptor_size) throw std::runtime_error("descriptor has " + std::to_string(d.size()) + " values, not descriptor_size");
       m.descriptors.insert(m.descriptors.end(), d.begin(), d.end());
@@ -79,6 +93,7 @@ MapSnapshot ReadMapFile(const std::string& path) {
     const Json& exps = j.at("experiences");
     for (size_t i = 0; i < exps.size(); ++i) {
       field = "experiences[" + std::to_string(i) + "]";
+      CheckId(exps[i], i);
       Experience e;
       e.pose = {exps[i].at("x").get<double>(), exps[i].at("y").get<double>(), exps[i].at("yaw").get<double>()};
       e.view_cell = exps[i].at("view_cell").get<int>();

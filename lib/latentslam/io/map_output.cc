@@ -6,7 +6,9 @@
 
 #include "latentslam/util/alignment.h"
 #include "latentslam/io/map_file.h"
+#include "latentslam/io/run_manifest.h"
 #include "latentslam/util/atomic_file.h"
+#include "latentslam/util/config.h"
 #include "latentslam/util/errors.h"
 #include "latentslam/util/plot.h"
 
@@ -42,8 +44,21 @@ plot::Axes& Panel(plot::Figure& fig, int i, int width, int height, const std::st
 
 }  // namespace
 
+namespace {
+// Prepares `dir` for a new run: the summary.json of a run there before goes first (so the
+// folder reads as unfinished until this run's own summary is written), then the temporaries
+// killed runs left.
+fs::path PrepareRunFolder(const fs::path& dir) {
+  fs::create_directories(dir);
+  std::error_code ec;
+  fs::remove(dir / "summary.json", ec);
+  RemoveStaleTemporaries(dir);
+  return dir;
+}
+}  // namespace
+
 MapOutput::MapOutput(const fs::path& dir, Json parameters)
-    : dir_((fs::create_directories(dir), RemoveStaleTemporaries(dir), dir)),
+    : dir_(PrepareRunFolder(dir)),
       parameters_(std::move(parameters)),
       frames_(dir / "frames.jsonl"),
       trajectory_(dir / "trajectory.csv") {}
@@ -106,6 +121,7 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   const ExperienceMap& em = rt.experience_map();
   const ViewCells& vc = rt.view_cells();
   SaveMap(rt);
+  config::WriteResolved(dir_.string(), parameters_);
 
   // summary.json
   Json summary = extra_summary;
@@ -137,13 +153,12 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
       summary["odometry_error_m"] = {{"rms", o.rms}, {"max", o.max}};
     }
   }
-  WriteFileAtomically(dir_ / "summary.json", summary.dump(2) + "\n");
-
   WriteFigure(em, vc.size(), aligned ? &to_gt : nullptr);
-
-  // The streamed files last: complete, then renamed into place.
-  frames_.Commit();
+  frames_.Commit();  // the streamed files: complete, then renamed into place
   trajectory_.Commit();
+  // summary.json last, listing the files it belongs with (io/run_manifest.h).
+  summary["files"] = RunManifest(dir_, {"config.json", "map.json", "map.png", "frames.jsonl", "trajectory.csv"});
+  WriteFileAtomically(dir_ / "summary.json", summary.dump(2) + "\n");
   return summary;
 }
 

@@ -1,8 +1,9 @@
 // What lslam-run writes into --out DIR, every file atomically (written under a temporary name,
 // renamed when complete): map.json (experiences, links, view cells with their descriptors, the
-// parameters used), trajectory.csv and frames.jsonl (one row per frame, streamed to temporary
-// files during the run), summary.json (counts and per-stage latency), and map.png (ground
-// truth, raw odometry and the experience map side by side, like the drone paper's Figure 2).
+// parameters used), config.json (those parameters), trajectory.csv and frames.jsonl (one row per
+// frame, streamed to temporary files during the run), map.png (ground truth, raw odometry and
+// the experience map side by side, like the drone paper's Figure 2), and last summary.json
+// (counts, per-stage latency, and the checksums of the other files: io/run_manifest.h).
 #pragma once
 
 #include <cstdio>
@@ -45,8 +46,8 @@ struct SaveSchedule {
 
 class MapOutput {
  public:
-  // Creates `dir`, removes temporaries that killed runs left in it, and starts the streamed
-  // files. `parameters` is the resolved run config.
+  // Creates `dir`, removes the summary.json of a run there before and the temporaries killed
+  // runs left, and starts the streamed files. `parameters` is the resolved run config.
   MapOutput(const std::filesystem::path& dir, nlohmann::json parameters);
   // Without Finish() the streamed files' temporary files are removed.
   MapOutput(const MapOutput&) = delete;
@@ -56,7 +57,8 @@ class MapOutput {
   // Writes map.json now, atomically, from the runtime as it stands (--save-every): a run killed
   // later still leaves the map of this frame, which --load-map continues from.
   void SaveMap(const SlamRuntime& runtime) const;
-  // Writes map.json, summary.json, map.png and renames the streamed files into place.
+  // Writes map.json, config.json and map.png, renames the streamed files into place, and writes
+  // summary.json last.
   // `extra_summary` is merged into summary.json (e.g. the source and the model).
   nlohmann::json Finish(const SlamRuntime& runtime, const nlohmann::json& extra_summary);
 

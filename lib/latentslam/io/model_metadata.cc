@@ -1,6 +1,9 @@
 #include "latentslam/io/model_metadata.h"
 
+#include <cmath>
+
 #include "latentslam/util/errors.h"
+#include "latentslam/util/utf8.h"
 
 namespace lslam {
 namespace {
@@ -27,13 +30,25 @@ class Reader {
       Bad(field, "has the wrong type (" + v.dump() + ")");
     }
   }
-  int Int(const Json& parent, const std::string& key) const {
-    if (!At(parent, key, key).is_number_integer()) Bad(key, "expected an integer, got " + parent.at(key).dump());
-    return parent.at(key).get<int>();
+  // An integer in [min, max].
+  int Int(const Json& parent, const std::string& key, long long min, long long max) const {
+    const Json& v = At(parent, key, key);
+    if (!v.is_number_integer()) Bad(key, "expected an integer, got " + v.dump());
+    const bool fits = v.is_number_unsigned() ? v.get<unsigned long long>() <= static_cast<unsigned long long>(max)
+                                             : v.get<long long>() >= min && v.get<long long>() <= max;
+    if (!fits) Bad(key, v.dump() + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+    return int(v.get<long long>());
   }
+  // A finite number.
   double Number(const Json& parent, const std::string& key, const std::string& prefix) const {
-    if (!At(parent, key, prefix + key).is_number()) Bad(prefix + key, "expected a number, got " + parent.at(key).dump());
-    return parent.at(key).get<double>();
+    const Json& v = At(parent, key, prefix + key);
+    if (!v.is_number() || !std::isfinite(v.get<double>())) Bad(prefix + key, "expected a finite number, got " + v.dump());
+    return v.get<double>();
+  }
+  // A string that must be exactly `wanted` (a contract this build follows).
+  void Expect(const Json& parent, const std::string& key, const std::string& prefix, const std::string& wanted) const {
+    const auto got = Get<std::string>(parent, key, prefix);
+    if (got != wanted) Bad(prefix + key, "\"" + got + "\" is not supported (expected \"" + wanted + "\")");
   }
 
  private:
@@ -56,7 +71,8 @@ Json ToJson(const ModelMetadata& m) {
                 {"channels", n.channels}, {"layout", n.layout}}},
               {"config", m.config},
               {"flights", m.flights},
-              {"step", m.step}};
+              {"step", m.step},
+              {"weights_checksum", m.weights_checksum}};
 }
 
 ModelMetadata ModelMetadata::FromJson(const Json& j, const std::string& file) {
@@ -65,23 +81,37 @@ ModelMetadata ModelMetadata::FromJson(const Json& j, const std::string& file) {
   ModelMetadata m;
   m.format = r.Get<std::string>(j, "format");
   if (m.format != kModelFormatName) r.Bad("format", "is not \"" + std::string(kModelFormatName) + "\"");
-  m.version = r.Int(j, "version");
-  m.image_size = r.Int(j, "image_size");
-  m.latent_size = r.Int(j, "latent_size");
-  m.action_size = r.Int(j, "action_size");
-  m.recurrent_size = r.Int(j, "recurrent_size");
+  m.version = r.Int(j, "version", kModelFormatVersion, kModelFormatVersion);
+  // The sizes bound what the filter allocates before its dry run (see kMaxModelSide).
+  m.image_size = r.Int(j, "image_size", 8, kMaxModelSide);
+  m.latent_size = r.Int(j, "latent_size", 1, kMaxModelWidth);
+  m.action_size = r.Int(j, "action_size", 1, kMaxModelActions);
+  m.recurrent_size = r.Int(j, "recurrent_size", 1, kMaxModelWidth);
   m.action_names = r.Get<std::vector<std::string>>(j, "action_names");
+  if (int(m.action_names.size()) != m.action_size) {
+    r.Bad("action_names", "has " + std::to_string(m.action_names.size()) + " names for action_size " + std::to_string(m.action_size));
+  }
+  for (const auto& name : m.action_names) {
+    if (name.empty() || !IsValidUtf8(name)) r.Bad("action_names", "holds an empty or non-UTF-8 name");
+  }
   const Json& n = r.At(j, "normalisation", "normalisation");
   const std::string in = "normalisation.";
   m.normalisation.scale = r.Number(n, "scale", in);
   m.normalisation.mean = r.Number(n, "mean", in);
   m.normalisation.std = r.Number(n, "std", in);
-  m.normalisation.resize = r.Get<std::string>(n, "resize", in);
-  m.normalisation.channels = r.Get<std::string>(n, "channels", in);
-  m.normalisation.layout = r.Get<std::string>(n, "layout", in);
+  if (!(m.normalisation.std > 0)) r.Bad("normalisation.std", "must be above 0");
+  r.Expect(n, "resize", in, m.normalisation.resize);
+  r.Expect(n, "channels", in, m.normalisation.channels);
+  r.Expect(n, "layout", in, m.normalisation.layout);
   m.config = r.At(j, "config", "config");
   m.flights = r.Get<std::vector<std::string>>(j, "flights");
   m.step = r.Get<int64_t>(j, "step");
+  if (m.step < 0) r.Bad("step", "is negative");
+  if (!j.contains("weights_checksum")) {
+    r.Bad("weights_checksum", "missing (a model exported before checksums: lslam-train export --checkpoint OLD.pt "
+                              "--out NEW.pt stamps one)");
+  }
+  m.weights_checksum = r.Get<std::string>(j, "weights_checksum");
   return m;
 }
 

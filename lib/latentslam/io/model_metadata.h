@@ -24,6 +24,10 @@ namespace lslam {
 
 inline constexpr const char* kModelFormatName = "lslam-posterior";
 inline constexpr int kModelFormatVersion = 1;
+// Bounds on the sizes a model may declare, checked before anything is allocated for it.
+inline constexpr int kMaxModelSide = 1024;     // image_size
+inline constexpr int kMaxModelWidth = 16384;   // latent_size, recurrent_size
+inline constexpr int kMaxModelActions = 64;    // action_size
 
 // The "normalisation" object: how a frame becomes the model's input (the contract above).
 struct ImageNormalisation {
@@ -47,9 +51,13 @@ struct ModelMetadata {
   nlohmann::json config = nlohmann::json::object();  // the resolved training config
   std::vector<std::string> flights;       // the flight files it was trained on
   int64_t step = 0;                       // optimiser steps trained
+  // FNV-1a 64 of the parameters and buffers (train/latentslam/train/weights_checksum.h), as
+  // 16 hex digits: the filter recomputes it on load, so that a damaged archive is refused.
+  std::string weights_checksum;
 
-  // Throws DataError "<file>: metadata.json: <field>: <problem>" when a field is missing or of
-  // the wrong type, or the format is not "lslam-posterior". The version is read, not checked.
+  // Throws DataError "<file>: metadata.json: <field>: <problem>" when a field is missing, of
+  // the wrong type or out of its range, the format is not "lslam-posterior", the version is not
+  // 1, the action names do not match action_size, or the normalisation is not the contract above.
   static ModelMetadata FromJson(const nlohmann::json& j, const std::string& file);
 };
 

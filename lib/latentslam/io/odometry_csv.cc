@@ -11,6 +11,16 @@
 
 namespace lslam {
 
+namespace {
+// Text from the file as a message may quote it: printable ASCII only, at most 40 characters
+// (a binary file given as a CSV must not fill the terminal).
+std::string Quoted(const std::string& text) {
+  std::string out;
+  for (const char c : text.substr(0, 40)) out += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+  return text.size() > 40 ? out + "..." : out;
+}
+}  // namespace
+
 CsvOdometry ReadOdometryCsv(const std::string& csv, size_t images, const std::string& dir) {
   std::ifstream in(csv);
   if (!in) throw DataError(csv + ": odometry: cannot be opened");
@@ -51,7 +61,8 @@ CsvOdometry ReadOdometryCsv(const std::string& csv, size_t images, const std::st
     return found;
   };
   std::string names;
-  for (const std::string& h : header) names += (names.empty() ? "" : ", ") + h;
+  for (const std::string& h : header) names += (names.empty() ? "" : ", ") + Quoted(h);
+  if (names.size() > 200) names = names.substr(0, 200) + "...";
   auto require = [&](const std::string& name) {
     const int i = find(name);
     if (i < 0) fail(", column " + name, "missing from the header (it names: " + names + ")");
@@ -81,6 +92,9 @@ CsvOdometry ReadOdometryCsv(const std::string& csv, size_t images, const std::st
       fail("", "more rows than the " + std::to_string(images) + " images in " + dir);
     }
     const std::vector<std::string> fields = SplitCsv(line);
+    if (fields.size() > header.size()) {
+      fail("", "has " + std::to_string(fields.size()) + " fields, the header " + std::to_string(header.size()));
+    }
     auto value = [&](int col) {
       const std::string& name = header[static_cast<size_t>(col)];
       if (static_cast<size_t>(col) >= fields.size()) {
@@ -91,7 +105,7 @@ CsvOdometry ReadOdometryCsv(const std::string& csv, size_t images, const std::st
       char* end = nullptr;
       const double v = std::strtod(text.c_str(), &end);
       if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v)) {
-        fail(", column " + name, "'" + text + "' is not a finite number");
+        fail(", column " + name, "'" + Quoted(text) + "' is not a finite number");
       }
       return v;
     };

@@ -45,16 +45,16 @@ struct ExperienceMapOptions {
 
 template <class V>
 void VisitFields(V& v, ExperienceMapOptions& o) {
-  v("delta_pc_threshold", o.delta_pc_threshold, config::AtLeast(0));
+  v("delta_pc_threshold", o.delta_pc_threshold, config::Between(0, 1000));
   v("correction", o.correction, config::Between(0, 1));
-  v("relaxation_loops", o.relaxation_loops, config::AtLeast(0));
+  v("relaxation_loops", o.relaxation_loops, config::Between(0, 10000));
   v("relax_every_frame", o.relax_every_frame);
-  v("closure_gate_m", o.closure_gate_m, config::AtLeast(0));
-  v("closure_gate_per_m", o.closure_gate_per_m, config::AtLeast(0));
+  v("closure_gate_m", o.closure_gate_m, config::Between(0, 1000));
+  v("closure_gate_per_m", o.closure_gate_per_m, config::Between(0, 10));
   v("closure_gate_yaw_deg", o.closure_gate_yaw_deg, config::Between(0, 180));
-  v("closure_sequence", o.closure_sequence, config::AtLeast(1));
-  v("closure_sequence_m", o.closure_sequence_m, config::AtLeast(0));
-  v("closure_min_loop_m", o.closure_min_loop_m, config::AtLeast(0));
+  v("closure_sequence", o.closure_sequence, config::Between(1, 1000));
+  v("closure_sequence_m", o.closure_sequence_m, config::Between(0, 1000));
+  v("closure_min_loop_m", o.closure_min_loop_m, config::Between(0, 1000));
 }
 
 struct Experience {

@@ -20,8 +20,8 @@ struct OdometryOptions {
 
 template <class V>
 void VisitFields(V& v, OdometryOptions& o) {
-  v("max_step_m", o.max_step_m, config::AtLeast(0));
-  v("reset_radius_m", o.reset_radius_m, config::AtLeast(0));
+  v("max_step_m", o.max_step_m, config::Between(0, 100));
+  v("reset_radius_m", o.reset_radius_m, config::Between(0, 100));
   v("bridge", o.bridge, config::OneOf{{"still", "actions"}});
 }
 

@@ -36,18 +36,18 @@ struct PoseCellOptions {
 
 template <class V>
 void VisitFields(V& v, PoseCellOptions& o) {
-  v("dim_xy", o.dim_xy, config::AtLeast(3));
-  v("dim_th", o.dim_th, config::AtLeast(3));
-  v("excite_kernel", o.excite_kernel, config::AtLeast(1));
-  v("excite_var", o.excite_var, config::AtLeast(0));
-  v("inhibit_kernel", o.inhibit_kernel, config::AtLeast(1));
-  v("inhibit_var", o.inhibit_var, config::AtLeast(0));
-  v("global_inhibition", o.global_inhibition, config::AtLeast(0));
-  v("view_injection", o.view_injection, config::AtLeast(0));
-  v("cell_size_m", o.cell_size_m, config::AtLeast(1e-6));
-  v("view_decay", o.view_decay, config::AtLeast(0));
-  v("view_restore", o.view_restore, config::AtLeast(0));
-  v("view_recent", o.view_recent, config::AtLeast(0));
+  v("dim_xy", o.dim_xy, config::Between(3, 256));
+  v("dim_th", o.dim_th, config::Between(3, 360));
+  v("excite_kernel", o.excite_kernel, config::Between(1, 63));
+  v("excite_var", o.excite_var, config::Between(0, 1000));
+  v("inhibit_kernel", o.inhibit_kernel, config::Between(1, 63));
+  v("inhibit_var", o.inhibit_var, config::Between(0, 1000));
+  v("global_inhibition", o.global_inhibition, config::Between(0, 1));
+  v("view_injection", o.view_injection, config::Between(0, 1000));
+  v("cell_size_m", o.cell_size_m, config::Between(1e-3, 100));
+  v("view_decay", o.view_decay, config::Between(0, 1000));
+  v("view_restore", o.view_restore, config::Between(0, 1000));
+  v("view_recent", o.view_recent, config::Between(0, 1000000));
 }
 
 

@@ -36,13 +36,19 @@ void VisitFields(V& v, ViewCellConfig& o) {
   v("kind", o.kind, config::OneOf{{"latent", "template"}});
   v("latent_threshold", o.latent.threshold, config::Between(0, 2));
   v("template_threshold", o.templates.threshold, config::Between(0, 1));
-  v("template_width", o.templates.width, config::AtLeast(1));
-  v("template_height", o.templates.height, config::AtLeast(1));
-  v("shift_match", o.templates.shift_match, config::AtLeast(0));
-  v("step_match", o.templates.step_match, config::AtLeast(1));
+  v("template_width", o.templates.width, config::Between(1, 1024));
+  v("template_height", o.templates.height, config::Between(1, 1024));
+  v("shift_match", o.templates.shift_match, config::Between(0, 511));
+  v("step_match", o.templates.step_match, config::Between(1, 64));
   v("template_normalisation", o.templates.normalisation, config::Between(0, 1));
 }
 
+inline void CheckFields(const config::Reader& r, const ViewCellConfig& o) {
+  if (2 * o.templates.shift_match >= o.templates.width) {
+    r.Fail(r.Child("shift_match"), std::to_string(o.templates.shift_match) + " leaves no overlap: template_width (" +
+                                       std::to_string(o.templates.width) + ") must exceed 2 * shift_match");
+  }
+}
 template <class V>
 void VisitFields(V& v, SlamConfig& c) {
   v("view_cells", c.view_cells);

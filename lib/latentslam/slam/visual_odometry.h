@@ -54,9 +54,9 @@ void VisitFields(V& v, VisualOdometryOptions& o) {
   v("rotation_region", o.rotation_region);
   v("translation_region", o.translation_region);
   v("field_of_view_deg", o.field_of_view_deg, config::Between(1, 360));
-  v("max_shift_px", o.max_shift_px, config::AtLeast(0));
-  v("translation_scale_m", o.translation_scale_m, config::AtLeast(0));
-  v("max_translation_m", o.max_translation_m, config::AtLeast(0));
+  v("max_shift_px", o.max_shift_px, config::Between(0, 4096));
+  v("translation_scale_m", o.translation_scale_m, config::Between(0, 100));
+  v("max_translation_m", o.max_translation_m, config::Between(0, 100));
 }
 
 class VisualOdometry {

@@ -25,12 +25,12 @@ struct RouteOptions {
 
 template <class V>
 void VisitFields(V& v, RouteOptions& o) {
-  v("waypoints", o.waypoints);
+  v("waypoints", o.waypoints, config::Between(-1000, 1000));
   v("loop", o.loop);
   v("speed", o.speed, config::Between(0.05, 3));
-  v("height_min", o.height_min, config::AtLeast(0.2));
-  v("height_max", o.height_max, config::AtLeast(0.2));
-  v("height_period_s", o.height_period_s, config::AtLeast(1));
+  v("height_min", o.height_min, config::Between(0.2, 100));
+  v("height_max", o.height_max, config::Between(0.2, 100));
+  v("height_period_s", o.height_period_s, config::Between(1, 1e6));
   v("max_yaw_rate", o.max_yaw_rate, config::Between(0.05, 6));
   v("max_tilt_deg", o.max_tilt_deg, config::Between(1, 45));
   v("waypoint_radius", o.waypoint_radius, config::Between(0.05, 2));

@@ -25,14 +25,14 @@ struct OdometryModelOptions {
 
 template <class V>
 void VisitFields(V& v, OdometryModelOptions& o) {
-  v("velocity_noise", o.velocity_noise, config::AtLeast(0));
+  v("velocity_noise", o.velocity_noise, config::Between(0, 10));
   v("velocity_scale", o.velocity_scale, config::Between(0, 0.5));
-  v("velocity_bias", o.velocity_bias, config::AtLeast(0));
-  v("yaw_noise", o.yaw_noise, config::AtLeast(0));
-  v("yaw_drift", o.yaw_drift, config::AtLeast(0));
-  v("height_noise", o.height_noise, config::AtLeast(0));
-  v("resets_per_minute", o.resets_per_minute, config::AtLeast(0));
-  v("min_reset_gap_s", o.min_reset_gap_s, config::AtLeast(0));
+  v("velocity_bias", o.velocity_bias, config::Between(0, 10));
+  v("yaw_noise", o.yaw_noise, config::Between(0, 10));
+  v("yaw_drift", o.yaw_drift, config::Between(0, 10));
+  v("height_noise", o.height_noise, config::Between(0, 10));
+  v("resets_per_minute", o.resets_per_minute, config::Between(0, 600));
+  v("min_reset_gap_s", o.min_reset_gap_s, config::Between(0, 1e6));
   v("reset_yaw", o.reset_yaw);
 }
 

@@ -66,34 +66,34 @@ struct LayoutOptions {
 
 template <class V>
 void VisitFields(V& v, RackOptions& o) {
-  v("x", o.x);
-  v("y", o.y);
-  v("length", o.length, config::AtLeast(0.5));
-  v("depth", o.depth, config::AtLeast(0.2));
-  v("height", o.height, config::AtLeast(0.3));
-  v("bays", o.bays, config::AtLeast(1));
+  v("x", o.x, config::Between(-1000, 1000));
+  v("y", o.y, config::Between(-1000, 1000));
+  v("length", o.length, config::Between(0.5, 1000));
+  v("depth", o.depth, config::Between(0.2, 100));
+  v("height", o.height, config::Between(0.3, 100));
+  v("bays", o.bays, config::Between(1, 1000));
   v("levels", o.levels, config::Between(1, 12));
 }
 
 template <class V>
 void VisitFields(V& v, OpenAreaOptions& o) {
-  v("y_max", o.y_max, config::AtLeast(0));
-  v("desks", o.desks, config::AtLeast(0));
-  v("machines", o.machines, config::AtLeast(0));
-  v("cabinets", o.cabinets, config::AtLeast(0));
+  v("y_max", o.y_max, config::Between(0, 1000));
+  v("desks", o.desks, config::Between(0, 10000));
+  v("machines", o.machines, config::Between(0, 10000));
+  v("cabinets", o.cabinets, config::Between(0, 10000));
 }
 
 template <class V>
 void VisitFields(V& v, LayoutOptions& o) {
-  v("width", o.width, config::AtLeast(2));
-  v("length", o.length, config::AtLeast(2));
-  v("ceiling", o.ceiling, config::AtLeast(2));
-  v("tile_size", o.tile_size, config::AtLeast(0.05));
+  v("width", o.width, config::Between(2, 1000));
+  v("length", o.length, config::Between(2, 1000));
+  v("ceiling", o.ceiling, config::Between(2, 100));
+  v("tile_size", o.tile_size, config::Between(0.05, 100));
   v("racks", o.racks);
   v("shelf_fill", o.shelf_fill, config::Between(0, 1));
-  v("light_spacing", o.light_spacing, config::AtLeast(0.2));
-  v("light_length", o.light_length, config::AtLeast(0.05));
-  v("light_width", o.light_width, config::AtLeast(0.02));
+  v("light_spacing", o.light_spacing, config::Between(0.2, 1000));
+  v("light_length", o.light_length, config::Between(0.05, 100));
+  v("light_width", o.light_width, config::Between(0.02, 100));
   v("open_area", o.open_area);
 }
 

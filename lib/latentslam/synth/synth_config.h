@@ -29,9 +29,9 @@ struct SynthConfig {
 
 template <class V>
 void VisitFields(V& v, SynthConfig& c) {
-  v("seed", c.seed);
-  v("scene_seed", c.scene_seed);
-  v("frames", c.frames, config::AtLeast(1));
+  v("seed", c.seed, config::Between(0, config::kMaxSeed));
+  v("scene_seed", c.scene_seed, config::Between(0, config::kMaxSeed));
+  v("frames", c.frames, config::Between(1, 10000000));
   v("frame_rate_hz", c.frame_rate_hz, config::Between(0.5, 200));
   v("compression_level", c.compression_level, config::Between(0, 9));
   v("camera", c.camera);

@@ -1,6 +1,7 @@
 lslam_layer(util
   alignment.cc
   atomic_file.cc
+  checksum.cc
   config.cc
   plot.cc
   png_file.cc

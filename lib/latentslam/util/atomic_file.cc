@@ -146,9 +146,21 @@ StreamedFile::~StreamedFile() {
 }
 
 void StreamedFile::Commit() {
-  std::fclose(file_);
+  // A write that failed earlier (a full disk) left the stream's error flag; flushing the rest
+  // fails the same way, and errno tells why.
+  errno = 0;
+  const bool failed = std::fflush(file_) != 0 || std::ferror(file_) != 0;
+  const int flush_errno = errno;
+  const bool close_failed = std::fclose(file_) != 0;
   file_ = nullptr;
   const Unlist listed{slot_};
+  if (failed || close_failed) {
+    if (flush_errno != 0) errno = flush_errno;
+    if (errno == 0) errno = EIO;  // the error flag was set by an earlier write whose errno is gone
+    const auto err = IoError(path_, "write failed");
+    ::unlink(tmp_.c_str());
+    throw err;
+  }
   CommitFile(tmp_, path_);
 }
 

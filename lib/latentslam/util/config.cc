@@ -10,7 +10,7 @@ std::string Origin::Where(const std::string& path) const {
   const auto within = [](const std::string& inner, const std::string& outer) {
     return outer.empty() || inner == outer ||
            (inner.size() > outer.size() && inner.compare(0, outer.size(), outer) == 0 &&
-            inner[outer.size()] == '.');
+            (inner[outer.size()] == '.' || inner[outer.size()] == '['));
   };
   for (const auto& [key, arg] : sets) {
     if (within(path, key) || (!path.empty() && within(key, path))) return "--set " + arg;
@@ -177,6 +177,14 @@ Document LoadDocument(const std::string& file, const std::vector<std::string>& s
       const size_t colon = what.find(": ");
       throw ConfigError(file + ": not valid JSON: " +
                         (colon == std::string::npos ? what : what.substr(colon + 2)));
+    } catch (const Json::exception& e) {  // a number JSON cannot hold, such as 1e400
+      const std::string what = e.what();
+      const size_t id_end = what.find("] ");
+      throw ConfigError(file + ": not valid JSON: " + (id_end == std::string::npos ? what : what.substr(id_end + 2)));
+    }
+    // Checked before the overrides, so that a file of the wrong shape is blamed on the file.
+    if (!doc.json.is_object()) {
+      throw ConfigError(file + ": expected a JSON object at the top level, got " + TypeName(doc.json));
     }
   }
   for (const auto& s : sets) ApplySet(doc.json, s, doc.origin);

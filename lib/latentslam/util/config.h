@@ -8,6 +8,18 @@
 // and that one description both reads a JSON object into the struct (defaults are the struct's
 // member initialisers; unknown keys and wrong types are errors naming the key path) and writes
 // the fully resolved config back out as JSON.
+//
+// Every number has a finite range: a config value sizes memory, loops and threads, so an absurd
+// one must fail while reading, naming its key, before anything is allocated. UnboundedFields<T>()
+// lists the numeric fields that lack one; ConfigTest holds every config to an empty list.
+//
+// Checks across fields of one struct go in an optional free function found beside VisitFields,
+//
+//   inline void CheckFields(const config::Reader& r, const TemplateOptions& o) {
+//     if (2 * o.shift_match >= o.width) r.Fail(r.Child("shift_match"), "...");
+//   }
+//
+// which the Reader runs once the struct's fields are read, so the error names the key's origin.
 #pragma once
 
 #include <cmath>
@@ -33,6 +45,8 @@ struct Range {
 };
 inline Range AtLeast(double min) { return {min, std::numeric_limits<double>::infinity()}; }
 inline Range Between(double min, double max) { return {min, max}; }
+// The largest seed: 2^53 - 1, so that every seed is exact as a JSON number (a double).
+inline constexpr double kMaxSeed = 9007199254740991.0;
 
 // A string field restricted to a fixed set of values.
 struct OneOf {
@@ -66,10 +80,25 @@ class Reader {
   void Finish() const;
 
   [[noreturn]] void Fail(const std::string& path, const std::string& problem) const;
+  // The key path of this object's field `key`.
+  std::string Child(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  // Runs T's CheckFields (see the top of this file) when it has one.
+  template <class T>
+  static void RunFieldChecks(const Reader& r, const T& v) { RunFieldChecks(r, v, 0); }
+
+ private:
+  template <class T>
+  static auto RunFieldChecks(const Reader& r, const T& v, int) -> decltype(CheckFields(r, v), void()) {
+    CheckFields(r, v);
+  }
+  template <class T>
+  static void RunFieldChecks(const Reader&, const T&, long) {}
+
+ public:
 
  private:
   const Json* Claim(const char* key);
-  std::string Child(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
 
   void Read(const Json& j, const std::string& path, bool& v, Range) const;
   void Read(const Json& j, const std::string& path, std::string& v, Range) const;
@@ -101,6 +130,7 @@ class Reader {
     Reader nested(j, path, origin_);
     VisitFields(nested, v);
     nested.Finish();
+    RunFieldChecks(nested, v);
   }
 
   const Json& object_;
@@ -113,6 +143,45 @@ template <class T>
 struct IsVector : std::false_type {};
 template <class T>
 struct IsVector<std::vector<T>> : std::true_type {};
+
+// Collects the key paths of numeric fields whose Range is not finite at both ends.
+class RangeAudit {
+ public:
+  RangeAudit(std::string path, std::vector<std::string>& unbounded) : path_(std::move(path)), unbounded_(unbounded) {}
+
+  template <class T>
+  void operator()(const char* key, T& value, Range range = {}) {
+    Check(path_.empty() ? key : path_ + "." + key, value, range);
+  }
+  void operator()(const char*, std::string&, const OneOf&) {}
+
+ private:
+  template <class T>
+  void Check(const std::string& path, T& value, Range range) {
+    if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::string>) {
+      return;
+    } else if constexpr (std::is_arithmetic_v<T>) {
+      if (!std::isfinite(range.min) || !std::isfinite(range.max)) unbounded_.push_back(path);
+    } else if constexpr (IsVector<T>::value) {
+      typename T::value_type element{};
+      Check(path + "[]", element, range);
+    } else {
+      RangeAudit nested(path, unbounded_);
+      VisitFields(nested, value);
+    }
+  }
+  std::string path_;
+  std::vector<std::string>& unbounded_;
+};
+
+template <class T>
+std::vector<std::string> UnboundedFields() {
+  T value{};
+  std::vector<std::string> unbounded;
+  RangeAudit audit("", unbounded);
+  VisitFields(audit, value);
+  return unbounded;
+}
 
 // Writes fields into a JSON object (the resolved config).
 class Writer {
@@ -160,6 +229,7 @@ T Parse(const Document& doc) {
                                                  TypeName(doc.json));
   VisitFields(reader, value);
   reader.Finish();
+  Reader::RunFieldChecks(reader, value);
   return value;
 }
 

@@ -2,6 +2,8 @@
 
 #include <ATen/CPUGeneratorImpl.h>
 
+#include <sstream>
+
 #include "latentslam/util/atomic_file.h"
 #include "latentslam/util/errors.h"
 
@@ -22,15 +24,11 @@ void SaveCheckpoint(const std::filesystem::path& path, StateSpaceModel& model,
   archive.write("rng", at::detail::getDefaultCPUGenerator().get_state());
   archive.write("config", c10::IValue(config_json));
   std::filesystem::create_directories(path.parent_path());
-  const auto tmp = TemporaryPathFor(path);
-  try {
-    archive.save_to(tmp.string());
-  } catch (...) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw;
-  }
-  CommitFile(tmp, path);
+  // Serialised in memory, then written by WriteFileAtomically: libtorch's own file writer throws
+  // from its destructor when the disk is full, which aborts the process.
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  WriteFileAtomically(path, bytes.str());
 }
 
 Progress LoadCheckpoint(const std::filesystem::path& path, StateSpaceModel& model,

@@ -3,8 +3,10 @@
 #include <spdlog/spdlog.h>
 #include <torch/script.h>
 
+#include <optional>
 #include <sstream>
 
+#include "latentslam/infer/weights_checksum.h"
 #include "latentslam/io/flight.h"
 #include "latentslam/train/checkpoint.h"
 #include "latentslam/util/atomic_file.h"
@@ -47,6 +49,20 @@ std::string PosteriorScriptSource(const ModelOptions& m) {
   return s.str();
 }
 
+namespace {
+
+// Writes `module` with its metadata, stamped with the weights' checksum, atomically to `out`.
+void SaveModel(const torch::jit::Module& module, ModelMetadata metadata, const fs::path& out) {
+  metadata.weights_checksum = infer::WeightsChecksum(module);
+  torch::jit::ExtraFilesMap extra{{"metadata.json", ToJson(metadata).dump(2)}};
+  // In memory first, as checkpoints are (checkpoint.cc): a full disk is then an error, not an abort.
+  std::ostringstream bytes;
+  module.save(bytes, extra);
+  WriteFileAtomically(out, bytes.str());
+}
+
+}  // namespace
+
 void ExportPosterior(StateSpaceModel& model, ModelMetadata metadata, const std::filesystem::path& out) {
   torch::NoGradGuard no_grad;
   const ModelOptions& m = model->options;
@@ -81,17 +97,9 @@ void ExportPosterior(StateSpaceModel& model, ModelMetadata metadata, const std::
   metadata.normalisation = ImageNormalisation{};
   metadata.normalisation.mean = m.pixel_mean;
   metadata.normalisation.std = m.pixel_std;
-  torch::jit::ExtraFilesMap extra{{"metadata.json", ToJson(metadata).dump(2)}};
-  const auto tmp = TemporaryPathFor(out);
-  try {
-    module.save(tmp.string(), extra);
-  } catch (...) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw;
-  }
-  CommitFile(tmp, out);
+  SaveModel(module, std::move(metadata), out);
 }
+
 
 ModelMetadata ExportMetadata(const TrainConfig& c, int64_t step) {
   ModelMetadata meta;
@@ -110,6 +118,20 @@ ModelMetadata ExportMetadata(const TrainConfig& c, int64_t step) {
 }
 
 void ExportCheckpoint(const fs::path& source, const fs::path& out) {
+  if (!fs::is_directory(source)) {  // an exported model.pt: its module as it is, with a new checksum
+    torch::jit::ExtraFilesMap extra{{"metadata.json", ""}};
+    std::optional<torch::jit::Module> module;
+    try {
+      module = torch::jit::load(source.string(), c10::nullopt, extra);
+    } catch (const c10::Error&) {  // not a TorchScript archive: a checkpoint
+    }
+    if (module && !extra["metadata.json"].empty()) {
+      auto j = nlohmann::json::parse(extra["metadata.json"], nullptr, /*allow_exceptions=*/false);
+      if (j.is_object()) j["weights_checksum"] = infer::WeightsChecksum(*module);
+      SaveModel(*module, ModelMetadata::FromJson(j, source.string()), out);
+      return;
+    }
+  }
   const fs::path ckpt = fs::is_directory(source) ? CheckpointPath(source) : source;
   config::Document doc;  // the config first: the model's shapes come from it
   doc.json = nlohmann::json::parse(ReadCheckpointConfig(ckpt));

@@ -29,7 +29,10 @@ void ExportPosterior(StateSpaceModel& model, ModelMetadata metadata, const std::
 ModelMetadata ExportMetadata(const TrainConfig& config, int64_t step);
 
 // Exports a checkpoint (a run folder or a .pt checkpoint file) to `out` as model.pt. Throws
-// DataError naming the file when it is not a checkpoint.
+// DataError naming the file when it is not a checkpoint. Given an exported model.pt instead, it
+// writes the same module and metadata with the checksum of the weights as they are now (for
+// models exported before checksums; it blesses whatever the file holds, so only for files
+// known to be good).
 void ExportCheckpoint(const std::filesystem::path& checkpoint_or_run, const std::filesystem::path& out);
 
 // The TorchScript source of the exported methods, for the given shapes.

@@ -5,6 +5,7 @@ namespace lslam::train {
 void CheckTrainConfig(const TrainConfig& c, const std::string& origin) {
   const ModelOptions& m = c.model;
   const size_t layers = m.encoder_channels.size();
+  if (layers == 0) throw ConfigError(origin + ": model.encoder_channels: is empty (the encoder needs at least one layer)");
   if (layers >= 31 || (m.image_size % (1 << layers)) != 0) {
     throw ConfigError(origin + ": model.image_size: " + std::to_string(m.image_size) +
                       " is not divisible by 2^" + std::to_string(layers) + " (one halving per " +
@@ -29,7 +30,7 @@ void CheckFlightActions(const FlightReader& flight, const ModelOptions& m) {
 TrainConfig LoadTrainConfig(const std::string& file, const std::vector<std::string>& sets) {
   const config::Document doc = config::LoadDocument(file, sets);
   TrainConfig c = config::Parse<TrainConfig>(doc);
-  CheckTrainConfig(c, doc.origin.Where("model.image_size"));
+  CheckTrainConfig(c, doc.origin.Where("model"));
   return c;
 }
 

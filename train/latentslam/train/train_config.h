@@ -68,13 +68,13 @@ struct TrainConfig {
 template <class V>
 void VisitFields(V& v, ModelOptions& o) {
   v("image_size", o.image_size, config::Between(32, 128));
-  v("latent_size", o.latent_size, config::AtLeast(1));
-  v("action_size", o.action_size, config::AtLeast(1));
-  v("encoder_channels", o.encoder_channels, config::AtLeast(1));
-  v("encoder_hidden", o.encoder_hidden, config::AtLeast(1));
-  v("prior_hidden", o.prior_hidden, config::AtLeast(1));
-  v("decoder_channels", o.decoder_channels, config::AtLeast(1));
-  v("min_std", o.min_std, config::AtLeast(0));
+  v("latent_size", o.latent_size, config::Between(1, 4096));
+  v("action_size", o.action_size, config::Between(1, 64));
+  v("encoder_channels", o.encoder_channels, config::Between(1, 1024));
+  v("encoder_hidden", o.encoder_hidden, config::Between(1, 16384));
+  v("prior_hidden", o.prior_hidden, config::Between(1, 16384));
+  v("decoder_channels", o.decoder_channels, config::Between(1, 1024));
+  v("min_std", o.min_std, config::Between(0, 10));
   v("leaky_slope", o.leaky_slope, config::Between(0, 1));
   v("pixel_mean", o.pixel_mean, config::Between(0, 1));
   v("pixel_std", o.pixel_std, config::Between(1e-3, 10));
@@ -83,26 +83,26 @@ void VisitFields(V& v, ModelOptions& o) {
 template <class V>
 void VisitFields(V& v, OptimizerOptions& o) {
   v("lr", o.lr, config::Between(0, 1));
-  v("beta1", o.beta1, config::Between(0, 1));
-  v("beta2", o.beta2, config::Between(0, 1));
+  v("beta1", o.beta1, config::Between(0, 0.99999));  // Adam needs beta < 1
+  v("beta2", o.beta2, config::Between(0, 0.99999999));
   v("amsgrad", o.amsgrad);
-  v("grad_clip", o.grad_clip, config::AtLeast(0));
+  v("grad_clip", o.grad_clip, config::Between(0, 1e6));
 }
 
 template <class V>
 void VisitFields(V& v, TrainOptions& o) {
-  v("epochs", o.epochs, config::AtLeast(1));
-  v("patience", o.patience, config::AtLeast(0));
-  v("max_steps", o.max_steps, config::AtLeast(0));
-  v("batch_size", o.batch_size, config::AtLeast(1));
-  v("sequence_length", o.sequence_length, config::AtLeast(2));
-  v("kl_weight", o.kl_weight, config::AtLeast(0));
-  v("observation_std", o.observation_std, config::AtLeast(1e-6));
+  v("epochs", o.epochs, config::Between(1, 1000000));
+  v("patience", o.patience, config::Between(0, 1000000));
+  v("max_steps", o.max_steps, config::Between(0, 1e12));
+  v("batch_size", o.batch_size, config::Between(1, 4096));
+  v("sequence_length", o.sequence_length, config::Between(2, 4096));
+  v("kl_weight", o.kl_weight, config::Between(0, 1000));
+  v("observation_std", o.observation_std, config::Between(1e-6, 1000));
   v("val_fraction", o.val_fraction, config::Between(0, 0.9));
-  v("val_windows", o.val_windows, config::AtLeast(1));
-  v("checkpoint_every", o.checkpoint_every, config::AtLeast(1));
-  v("log_every", o.log_every, config::AtLeast(1));
-  v("seed", o.seed);
+  v("val_windows", o.val_windows, config::Between(1, 1000000));
+  v("checkpoint_every", o.checkpoint_every, config::Between(1, 1e12));
+  v("log_every", o.log_every, config::Between(1, 1e12));
+  v("seed", o.seed, config::Between(0, config::kMaxSeed));
   v("optimizer", o.optimizer);
 }
 

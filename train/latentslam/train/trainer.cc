@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <future>
 #include <limits>
@@ -49,8 +51,10 @@ class MetricsLog {
     out_.open(path, std::ios::app);
   }
   void Add(const Json& row) {
+    errno = 0;
     out_ << row.dump() << "\n";
     out_.flush();
+    if (!out_) throw std::runtime_error(path_.string() + ": write failed: " + std::strerror(errno != 0 ? errno : EIO));
     rows_.push_back(row);
   }
   const std::vector<Json>& rows() const { return rows_; }
@@ -291,9 +295,15 @@ class TrainingLoop {
 
 }  // namespace
 
-TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume) {
+TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_requested) {
   const auto t_start = Clock::now();
-  if (!resume && fs::exists(CheckpointPath(run_dir))) {
+  // A run stopped before its first checkpoint has only its config: it starts again from step 0.
+  const bool resume = resume_requested && fs::exists(CheckpointPath(run_dir));
+  if (resume_requested && !resume) {
+    spdlog::warn("{}: no checkpoint yet (stopped before the first one): training from the start with its config.json",
+                 run_dir.string());
+  }
+  if (!resume_requested && fs::exists(CheckpointPath(run_dir))) {
     throw ConfigError(run_dir.string() + ": already holds a training run; use --resume " +
                       run_dir.string() + " or another --out");
   }
@@ -304,9 +314,12 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume) {
   const Split data = LoadFlights(c);
   WindowSampler sampler(data.train, c.train.sequence_length, c.train.batch_size, c.train.seed);
   if (sampler.batches() == 0) {
+    std::string flights;
+    for (const auto& f : c.data.flights) flights += (flights.empty() ? "" : ", ") + f;
     throw ConfigError("train.batch_size: " + std::to_string(c.train.batch_size) + " windows of " +
-                      std::to_string(c.train.sequence_length) + " frames do not fit in the " +
-                      std::to_string(sampler.windows()) + " windows of the training flights");
+                      std::to_string(c.train.sequence_length) + " frames (train.sequence_length) do not fit in the " +
+                      std::to_string(sampler.windows()) + " training windows of " + flights +
+                      " (after the validation split); lower train.batch_size or train.sequence_length, or add flights");
   }
   WindowSampler val_sampler(data.validation, c.train.sequence_length, c.train.batch_size, c.train.seed);
   const std::vector<Batch> val_batches = val_sampler.FixedBatches(c.train.val_windows);

@@ -23,7 +23,8 @@ struct TrainSummary {
 // Trains into `run_dir` (config.json, metrics.jsonl, checkpoints/checkpoint.pt, model.pt,
 // loss.png, reconstructions.png). With `resume`, training continues from the run's checkpoint;
 // `config` is then the run's own config.json (with any overrides, e.g. more epochs) and is
-// written back as the run's config.
+// written back as the run's config. A run stopped before its first checkpoint is trained from
+// the start.
 TrainSummary Train(const TrainConfig& config, const std::filesystem::path& run_dir, bool resume);
 
 // (ExportCheckpoint is in export.h, CheckpointPath in checkpoint.h.)

@@ -1,0 +1,116 @@
+#!/usr/bin/python3
+"""Measures what damaged flight files do to lslam-run: flips one random bit in a copy of a flight,
+runs `lslam-run --view-cells template` on it with a time limit, and counts the outcomes:
+
+  refused   exit 3 with an error naming the file (what the project promises)
+  harmless  exit 0 and the same frames.jsonl as on the intact file
+  silent    exit 0 but a different frames.jsonl: wrong results, unnoticed
+  crash     killed by a signal (libhdf5 segfaults, aborts)
+  hang      still running at the time limit
+  other     any other exit code
+
+--as-v1-container rewrites the flight first the way flights were written before checksums
+(HDF5's earliest file format, no Fletcher-32 filter; same datasets, chunks and compression), so
+the two containers can be compared on the same content. Debian's python3 with h5py is needed.
+
+  tools/robustness/flip_bytes.py --app-dir build/apps --trials 300 [--as-v1-container]
+"""
+import argparse
+import collections
+import os
+import random
+import shutil
+import subprocess
+import sys
+import tempfile
+
+import h5py
+
+
+def as_v1_container(src, dst):
+    with h5py.File(src, "r") as i, h5py.File(dst, "w", libver="earliest") as o:
+        for k, v in i.attrs.items():
+            o.attrs[k] = v
+
+        def copy(name, obj):
+            if isinstance(obj, h5py.Group):
+                g = o.require_group(name)
+                for k, v in obj.attrs.items():
+                    g.attrs[k] = v
+                return
+            kw = {}
+            if obj.chunks and name == "camera/rgb":
+                kw = dict(chunks=obj.chunks, maxshape=obj.maxshape)
+                if obj.compression:
+                    kw.update(compression=obj.compression, compression_opts=obj.compression_opts)
+            d = o.create_dataset(name, data=obj[()], **kw)
+            for k, v in obj.attrs.items():
+                d.attrs[k] = v
+
+        i.visititems(copy)
+
+
+def run(app_dir, flight, out, timeout):
+    cmd = [os.path.join(app_dir, "lslam-run"), "--log-level", "off", "--view-cells", "template",
+           "--flight", flight, "--out", out]
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return "hang", ""
+    if p.returncode < 0:
+        return "crash", p.stderr
+    if p.returncode == 3:
+        return "refused", p.stderr
+    if p.returncode != 0:
+        return f"other", p.stderr
+    with open(os.path.join(out, "frames.jsonl")) as f:
+        return "ok", f.read()
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--app-dir", required=True)
+    ap.add_argument("--trials", type=int, default=200)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--timeout", type=float, default=20)
+    ap.add_argument("--as-v1-container", action="store_true")
+    a = ap.parse_args()
+    work = tempfile.mkdtemp(prefix="lslam-flip-")
+    try:
+        flight = os.path.join(work, "f.h5")
+        subprocess.run([os.path.join(a.app_dir, "lslam-synth"), "--log-level", "warn", "--preset", "tiny", "--set",
+                        "frames=40", "--seed", "12", "--out", flight], check=True)
+        if a.as_v1_container:
+            as_v1_container(flight, flight + ".v1")
+            os.replace(flight + ".v1", flight)
+        kind, baseline = run(a.app_dir, flight, os.path.join(work, "base"), a.timeout)
+        assert kind == "ok", baseline
+        size = os.path.getsize(flight)
+        rng = random.Random(a.seed)
+        counts = collections.Counter()
+        for t in range(a.trials):
+            damaged = os.path.join(work, "d.h5")
+            shutil.copyfile(flight, damaged)
+            offset, bit = rng.randrange(size), 1 << rng.randrange(8)
+            with open(damaged, "r+b") as f:
+                f.seek(offset)
+                b = f.read(1)[0]
+                f.seek(offset)
+                f.write(bytes([b ^ bit]))
+            out = os.path.join(work, f"r{t}")
+            kind, text = run(a.app_dir, damaged, out, a.timeout)
+            if kind == "ok":
+                kind = "harmless" if text == baseline else "silent"
+            if kind in ("crash", "hang", "silent", "other"):
+                print(f"  offset {offset} ^0x{bit:02x}: {kind}", file=sys.stderr)
+            counts[kind] += 1
+            shutil.rmtree(out, ignore_errors=True)
+        label = "v1 container (before checksums)" if a.as_v1_container else "checksummed container"
+        print(f"{label}: {size} bytes, {a.trials} one-bit flips:", ", ".join(
+            f"{k} {counts[k]}" for k in ("refused", "harmless", "silent", "crash", "hang", "other")))
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
