@@ -14,6 +14,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(LSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(LSLAM_BUILD_BENCHMARKS "Build the Google Benchmark suite (tools/bench)" ON)
 option(LSLAM_USE_CCACHE "Compile through ccache when it is installed" ON)
+option(LSLAM_FUZZ "Build only lib/ and the libFuzzer targets of tests/fuzz, instrumented (needs clang)" OFF)
 
 if(LSLAM_USE_CCACHE)
   find_program(CCACHE_PROGRAM ccache)
@@ -32,6 +33,21 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+
+if(LSLAM_FUZZ)
+  # The readers of untrusted input under libFuzzer and AddressSanitizer (tests/fuzz/README.md):
+  # lib/ is instrumented for coverage, libtorch and the apps are not built.
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "LSLAM_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(lib)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
 find_package(Torch REQUIRED)
 
 add_subdirectory(lib)

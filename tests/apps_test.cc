@@ -166,7 +166,19 @@ TEST(SynthAppTest, BadRouteOrPresetExits2AndWritesNothing) {
   r = testing::RunCommand(Synth() + " --preset nope --out " + (dir / "f.h5").string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("--preset nope: unknown preset"), std::string::npos) << r.output;
+  // A seed past 2^53 - 1 is refused, not clamped to another seed.
+  r = testing::RunCommand(Synth() + " --preset tiny --seed 99999999999999999999 --out " + (dir / "f.h5").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--seed"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::is_empty(dir));
+}
+
+TEST(RunAppTest, AnEmptyCropIsAUsageError) {
+  const fs::path dir = testing::TestDir("run-empty-crop");
+  const auto r = testing::RunCommand(App("run") + " --images " + dir.string() + " --crop '' --out " + (dir / "out").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--crop : expected x,y,w,h"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <random>
 #include <thread>
 
@@ -178,6 +179,43 @@ TEST(FlightTest, ReadsWhatH5pyWrote) {
   EXPECT_FALSE(r.tracks().has_groundtruth());
 }
 
+// Flights carry HDF5 checksums (Fletcher-32 on every dataset's chunks, checksummed object
+// headers): one flipped bit in a frame, in the odometry, or in an object header is refused with
+// the file's name, never read as other numbers.
+TEST(FlightTest, ChecksumsRefuseDamagedDataAndMetadata) {
+  const fs::path dir = testing::TestDir("flight-checksums");
+  const SampleFlight f = MakeSampleFlight(6, 8, 8, true);
+  WriteSampleFlight(dir / "f.h5", f, /*compression_level=*/0);  // raw bytes, so they can be found
+  std::ifstream in(dir / "f.h5", std::ios::binary);
+  const std::string intact((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string odometry;
+  for (int c = 0; c < 4; ++c) {
+    const float v = f.tracks.odometry(1, c);
+    odometry.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  const std::string frame(f.rgb.begin() + 2 * 192, f.rgb.begin() + 3 * 192);  // frame 2, 8x8x3
+  const auto flipped_at = [&](size_t at, const std::string& name) {
+    std::string bytes = intact;
+    bytes[at] = char(bytes[at] ^ 0x08);
+    const fs::path p = dir / name;
+    std::ofstream(p, std::ios::binary) << bytes;
+    return p;
+  };
+  const size_t at_odometry = intact.find(odometry), at_frame = intact.find(frame), at_header = intact.find("OHDR", 100);
+  ASSERT_NE(at_odometry, std::string::npos);
+  ASSERT_NE(at_frame, std::string::npos);
+  ASSERT_NE(at_header, std::string::npos);
+  const fs::path odo = flipped_at(at_odometry + 5, "odometry.h5");
+  testing::ExpectOneLineWith(testing::ErrorOf<DataError>([&] { FlightReader r(odo); }), {odo.string()});
+  const fs::path header = flipped_at(at_header + 12, "header.h5");
+  testing::ExpectOneLineWith(testing::ErrorOf<DataError>([&] { FlightReader r(header); }), {header.string()});
+  const fs::path pixels = flipped_at(at_frame + 7, "frame.h5");
+  const FlightReader r(pixels);  // the frames are read lazily: the damage shows on reading frame 2
+  std::vector<uint8_t> buffer(r.frame_bytes());
+  EXPECT_NO_THROW(r.ReadFrames(1, 1, buffer.data()));
+  testing::ExpectOneLineWith(testing::ErrorOf<DataError>([&] { r.ReadFrames(2, 1, buffer.data()); }), {pixels.string()});
+}
+
 TEST(FlightTest, WriterLeavesNothingUntilFinish) {
   const fs::path dir = testing::TestDir("flight-atomic");
   const SampleFlight f = MakeSampleFlight(3, 4, 4, false);
@@ -299,6 +337,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"action_names_count",
                 [](auto& p) { testing::SetStringAttribute(p, "/action", "names", {"yaw", "pitch"}); },
                 {"/action attribute 'names'", "names 2 columns but the dataset has 4"}},
+        BadCase{"action_names_not_utf8",  // they end up in JSON outputs, which must stay valid
+                [](auto& p) { testing::SetStringAttribute(p, "/action", "names", {"yaw", "pi\xfftch", "roll", "thrust"}); },
+                {"/action attribute 'names'", "holds an empty or non-UTF-8 name"}},
+        BadCase{"action_too_many_columns",
+                [](auto& p) { testing::ReplaceDataset(p, "/action", kF32, {6, 65}, Ramp(6 * 65)); },
+                {"/action", "has 65 columns, over the 64"}},
         BadCase{"action_names_missing",
                 [](auto& p) { testing::DeleteAttribute(p, "/action", "names"); },
                 {"/action attribute 'names'", "missing"}},

@@ -4,6 +4,7 @@
 #include <torch/script.h>
 
 #include <fstream>
+#include <iterator>
 
 #include "flight_fixtures.h"
 #include "small_model.h"
@@ -76,6 +77,30 @@ TEST(PosteriorFilterTest, PreprocessingIsOneContract) {
   }
 }
 
+// One flipped bit in the stored weights: libtorch loads the archive without a word, so the
+// filter's checksum must refuse it; the intact copy loads.
+TEST(PosteriorFilterTest, ADamagedWeightIsRefused) {
+  const fs::path dir = testing::TestDir("posterior-damaged");
+  torch::manual_seed(3);
+  train::StateSpaceModel model(testing::SmallModel());
+  ModelMetadata meta;
+  meta.action_names = DefaultActionNames();
+  train::ExportPosterior(model, meta, dir / "model.pt");
+  EXPECT_NO_THROW(PosteriorFilter((dir / "model.pt").string()));
+  // Where head_w's values sit in the (uncompressed) archive.
+  const torch::Tensor w = torch::jit::load((dir / "model.pt").string()).attr("head_w").toTensor().contiguous();
+  std::ifstream in(dir / "model.pt", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = bytes.find(std::string(static_cast<const char*>(w.data_ptr()), 64));
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 33] = char(bytes[at + 33] ^ 0x10);
+  std::ofstream(dir / "damaged.pt", std::ios::binary) << bytes;
+  const torch::Tensor damaged = torch::jit::load((dir / "damaged.pt").string()).attr("head_w").toTensor();
+  ASSERT_FALSE(torch::equal(damaged, w)) << "the flip must land in the weights";
+  const std::string m = testing::ErrorOf<DataError>([&] { PosteriorFilter((dir / "damaged.pt").string()); });
+  testing::ExpectOneLineWith(m, {(dir / "damaged.pt").string(), "the weights' checksum is", "the file is damaged"});
+}
+
 TEST(PosteriorFilterTest, RejectsWhatIsNotAnExportedPosterior) {
   const fs::path dir = testing::TestDir("posterior-bad");
   std::ofstream(dir / "junk.pt") << "junk";
@@ -94,6 +119,16 @@ TEST(PosteriorFilterTest, RejectsWhatIsNotAnExportedPosterior) {
     FAIL();
   } catch (const DataError& e) {
     EXPECT_NE(std::string(e.what()).find("metadata.json: missing"), std::string::npos) << e.what();
+  }
+  // The shipped archive without its code/ records (a partial copy): TorchScript's own error type.
+  if (const std::string python = testing::PythonWithH5py(); !python.empty()) {
+    const auto r = testing::RunCommand(python + " -c \"import sys, zipfile; i = zipfile.ZipFile(sys.argv[1]); "
+                                                "o = zipfile.ZipFile(sys.argv[2], 'w'); "
+                                                "[o.writestr(n, i.read(n)) for n in i.namelist() if '/code/' not in n]\" " +
+                                       DefaultModelPath() + " " + (dir / "nocode.pt").string());
+    ASSERT_EQ(r.status, 0) << r.output;
+    const std::string m = testing::ErrorOf<DataError>([&] { PosteriorFilter f((dir / "nocode.pt").string()); });
+    testing::ExpectOneLineWith(m, {(dir / "nocode.pt").string() + ": not a TorchScript model (Unknown type name"});
   }
   PosteriorFilter ok(DefaultModelPath());
   EXPECT_THROW(ok.CheckActions({"yaw", "pitch", "roll"}, "flight x.h5"), DataError);

@@ -12,6 +12,7 @@ PACKAGES=(
   libhdf5-dev             # flight files (C++ API)
   libspdlog-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang-14 libclang-rt-14-dev   # libFuzzer targets (tests/fuzz, tools/fuzz.sh)
   python3 python3-torch python3-h5py python3-numpy   # interoperability tests only
   # ROS 1 (Debian's own packages, ROS core 1.15-1.16): lslam-ros, its test's roscore, rosbag and bag writer
   ros-core libroscpp-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev

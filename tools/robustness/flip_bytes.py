@@ -3,7 +3,7 @@
 runs `lslam-run --view-cells template` on it with a time limit, and counts the outcomes:
 
   refused   exit 3 with an error naming the file (what the project promises)
-  harmless  exit 0 and the same frames.jsonl as on the intact file
+  harmless  exit 0 and the same frames.jsonl (latencies aside) as on the intact file
   silent    exit 0 but a different frames.jsonl: wrong results, unnoticed
   crash     killed by a signal (libhdf5 segfaults, aborts)
   hang      still running at the time limit
@@ -13,10 +13,11 @@ runs `lslam-run --view-cells template` on it with a time limit, and counts the o
 (HDF5's earliest file format, no Fletcher-32 filter; same datasets, chunks and compression), so
 the two containers can be compared on the same content. Debian's python3 with h5py is needed.
 
-  tools/robustness/flip_bytes.py --app-dir build/apps --trials 300 [--as-v1-container]
+  tools/robustness/flip_bytes.py --app-dir build/apps --trials 300 [--as-v1-container] [--first-bytes 4096]
 """
 import argparse
 import collections
+import json
 import os
 import random
 import shutil
@@ -63,8 +64,13 @@ def run(app_dir, flight, out, timeout):
         return "refused", p.stderr
     if p.returncode != 0:
         return f"other", p.stderr
+    rows = []
     with open(os.path.join(out, "frames.jsonl")) as f:
-        return "ok", f.read()
+        for line in f:
+            row = json.loads(line)
+            row.pop("ms", None)  # the per-frame latencies differ from run to run
+            rows.append(row)
+    return "ok", rows
 
 
 def main():
@@ -74,6 +80,8 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--timeout", type=float, default=20)
     ap.add_argument("--as-v1-container", action="store_true")
+    ap.add_argument("--first-bytes", type=int, default=0,
+                    help="flip only within the first N bytes (the superblock and the first object headers)")
     a = ap.parse_args()
     work = tempfile.mkdtemp(prefix="lslam-flip-")
     try:
@@ -91,7 +99,7 @@ def main():
         for t in range(a.trials):
             damaged = os.path.join(work, "d.h5")
             shutil.copyfile(flight, damaged)
-            offset, bit = rng.randrange(size), 1 << rng.randrange(8)
+            offset, bit = rng.randrange(min(size, a.first_bytes) if a.first_bytes else size), 1 << rng.randrange(8)
             with open(damaged, "r+b") as f:
                 f.seek(offset)
                 b = f.read(1)[0]
@@ -106,7 +114,8 @@ def main():
             counts[kind] += 1
             shutil.rmtree(out, ignore_errors=True)
         label = "v1 container (before checksums)" if a.as_v1_container else "checksummed container"
-        print(f"{label}: {size} bytes, {a.trials} one-bit flips:", ", ".join(
+        where = f"within its first {a.first_bytes} bytes" if a.first_bytes else "anywhere"
+        print(f"{label}: {size} bytes, {a.trials} one-bit flips {where}:", ", ".join(
             f"{k} {counts[k]}" for k in ("refused", "harmless", "silent", "crash", "hang", "other")))
     finally:
         shutil.rmtree(work, ignore_errors=True)

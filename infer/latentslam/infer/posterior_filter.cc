@@ -31,6 +31,13 @@ namespace {
 [[noreturn]] void Bad(const std::string& path, const std::string& problem) {
   throw DataError(path + ": " + problem);
 }
+
+// The first non-empty line of a libtorch message (TorchScript's start with a newline).
+std::string FirstLine(const std::string& what) {
+  const size_t start = what.find_first_not_of("\n ");
+  if (start == std::string::npos) return "no detail";
+  return what.substr(start, what.find('\n', start) - start);
+}
 }  // namespace
 
 std::string DefaultModelPath() {
@@ -51,8 +58,9 @@ PosteriorFilter::PosteriorFilter(const std::string& path) : impl_(std::make_uniq
   try {
     d.module = torch::jit::load(path, c10::nullopt, extra);
   } catch (const c10::Error& e) {
-    const std::string what = e.what_without_backtrace();
-    Bad(path, "not a TorchScript model (" + what.substr(0, what.find('\n')) + ")");
+    Bad(path, "not a TorchScript model (" + FirstLine(e.what_without_backtrace()) + ")");
+  } catch (const std::exception& e) {  // TorchScript's own errors, e.g. an archive without its code
+    Bad(path, "not a TorchScript model (" + FirstLine(e.what()) + ")");
   }
   d.module.eval();
   if (extra["metadata.json"].empty()) Bad(path, "metadata.json: missing (not exported by lslam-train?)");
@@ -87,10 +95,9 @@ PosteriorFilter::PosteriorFilter(const std::string& path) : impl_(std::make_uniq
                     " but the model outputs " + std::to_string(mean.dim() == 2 ? mean.size(1) : -1));
     }
   } catch (const c10::Error& e) {
-    const std::string what = e.what_without_backtrace();
     Bad(path, "the model does not run on a " + std::to_string(d.info.image_size) + "x" +
                   std::to_string(d.info.image_size) + " frame with " + std::to_string(d.info.action_size) +
-                  " actions as its metadata says (" + what.substr(0, what.find('\n')) + ")");
+                  " actions as its metadata says (" + FirstLine(e.what_without_backtrace()) + ")");
   }
   // Freeze the weights into the graph and let libtorch fuse and pick its oneDNN kernels for
   // inference (what torch.jit.optimize_for_inference does); keep the plain module if that fails.

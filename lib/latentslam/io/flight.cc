@@ -171,7 +171,12 @@ std::vector<std::string> ReadStrings(const H5::Attribute& attr) {
   std::vector<std::string> out;
   if (H5Tis_variable_str(type.getId()) > 0) {
     std::vector<char*> ptrs(static_cast<size_t>(n), nullptr);
-    attr.read(type, ptrs.data());
+    try {
+      attr.read(type, ptrs.data());
+    } catch (const H5::Exception&) {  // a read that failed midway may have allocated some strings
+      H5Dvlen_reclaim(type.getId(), space.getId(), H5P_DEFAULT, ptrs.data());
+      throw;
+    }
     for (char* p : ptrs) out.emplace_back(p ? p : "");
     H5Dvlen_reclaim(type.getId(), space.getId(), H5P_DEFAULT, ptrs.data());
   } else {
@@ -202,28 +207,26 @@ std::vector<std::string> ReadNames(const fs::path& file, const H5::DataSet& ds, 
 // ---------------------------------------------------------------------------------------------
 // Writing helpers
 
-H5::StrType Utf8String() {
-  H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
+// Strings are fixed-length UTF-8, NUL-padded: variable-length ones live in HDF5's global heap,
+// the one part of the file format without a checksum (a damaged one hangs Debian's libhdf5).
+// Attributes sit in the checksummed object headers.
+void WriteStringsAttr(H5::H5Object& obj, const char* name, const std::vector<std::string>& v, bool scalar = false) {
+  size_t longest = 1;
+  for (const auto& s : v) longest = std::max(longest, s.size());
+  H5::StrType t(H5::PredType::C_S1, longest);
   t.setCset(H5T_CSET_UTF8);
-  return t;
+  t.setStrpad(H5T_STR_NULLPAD);
+  std::string packed(longest * v.size(), '\0');
+  for (size_t i = 0; i < v.size(); ++i) packed.replace(i * longest, v[i].size(), v[i]);
+  const hsize_t n = v.size();
+  H5::Attribute a = obj.createAttribute(name, t, scalar ? H5::DataSpace(H5S_SCALAR) : H5::DataSpace(1, &n));
+  a.write(t, packed.data());
 }
 
 void WriteStringAttr(H5::H5Object& obj, const char* name, const std::string& value) {
-  const H5::StrType t = Utf8String();
-  H5::Attribute a = obj.createAttribute(name, t, H5::DataSpace(H5S_SCALAR));
-  a.write(t, value);
+  WriteStringsAttr(obj, name, {value}, /*scalar=*/true);
 }
 
-void WriteStringsAttr(H5::H5Object& obj, const char* name, const std::vector<std::string>& v) {
-  const H5::StrType t = Utf8String();
-  const hsize_t n = v.size();
-  H5::Attribute a = obj.createAttribute(name, t, H5::DataSpace(1, &n));
-  std::vector<const char*> ptrs;
-  for (const auto& s : v) ptrs.push_back(s.c_str());
-  a.write(t, ptrs.data());
-}
-
-// Creation properties without modification times, so the same flight gives the same bytes.
 // Why a write HDF5 reports as failed failed: the system's reason (a full disk, say) when the
 // library left it in errno, which its own message ("H5Dwrite failed") does not give.
 std::string WriteFailure(const H5::Exception& e) {
@@ -231,6 +234,7 @@ std::string WriteFailure(const H5::Exception& e) {
   return (err != 0 ? std::string(std::strerror(err)) + " (" : std::string("(")) + e.getDetailMsg() + ")";
 }
 
+// Creation properties without modification times, so the same flight gives the same bytes.
 H5::DSetCreatPropList UntimedDatasetProps() {
   H5::DSetCreatPropList props;
   H5Pset_obj_track_times(props.getId(), false);

@@ -1,0 +1,7 @@
+# libFuzzer targets for the readers of untrusted input (README.md here). Built only by a
+# -DLSLAM_FUZZ=ON configure with clang (tools/fuzz.sh), never by the main build.
+foreach(target flight_reader config map_reader odometry_csv model_metadata)
+  add_executable(${target}_fuzz ${target}_fuzz.cc)
+  target_link_libraries(${target}_fuzz PRIVATE latentslam_io latentslam_eval latentslam_synth)
+  target_link_options(${target}_fuzz PRIVATE -fsanitize=fuzzer)
+endforeach()
