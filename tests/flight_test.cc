@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flight_fixtures.h"
+#include "latentslam/io/flight_probe.h"
 #include "latentslam/util/errors.h"
 
 namespace lslam {
@@ -177,6 +178,31 @@ TEST(FlightTest, ReadsWhatH5pyWrote) {
   r.ReadFrames(3, 1, frame.data());
   EXPECT_EQ(frame[0], static_cast<uint8_t>((3 * 6 * 8 * 3) % 251));
   EXPECT_FALSE(r.tracks().has_groundtruth());
+}
+
+// A flight without checksums (h5py's default file format) whose global heap is damaged: the size
+// of its first object, all ones, makes libhdf5 1.10.8 segfault in H5HG_read (or abort in free(),
+// depending on the heap it lands in). The reader's probe
+// in a child process turns that into a DataError naming the file; this process lives on.
+TEST(FlightTest, DamageThatCrashesLibhdf5IsAnErrorNotACrash) {
+  const std::string python = testing::PythonWithH5py();
+  if (python.empty()) GTEST_SKIP() << "/usr/bin/python3 with h5py not installed (tools/install-deps.sh)";
+  const fs::path dir = testing::TestDir("flight-probe");
+  const auto result = testing::RunCommand(python + " " + LSLAM_SOURCE_DIR + "/tests/python/write_flight.py " +
+                                          (dir / "f.h5").string());
+  ASSERT_EQ(result.status, 0) << result.output;
+  EXPECT_FALSE(HasChecksummedSuperblock(dir / "f.h5"));
+  EXPECT_NO_THROW(FlightReader r(dir / "f.h5"));  // intact, it passes the probe
+  std::ifstream in(dir / "f.h5", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t heap = bytes.find("GCOL");
+  ASSERT_NE(heap, std::string::npos) << "h5py keeps variable-length strings in the global heap";
+  bytes[heap + 25] = char(bytes[heap + 25] ^ 0xff);  // object 1's size: its second byte
+  std::ofstream(dir / "crash.h5", std::ios::binary) << bytes;
+  const std::string m = testing::ErrorOf<DataError>([&] { FlightReader r(dir / "crash.h5"); });
+  testing::ExpectOneLineWith(m, {(dir / "crash.h5").string() + ": libhdf5 crashed reading it (", "its HDF5 structure is damaged"});
+  WriteSampleFlight(dir / "ours.h5", MakeSampleFlight(3, 4, 4, false));
+  EXPECT_TRUE(HasChecksummedSuperblock(dir / "ours.h5")) << "latentslam's own flights are checksummed";
 }
 
 // Flights carry HDF5 checksums (Fletcher-32 on every dataset's chunks, checksummed object
@@ -358,6 +384,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"wrong_format",
                 [](auto& p) { testing::SetStringAttribute(p, "/", "format", {"something-else"}); },
                 {"attribute /format", "expected \"lslam-flight\""}},
+        BadCase{"format_not_text",  // quoted in the message as printable characters, never raw bytes
+                [](auto& p) { testing::SetStringAttribute(p, "/", "format", {"\x93slam-flight"}); },
+                {"attribute /format", "got \"?slam-flight\""}},
         BadCase{"wrong_version", [](auto& p) { testing::SetIntAttribute(p, "/", "version", 7); },
                 {"attribute /version", "unsupported version 7"}},
         BadCase{"truncated", [](auto& p) { testing::Truncate(p, 0.5); },

@@ -10,7 +10,8 @@ template <class T>
 void Parse(const std::string& path) {
   try {
     lslam::config::Load<T>(path);
-  } catch (const lslam::ConfigError&) {
+  } catch (const lslam::ConfigError& e) {
+    lslam::fuzz::CheckMessage(e);
   }
 }
 

@@ -13,7 +13,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       std::vector<uint8_t> frames(r.size() * r.frame_bytes());
       r.ReadFrames(0, r.size(), frames.data());
     }
-  } catch (const lslam::DataError&) {
+  } catch (const lslam::DataError& e) {
+    lslam::fuzz::CheckMessage(e);
   }
   return 0;
 }

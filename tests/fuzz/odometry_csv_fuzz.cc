@@ -10,7 +10,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = lslam::fuzz::AsFile(data + 1, size - 1, ".csv");
   try {
     lslam::ReadOdometryCsv(path, images, "images");
-  } catch (const lslam::DataError&) {
+  } catch (const lslam::DataError& e) {
+    lslam::fuzz::CheckMessage(e);
   }
   return 0;
 }

@@ -10,10 +10,15 @@ runs `lslam-run --view-cells template` on it with a time limit, and counts the o
   other     any other exit code
 
 --as-v1-container rewrites the flight first the way flights were written before checksums
-(HDF5's earliest file format, no Fletcher-32 filter; same datasets, chunks and compression), so
+(HDF5's earliest file format, variable-length strings, no Fletcher-32 filter; same datasets, chunks
+and compression), so
 the two containers can be compared on the same content. Debian's python3 with h5py is needed.
 
   tools/robustness/flip_bytes.py --app-dir build/apps --trials 300 [--as-v1-container] [--first-bytes 4096]
+  tools/robustness/flip_bytes.py --app-dir build/apps --as-v1-container --sweep 2048:2400
+
+lslam-run reads a flight without checksums in a child process first (lib/latentslam/io/flight_probe.h);
+LSLAM_FLIGHT_PROBE_SECONDS shortens its time limit for a sweep over damage that hangs libhdf5.
 """
 import argparse
 import collections
@@ -28,16 +33,25 @@ import tempfile
 import h5py
 
 
+def as_v1_text(v):
+    """Strings as the old writer stored them: variable-length (h5py writes str that way)."""
+    if isinstance(v, bytes):
+        return v.decode()
+    if hasattr(v, "dtype") and v.dtype.kind == "S":
+        return [x.decode() for x in v]
+    return v
+
+
 def as_v1_container(src, dst):
     with h5py.File(src, "r") as i, h5py.File(dst, "w", libver="earliest") as o:
         for k, v in i.attrs.items():
-            o.attrs[k] = v
+            o.attrs[k] = as_v1_text(v)
 
         def copy(name, obj):
             if isinstance(obj, h5py.Group):
                 g = o.require_group(name)
                 for k, v in obj.attrs.items():
-                    g.attrs[k] = v
+                    g.attrs[k] = as_v1_text(v)
                 return
             kw = {}
             if obj.chunks and name == "camera/rgb":
@@ -46,7 +60,7 @@ def as_v1_container(src, dst):
                     kw.update(compression=obj.compression, compression_opts=obj.compression_opts)
             d = o.create_dataset(name, data=obj[()], **kw)
             for k, v in obj.attrs.items():
-                d.attrs[k] = v
+                d.attrs[k] = as_v1_text(v)
 
         i.visititems(copy)
 
@@ -55,7 +69,7 @@ def run(app_dir, flight, out, timeout):
     cmd = [os.path.join(app_dir, "lslam-run"), "--log-level", "off", "--view-cells", "template",
            "--flight", flight, "--out", out]
     try:
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+        p = subprocess.run(cmd, capture_output=True, text=True, errors="backslashreplace", timeout=timeout)
     except subprocess.TimeoutExpired:
         return "hang", ""
     if p.returncode < 0:
@@ -82,6 +96,8 @@ def main():
     ap.add_argument("--as-v1-container", action="store_true")
     ap.add_argument("--first-bytes", type=int, default=0,
                     help="flip only within the first N bytes (the superblock and the first object headers)")
+    ap.add_argument("--sweep", metavar="A:B",
+                    help="instead of random flips, complement each byte at offsets A to B-1 once")
     a = ap.parse_args()
     work = tempfile.mkdtemp(prefix="lslam-flip-")
     try:
@@ -96,10 +112,15 @@ def main():
         size = os.path.getsize(flight)
         rng = random.Random(a.seed)
         counts = collections.Counter()
-        for t in range(a.trials):
+        if a.sweep:
+            start, end = (int(x) for x in a.sweep.split(":"))
+            damages = [(o, 0xFF) for o in range(start, min(end, size))]
+        else:
+            damages = [(rng.randrange(min(size, a.first_bytes) if a.first_bytes else size), 1 << rng.randrange(8))
+                       for _ in range(a.trials)]
+        for t, (offset, bit) in enumerate(damages):
             damaged = os.path.join(work, "d.h5")
             shutil.copyfile(flight, damaged)
-            offset, bit = rng.randrange(min(size, a.first_bytes) if a.first_bytes else size), 1 << rng.randrange(8)
             with open(damaged, "r+b") as f:
                 f.seek(offset)
                 b = f.read(1)[0]
@@ -110,12 +131,13 @@ def main():
             if kind == "ok":
                 kind = "harmless" if text == baseline else "silent"
             if kind in ("crash", "hang", "silent", "other"):
-                print(f"  offset {offset} ^0x{bit:02x}: {kind}", file=sys.stderr)
+                print(f"  offset {offset} ^0x{bit:02x}: {kind}", file=sys.stderr, flush=True)
             counts[kind] += 1
             shutil.rmtree(out, ignore_errors=True)
         label = "v1 container (before checksums)" if a.as_v1_container else "checksummed container"
         where = f"within its first {a.first_bytes} bytes" if a.first_bytes else "anywhere"
-        print(f"{label}: {size} bytes, {a.trials} one-bit flips {where}:", ", ".join(
+        what = f"bytes {a.sweep} complemented one at a time" if a.sweep else f"{a.trials} one-bit flips {where}"
+        print(f"{label}: {size} bytes, {what}:", ", ".join(
             f"{k} {counts[k]}" for k in ("refused", "harmless", "silent", "crash", "hang", "other")))
     finally:
         shutil.rmtree(work, ignore_errors=True)

@@ -1,6 +1,7 @@
 lslam_layer(io
   capture_source.cc
   flight.cc
+  flight_probe.cc
   flight_source.cc
   frame_log.cc
   image_folder_source.cc

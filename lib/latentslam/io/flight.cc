@@ -9,6 +9,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "latentslam/io/flight_probe.h"
 #include "latentslam/util/atomic_file.h"
 #include "latentslam/util/errors.h"
 #include "latentslam/util/utf8.h"
@@ -290,7 +291,7 @@ struct FlightReader::Impl {
 
 // A function-try-block: whatever HDF5 call trips on damaged metadata (H5::Exception is not a
 // std::exception) becomes the same one-line DataError as the checks below.
-FlightReader::FlightReader(const fs::path& path) try : impl_(std::make_unique<Impl>()) {
+FlightReader::FlightReader(const fs::path& path, Probe probe) try : impl_(std::make_unique<Impl>()) {
   SilenceHdf5();
   Impl& d = *impl_;
   d.path = path;
@@ -298,6 +299,9 @@ FlightReader::FlightReader(const fs::path& path) try : impl_(std::make_unique<Im
   if (!fs::exists(path, ec)) Fail(path, "", "does not exist");
   if (!fs::is_regular_file(path, ec)) Fail(path, "", "is not a regular file");
   if (H5Fis_hdf5(path.c_str()) <= 0) Fail(path, "", "not an HDF5 file");
+  if (probe == Probe::kIfUnchecksummed && !HasChecksummedSuperblock(path)) {
+    ProbeFlightInChildProcess(path, ProbeSeconds(double(fs::file_size(path, ec))));
+  }
   try {
     d.file.openFile(path.string(), H5F_ACC_RDONLY);
   } catch (const H5::Exception& e) {
@@ -320,7 +324,7 @@ FlightReader::FlightReader(const fs::path& path) try : impl_(std::make_unique<Im
   if (format.size() != 1 || format[0] != kFlightFormatName) {
     Fail(path, "attribute /format",
          std::string("expected \"") + kFlightFormatName + "\", got \"" +
-             (format.empty() ? "" : format[0]) + "\"");
+             (format.empty() ? "" : Printable(format[0])) + "\"");
   }
   if (!root.attrExists("version")) Fail(path, "attribute /version", "missing");
   {

@@ -44,7 +44,11 @@ struct FlightTracks {
 // read the same file at once.
 class FlightReader {
  public:
-  explicit FlightReader(const std::filesystem::path& path);
+  // kIfUnchecksummed: a file without HDF5's metadata checksums is first read whole in a child
+  // process (io/flight_probe.h), so that damage which crashes or hangs libhdf5 becomes a
+  // DataError; kNo opens it directly (what that child does).
+  enum class Probe { kIfUnchecksummed, kNo };
+  explicit FlightReader(const std::filesystem::path& path, Probe probe = Probe::kIfUnchecksummed);
   ~FlightReader();
   FlightReader(FlightReader&&) noexcept;
   FlightReader& operator=(FlightReader&&) noexcept;

@@ -27,28 +27,28 @@ class Reader {
     try {
       return v.get<T>();
     } catch (const Json::exception&) {
-      Bad(field, "has the wrong type (" + v.dump() + ")");
+      Bad(field, "has the wrong type (" + Printable(v.dump(), 60) + ")");
     }
   }
   // An integer in [min, max].
   int Int(const Json& parent, const std::string& key, long long min, long long max) const {
     const Json& v = At(parent, key, key);
-    if (!v.is_number_integer()) Bad(key, "expected an integer, got " + v.dump());
+    if (!v.is_number_integer()) Bad(key, "expected an integer, got " + Printable(v.dump(), 60));
     const bool fits = v.is_number_unsigned() ? v.get<unsigned long long>() <= static_cast<unsigned long long>(max)
                                              : v.get<long long>() >= min && v.get<long long>() <= max;
-    if (!fits) Bad(key, v.dump() + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+    if (!fits) Bad(key, Printable(v.dump(), 60) + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
     return int(v.get<long long>());
   }
   // A finite number.
   double Number(const Json& parent, const std::string& key, const std::string& prefix) const {
     const Json& v = At(parent, key, prefix + key);
-    if (!v.is_number() || !std::isfinite(v.get<double>())) Bad(prefix + key, "expected a finite number, got " + v.dump());
+    if (!v.is_number() || !std::isfinite(v.get<double>())) Bad(prefix + key, "expected a finite number, got " + Printable(v.dump(), 60));
     return v.get<double>();
   }
   // A string that must be exactly `wanted` (a contract this build follows).
   void Expect(const Json& parent, const std::string& key, const std::string& prefix, const std::string& wanted) const {
     const auto got = Get<std::string>(parent, key, prefix);
-    if (got != wanted) Bad(prefix + key, "\"" + got + "\" is not supported (expected \"" + wanted + "\")");
+    if (got != wanted) Bad(prefix + key, "\"" + Printable(got) + "\" is not supported (expected \"" + wanted + "\")");
   }
 
  private:

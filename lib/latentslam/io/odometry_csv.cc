@@ -8,18 +8,9 @@
 
 #include "latentslam/io/source_support.h"
 #include "latentslam/util/errors.h"
+#include "latentslam/util/utf8.h"
 
 namespace lslam {
-
-namespace {
-// Text from the file as a message may quote it: printable ASCII only, at most 40 characters
-// (a binary file given as a CSV must not fill the terminal).
-std::string Quoted(const std::string& text) {
-  std::string out;
-  for (const char c : text.substr(0, 40)) out += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
-  return text.size() > 40 ? out + "..." : out;
-}
-}  // namespace
 
 CsvOdometry ReadOdometryCsv(const std::string& csv, size_t images, const std::string& dir) {
   std::ifstream in(csv);
@@ -61,7 +52,7 @@ CsvOdometry ReadOdometryCsv(const std::string& csv, size_t images, const std::st
     return found;
   };
   std::string names;
-  for (const std::string& h : header) names += (names.empty() ? "" : ", ") + Quoted(h);
+  for (const std::string& h : header) names += (names.empty() ? "" : ", ") + Printable(h);
   if (names.size() > 200) names = names.substr(0, 200) + "...";
   auto require = [&](const std::string& name) {
     const int i = find(name);
@@ -105,7 +96,7 @@ CsvOdometry ReadOdometryCsv(const std::string& csv, size_t images, const std::st
       char* end = nullptr;
       const double v = std::strtod(text.c_str(), &end);
       if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v)) {
-        fail(", column " + name, "'" + Quoted(text) + "' is not a finite number");
+        fail(", column " + name, "'" + Printable(text) + "' is not a finite number");
       }
       return v;
     };

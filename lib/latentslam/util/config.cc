@@ -3,6 +3,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "latentslam/util/utf8.h"
+
 namespace lslam::config {
 
 std::string Origin::Where(const std::string& path) const {
@@ -55,7 +57,8 @@ void Reader::Finish() const {
 }
 
 void Reader::Fail(const std::string& path, const std::string& problem) const {
-  throw ConfigError(origin_.Where(path) + ": " + (path.empty() ? "" : path + ": ") + problem);
+  // Keys and values come from the file: quoted as printable text (a key may hold a newline).
+  throw ConfigError(origin_.Where(path) + ": " + (path.empty() ? "" : Printable(path, 200) + ": ") + Printable(problem, 400));
 }
 
 void Reader::operator()(const char* key, std::string& value, const OneOf& allowed) {
@@ -175,12 +178,11 @@ Document LoadDocument(const std::string& file, const std::vector<std::string>& s
       // nlohmann's message ends with the byte offset; keep that part, drop its error id.
       std::string what = e.what();
       const size_t colon = what.find(": ");
-      throw ConfigError(file + ": not valid JSON: " +
-                        (colon == std::string::npos ? what : what.substr(colon + 2)));
+      throw ConfigError(file + ": not valid JSON: " + Printable(colon == std::string::npos ? what : what.substr(colon + 2), 300));
     } catch (const Json::exception& e) {  // a number JSON cannot hold, such as 1e400
       const std::string what = e.what();
       const size_t id_end = what.find("] ");
-      throw ConfigError(file + ": not valid JSON: " + (id_end == std::string::npos ? what : what.substr(id_end + 2)));
+      throw ConfigError(file + ": not valid JSON: " + Printable(id_end == std::string::npos ? what : what.substr(id_end + 2), 300));
     }
     // Checked before the overrides, so that a file of the wrong shape is blamed on the file.
     if (!doc.json.is_object()) {

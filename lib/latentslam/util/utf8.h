@@ -1,8 +1,11 @@
-// Whether text read from a file is well-formed UTF-8 (RFC 3629: no overlong forms, no UTF-16
-// surrogates, nothing above U+10FFFF). Names read from flights and models end up in JSON
-// outputs, and a JSON writer refuses anything else, so they are checked where they are read.
+// Text read from files: whether it is well-formed UTF-8 (RFC 3629: no overlong forms, no UTF-16
+// surrogates, nothing above U+10FFFF; names read from flights and models end up in JSON outputs,
+// and a JSON writer refuses anything else, so they are checked where they are read), and how an
+// error message quotes it.
 #pragma once
 
+#include <cctype>
+#include <string>
 #include <string_view>
 
 namespace lslam {
@@ -35,6 +38,14 @@ inline bool IsValidUtf8(std::string_view s) {
     i += extra + 1;
   }
   return true;
+}
+
+// `text` as an error message may quote it: printable ASCII only ('?' for any other byte), at
+// most `max` characters then "...". A damaged or binary file must not put raw bytes on stderr.
+inline std::string Printable(std::string_view text, size_t max = 40) {
+  std::string out;
+  for (const char c : text.substr(0, max)) out += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+  return text.size() > max ? out + "..." : out;
 }
 
 }  // namespace lslam
