@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 
+#include "flight_fixtures.h"
 #include "latentslam/eval/eval_options.h"
 #include "latentslam/slam/slam_config.h"
 #include "latentslam/synth/synth_config.h"
@@ -60,15 +61,9 @@ TEST(ConfigBoundsTest, EveryNumberOfEveryConfigIsBounded) {
   EXPECT_EQ(config::UnboundedFields<EvalOptions>(), std::vector<std::string>{});
 }
 
-// The ConfigError of loading with `sets`, or "" when it loaded.
 template <class Load>
 std::string ErrorOf(const Load& load) {
-  try {
-    load();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return testing::ErrorOf<ConfigError>(load);
 }
 
 TEST(ConfigBoundsTest, AbsurdSizesFailOnReadingNamingTheKey) {

@@ -57,6 +57,17 @@ TEST(MapFileTest, BadMapsNameTheFileAndTheField) {
   EXPECT_NE(msg.find("other.json: format: expected \"lslam-map\""), std::string::npos) << msg;
   msg = testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "absent.json").string()); });
   EXPECT_NE(msg.find("absent.json: cannot open map file"), std::string::npos) << msg;
+  // Not an object at all: one line naming the file, not a library exception.
+  std::ofstream(dir / "array.json") << "[]";
+  EXPECT_EQ(testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "array.json").string()); }),
+            (dir / "array.json").string() + ": expected a JSON object (an lslam-run map.json), got array");
+  // Two experiences with the same id (an edited file): links could point at either.
+  WriteMapFile(p, TwoCellMap(), nlohmann::json::object());
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(p));
+  j["experiences"][1]["id"] = 0;
+  std::ofstream(dir / "duplicate.json") << j.dump();
+  testing::ExpectOneLineWith(testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "duplicate.json").string()); }),
+                             {(dir / "duplicate.json").string() + ": experiences[1]: id 0 at position 1", "a duplicate or a gap"});
 }
 
 }  // namespace

@@ -103,6 +103,11 @@ TEST(ModelMetadataTest, SizesVersionAndContractAreChecked) {
     EXPECT_EQ(with("image_size", v).rfind("dir/model.pt: metadata.json: image_size: ", 0), 0u) << v;
   }
   EXPECT_EQ(with("image_size", 65536), "dir/model.pt: metadata.json: image_size: 65536 is out of range [8, 1024]");
+  // As parsed from text, where non-negative integers are unsigned.
+  Json parsed = ToJson(Sample());
+  parsed["image_size"] = Json::parse("0");
+  ASSERT_TRUE(parsed["image_size"].is_number_unsigned());
+  EXPECT_EQ(ErrorOf(parsed), "dir/model.pt: metadata.json: image_size: 0 is out of range [8, 1024]");
   EXPECT_EQ(with("action_size", 1000000000),
             "dir/model.pt: metadata.json: action_size: 1000000000 is out of range [1, 64]");
   EXPECT_EQ(with("action_size", 3), "dir/model.pt: metadata.json: action_names: has 4 names for action_size 3");

@@ -125,6 +125,14 @@ TEST_F(TrainerTest, ResumeContinuesWhereItStopped) {
   EXPECT_NE(r.output.find("already holds a training run"), std::string::npos) << r.output;
 }
 
+// More windows per batch than the flights hold: a config error naming the key and the flights.
+TEST_F(TrainerTest, ABatchTheFlightsCannotFillNamesTheKeyAndTheFlights) {
+  const auto r = testing::RunCommand(Train("--out " + (dir_ / "big").string() + " --set train.batch_size=4096"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  testing::ExpectOneLineWith(r.output.substr(0, r.output.find_last_not_of('\n') + 1),
+                             {"train.batch_size: 4096 windows of", "(train.sequence_length) do not fit", (dir_ / "a.h5").string()});
+}
+
 TEST_F(TrainerTest, DivergenceStopsWithAClearMessage) {
   const fs::path run = dir_ / "diverge";
   const auto r = testing::RunCommand(Train("--out " + run.string() +

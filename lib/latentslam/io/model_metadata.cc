@@ -34,8 +34,11 @@ class Reader {
   int Int(const Json& parent, const std::string& key, long long min, long long max) const {
     const Json& v = At(parent, key, key);
     if (!v.is_number_integer()) Bad(key, "expected an integer, got " + Printable(v.dump(), 60));
-    const bool fits = v.is_number_unsigned() ? v.get<unsigned long long>() <= static_cast<unsigned long long>(max)
-                                             : v.get<long long>() >= min && v.get<long long>() <= max;
+    // Parsed JSON holds non-negative integers as unsigned: compare those without a cast that wraps.
+    const bool fits = v.is_number_unsigned()
+                          ? v.get<unsigned long long>() <= static_cast<unsigned long long>(max) &&
+                                static_cast<long long>(v.get<unsigned long long>()) >= min
+                          : v.get<long long>() >= min && v.get<long long>() <= max;
     if (!fits) Bad(key, Printable(v.dump(), 60) + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
     return int(v.get<long long>());
   }

@@ -11,12 +11,13 @@
 //
 // Every number has a finite range: a config value sizes memory, loops and threads, so an absurd
 // one must fail while reading, naming its key, before anything is allocated. UnboundedFields<T>()
-// lists the numeric fields that lack one; ConfigTest holds every config to an empty list.
+// lists the numeric fields that lack one; ConfigBoundsTest holds every app's config to an empty
+// list.
 //
 // Checks across fields of one struct go in an optional free function found beside VisitFields,
 //
-//   inline void CheckFields(const config::Reader& r, const TemplateOptions& o) {
-//     if (2 * o.shift_match >= o.width) r.Fail(r.Child("shift_match"), "...");
+//   inline void CheckFields(const config::Reader& r, const ViewCellConfig& o) {
+//     if (2 * o.templates.shift_match >= o.templates.width) r.Fail(r.Child("shift_match"), "...");
 //   }
 //
 // which the Reader runs once the struct's fields are read, so the error names the key's origin.
