@@ -384,6 +384,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"wrong_format",
                 [](auto& p) { testing::SetStringAttribute(p, "/", "format", {"something-else"}); },
                 {"attribute /format", "expected \"lslam-flight\""}},
+        BadCase{"format_empty",  // once an HDF5 exception that aborted the app
+                [](auto& p) { testing::SetStringAttribute(p, "/", "format", {""}); },
+                {"attribute /format", "expected \"lslam-flight\", got \"\""}},
         BadCase{"format_not_text",  // quoted in the message as printable characters, never raw bytes
                 [](auto& p) { testing::SetStringAttribute(p, "/", "format", {"\x93slam-flight"}); },
                 {"attribute /format", "got \"?slam-flight\""}},

@@ -68,6 +68,16 @@ TEST(MapFileTest, BadMapsNameTheFileAndTheField) {
   std::ofstream(dir / "duplicate.json") << j.dump();
   testing::ExpectOneLineWith(testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "duplicate.json").string()); }),
                              {(dir / "duplicate.json").string() + ": experiences[1]: id 0 at position 1", "a duplicate or a gap"});
+  // A float where an integer belongs, beyond any integer type; a version of another type.
+  j["experiences"][1]["id"] = 1;
+  j["links"][0]["to"] = 4.1e97;
+  std::ofstream(dir / "float.json") << j.dump();
+  EXPECT_EQ(testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "float.json").string()); }),
+            (dir / "float.json").string() + ": links[0]: expected an integer, got 4.1e+97");
+  j["version"] = "1";
+  std::ofstream(dir / "version.json") << j.dump();
+  EXPECT_EQ(testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "version.json").string()); }),
+            (dir / "version.json").string() + ": version: unsupported (this build reads 1)");
 }
 
 }  // namespace

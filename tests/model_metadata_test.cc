@@ -117,7 +117,9 @@ TEST(ModelMetadataTest, SizesVersionAndContractAreChecked) {
             "dir/model.pt: metadata.json: action_names: holds an empty or non-UTF-8 name");
   EXPECT_EQ(with("action_names", Json::array({"yaw", "pitch", "roll", std::string("thr\xffust")})),
             "dir/model.pt: metadata.json: action_names: holds an empty or non-UTF-8 name");
-  EXPECT_EQ(with("step", -1), "dir/model.pt: metadata.json: step: is negative");
+  EXPECT_EQ(with("step", -1), "dir/model.pt: metadata.json: step: -1 is out of range [0, 9223372036854775807]");
+  // A float where an integer belongs, beyond any integer type (once undefined behaviour, found by fuzzing).
+  EXPECT_EQ(with("step", 4.1e97), "dir/model.pt: metadata.json: step: expected an integer, got 4.1e+97");
   Json j = ToJson(Sample());
   j["normalisation"]["std"] = 0;
   EXPECT_EQ(ErrorOf(j), "dir/model.pt: metadata.json: normalisation.std: must be above 0");

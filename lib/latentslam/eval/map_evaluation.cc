@@ -170,8 +170,8 @@ Json MapEvaluation::ToJson() const {
           {"map_rms_vs_dead_reckoning", dead_reckoning_rms > 0 ? map_rms / dead_reckoning_rms : 0.0},
           {"accepted_closures", {{"true", true_closures}, {"false", false_closures}, {"unclear", unclear_closures},
                                  {"list", closure_list}}},
-          {"counts", {{"view_cells", summary.value("view_cells", 0)}, {"experiences", summary.value("experiences", 0)},
-                      {"links", summary.value("links", 0)}, {"loop_closures", summary.value("loop_closures", 0)}}},
+          {"counts", {{"view_cells", summary.value("view_cells", Json(0))}, {"experiences", summary.value("experiences", Json(0))},
+                      {"links", summary.value("links", Json(0))}, {"loop_closures", summary.value("loop_closures", Json(0))}}},
           {"latency_ms", summary.value("latency_ms", Json::object())},
           {"pr_curve", curve}};
 }

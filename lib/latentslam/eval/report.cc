@@ -82,7 +82,7 @@ void WriteReport(const fs::path& out, const std::vector<MapEvaluation>& runs, co
        << r.loops.true_matches << " / " << r.loops.false_matches << " / " << r.loops.far_merges << " | "
        << r.loops.revisits << " | " << r.map_rms << " / " << r.map_max << " | "
        << (r.dead_reckoning_rms > 0 ? r.map_rms / r.dead_reckoning_rms : 0.0) << " | " << r.true_closures << " / "
-       << r.false_closures << " / " << r.unclear_closures << " | " << r.summary.value("view_cells", 0) << " | "
+       << r.false_closures << " / " << r.unclear_closures << " | " << r.summary.value("view_cells", Json(0)) << " | "
        << (lat.contains("total") ? lat["total"].value("p50", 0.0) : 0.0) << " |\n";
   }
   if (!runs.empty()) {

@@ -1,11 +1,13 @@
 #include "latentslam/io/frame_log.h"
 
 #include <fstream>
+#include <limits>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "latentslam/util/errors.h"
+#include "latentslam/util/json_integer.h"
 
 namespace lslam {
 namespace fs = std::filesystem;
@@ -42,14 +44,18 @@ std::vector<FrameLogRow> ReadFrameLog(const fs::path& path) {
     const Json j = Json::parse(line, nullptr, false);
     if (j.is_discarded() || !j.is_object()) throw DataError(where + ": not valid JSON");
     FrameLogRow r;
+    // An integer field, -1 when absent (JsonInteger: a float out of range is no integer).
+    const auto index = [&](const char* key) -> long long {
+      return j.contains(key) ? JsonInteger(j[key], -1, std::numeric_limits<int>::max()) : -1;
+    };
     try {
-      r.frame = j.value("frame", int64_t(-1));
+      r.frame = index("frame");
       r.timestamp = j.value("timestamp", 0.0);
-      r.view_cell = j.value("view_cell", -1);
+      r.view_cell = int(index("view_cell"));
       r.new_cell = j.value("new_cell", false);
-      r.best_cell = j.value("best_cell", -1);
+      r.best_cell = int(index("best_cell"));
       if (j.contains("distance") && j["distance"].is_number()) r.distance = j["distance"].get<double>();
-      r.experience = j.value("experience", -1);
+      r.experience = int(index("experience"));
       if (j.contains("offset")) {
         const auto o = j["offset"].get<std::vector<double>>();
         if (o.size() != 3) throw DataError(where + ": offset: expected [x, y, yaw]");
@@ -60,8 +66,10 @@ std::vector<FrameLogRow> ReadFrameLog(const fs::path& path) {
       r.refused_closure = j.value("refused_closure", false);
       r.odometry_bridged = j.value("odometry_bridged", false);
       r.odometry_reset = j.value("odometry_reset", false);
-    } catch (const Json::exception& e) {
-      throw DataError(where + ": " + e.what());
+    } catch (const DataError&) {
+      throw;
+    } catch (const std::exception& e) {  // nlohmann's type errors and JsonInteger's
+      throw DataError(where + ": " + Printable(e.what(), 200));
     }
     rows.push_back(r);
   }

@@ -1,12 +1,14 @@
 #include "latentslam/io/map_file.h"
 
 #include <fstream>
+#include <limits>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "latentslam/util/atomic_file.h"
 #include "latentslam/util/errors.h"
+#include "latentslam/util/json_integer.h"
 
 namespace lslam {
 using Json = nlohmann::json;
@@ -21,7 +23,7 @@ PoseCellPosition PoseCell(const Json& j) {
 // Ids are positions: experience i and view cell i have id i (links and experiences refer to
 // them by it), so a duplicate or a gap means the file was edited or damaged.
 void CheckId(const Json& item, size_t position) {
-  const auto id = item.at("id").get<long long>();
+  const long long id = JsonInteger(item.at("id"), 0, std::numeric_limits<int>::max());
   if (id != static_cast<long long>(position)) {
     throw std::runtime_error("id " + std::to_string(id) + " at position " + std::to_string(position) +
                              " (ids must be 0, 1, 2, ... in order: a duplicate or a gap)");
@@ -34,8 +36,9 @@ Json ReadMapJson(const std::string& path) {
   const Json j = Json::parse(in, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded()) throw DataError(path + ": not valid JSON");
   if (!j.is_object()) throw DataError(path + ": expected a JSON object (an lslam-run map.json), got " + std::string(j.type_name()));
-  if (j.value("format", "") != "lslam-map") throw DataError(path + ": format: expected \"lslam-map\" (an lslam-run map.json)");
-  if (j.value("version", 0) != 1) throw DataError(path + ": version: unsupported (this build reads 1)");
+  // Compared as JSON values: a format or version of another type is unsupported, not an exception.
+  if (j.value("format", Json()) != Json("lslam-map")) throw DataError(path + ": format: expected \"lslam-map\" (an lslam-run map.json)");
+  if (j.value("version", Json()) != Json(1)) throw DataError(path + ": version: unsupported (this build reads 1)");
   return j;
 }
 
@@ -79,8 +82,7 @@ MapSnapshot ReadMapFile(const std::string& path) {
     const Json& vc = j.at("view_cells");
     m.kind = vc.at("kind").get<std::string>();
     if (m.kind != "latent" && m.kind != "template") throw std::runtime_error("kind: expected latent or template");
-    m.descriptor_size = vc.at("descriptor_size").get<int>();
-    if (m.descriptor_size < 1 || m.descriptor_size > kMaxDescriptorSize) throw std::runtime_error("descriptor_size: out of range");
+    m.descriptor_size = int(JsonInteger(vc.at("descriptor_size"), 1, kMaxDescriptorSize));
     const Json& cells = vc.at("cells");
     for (size_t i = 0; i < cells.size(); ++i) {
       field = "view_cells.cells[" + std::to_string(i) + "]";
@@ -96,7 +98,7 @@ MapSnapshot ReadMapFile(const std::string& path) {
       CheckId(exps[i], i);
       Experience e;
       e.pose = {exps[i].at("x").get<double>(), exps[i].at("y").get<double>(), exps[i].at("yaw").get<double>()};
-      e.view_cell = exps[i].at("view_cell").get<int>();
+      e.view_cell = int(JsonInteger(exps[i].at("view_cell"), 0, std::numeric_limits<int>::max()));
       if (e.view_cell < 0 || e.view_cell >= m.view_cells()) throw std::runtime_error("view_cell refers to no view cell");
       e.pose_cells = PoseCell(exps[i].at("pose_cell"));
       m.experiences.push_back(e);
@@ -105,8 +107,8 @@ MapSnapshot ReadMapFile(const std::string& path) {
     for (size_t i = 0; i < links.size(); ++i) {
       field = "links[" + std::to_string(i) + "]";
       ExperienceLink l;
-      l.from = links[i].at("from").get<int>();
-      l.to = links[i].at("to").get<int>();
+      l.from = int(JsonInteger(links[i].at("from"), 0, std::numeric_limits<int>::max()));
+      l.to = int(JsonInteger(links[i].at("to"), 0, std::numeric_limits<int>::max()));
       l.distance_m = links[i].at("distance_m").get<double>();
       l.heading_rad = links[i].at("heading_rad").get<double>();
       l.facing_rad = links[i].at("facing_rad").get<double>();

@@ -1,8 +1,10 @@
 #include "latentslam/io/model_metadata.h"
 
 #include <cmath>
+#include <limits>
 
 #include "latentslam/util/errors.h"
+#include "latentslam/util/json_integer.h"
 #include "latentslam/util/utf8.h"
 
 namespace lslam {
@@ -31,16 +33,13 @@ class Reader {
     }
   }
   // An integer in [min, max].
-  int Int(const Json& parent, const std::string& key, long long min, long long max) const {
+  long long Int(const Json& parent, const std::string& key, long long min, long long max) const {
     const Json& v = At(parent, key, key);
-    if (!v.is_number_integer()) Bad(key, "expected an integer, got " + Printable(v.dump(), 60));
-    // Parsed JSON holds non-negative integers as unsigned: compare those without a cast that wraps.
-    const bool fits = v.is_number_unsigned()
-                          ? v.get<unsigned long long>() <= static_cast<unsigned long long>(max) &&
-                                static_cast<long long>(v.get<unsigned long long>()) >= min
-                          : v.get<long long>() >= min && v.get<long long>() <= max;
-    if (!fits) Bad(key, Printable(v.dump(), 60) + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
-    return int(v.get<long long>());
+    try {
+      return JsonInteger(v, min, max);
+    } catch (const std::runtime_error& e) {
+      Bad(key, e.what());
+    }
   }
   // A finite number.
   double Number(const Json& parent, const std::string& key, const std::string& prefix) const {
@@ -84,12 +83,12 @@ ModelMetadata ModelMetadata::FromJson(const Json& j, const std::string& file) {
   ModelMetadata m;
   m.format = r.Get<std::string>(j, "format");
   if (m.format != kModelFormatName) r.Bad("format", "is not \"" + std::string(kModelFormatName) + "\"");
-  m.version = r.Int(j, "version", kModelFormatVersion, kModelFormatVersion);
+  m.version = int(r.Int(j, "version", kModelFormatVersion, kModelFormatVersion));
   // The sizes bound what the filter allocates before its dry run (see kMaxModelSide).
-  m.image_size = r.Int(j, "image_size", 8, kMaxModelSide);
-  m.latent_size = r.Int(j, "latent_size", 1, kMaxModelWidth);
-  m.action_size = r.Int(j, "action_size", 1, kMaxModelActions);
-  m.recurrent_size = r.Int(j, "recurrent_size", 1, kMaxModelWidth);
+  m.image_size = int(r.Int(j, "image_size", 8, kMaxModelSide));
+  m.latent_size = int(r.Int(j, "latent_size", 1, kMaxModelWidth));
+  m.action_size = int(r.Int(j, "action_size", 1, kMaxModelActions));
+  m.recurrent_size = int(r.Int(j, "recurrent_size", 1, kMaxModelWidth));
   m.action_names = r.Get<std::vector<std::string>>(j, "action_names");
   if (int(m.action_names.size()) != m.action_size) {
     r.Bad("action_names", "has " + std::to_string(m.action_names.size()) + " names for action_size " + std::to_string(m.action_size));
@@ -108,8 +107,7 @@ ModelMetadata ModelMetadata::FromJson(const Json& j, const std::string& file) {
   r.Expect(n, "layout", in, m.normalisation.layout);
   m.config = r.At(j, "config", "config");
   m.flights = r.Get<std::vector<std::string>>(j, "flights");
-  m.step = r.Get<int64_t>(j, "step");
-  if (m.step < 0) r.Bad("step", "is negative");
+  m.step = r.Int(j, "step", 0, std::numeric_limits<int64_t>::max());
   if (!j.contains("weights_checksum")) {
     r.Bad("weights_checksum", "missing (a model exported before checksums: lslam-train export --checkpoint OLD.pt "
                               "--out NEW.pt stamps one)");
