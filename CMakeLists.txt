@@ -35,7 +35,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 
 if(LSLAM_FUZZ)
-  # The readers of untrusted input under libFuzzer and AddressSanitizer (tests/fuzz/README.md):
+  # The readers of untrusted input under libFuzzer and AddressSanitizer (docs/robustness.md):
   # lib/ is instrumented for coverage, libtorch and the apps are not built.
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "LSLAM_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")

@@ -1,4 +1,4 @@
-# libFuzzer targets for the readers of untrusted input (README.md here). Built only by a
+# libFuzzer targets for the readers of untrusted input (docs/robustness.md). Built only by a
 # -DLSLAM_FUZZ=ON configure with clang (tools/fuzz.sh), never by the main build.
 foreach(target flight_reader config map_reader odometry_csv model_metadata)
   add_executable(${target}_fuzz ${target}_fuzz.cc)

@@ -11,8 +11,7 @@ runs `lslam-run --view-cells template` on it with a time limit, and counts the o
 
 --as-v1-container rewrites the flight first the way flights were written before checksums
 (HDF5's earliest file format, variable-length strings, no Fletcher-32 filter; same datasets, chunks
-and compression), so
-the two containers can be compared on the same content. Debian's python3 with h5py is needed.
+and compression), so the two containers can be compared on the same content. Debian's python3 with h5py is needed.
 
   tools/robustness/flip_bytes.py --app-dir build/apps --trials 300 [--as-v1-container] [--first-bytes 4096]
   tools/robustness/flip_bytes.py --app-dir build/apps --as-v1-container --sweep 2048:2400
@@ -77,7 +76,7 @@ def run(app_dir, flight, out, timeout):
     if p.returncode == 3:
         return "refused", p.stderr
     if p.returncode != 0:
-        return f"other", p.stderr
+        return "other", p.stderr
     rows = []
     with open(os.path.join(out, "frames.jsonl")) as f:
         for line in f:

@@ -16,7 +16,6 @@ class Fnv1a64 {
     for (size_t i = 0; i < bytes; ++i) hash_ = (hash_ ^ p[i]) * 1099511628211ull;
     return *this;
   }
-  uint64_t value() const { return hash_; }
   std::string hex() const;  // 16 lower-case hex digits
 
  private:
