@@ -2,10 +2,13 @@
 // exports the posterior as TorchScript.
 #include <spdlog/spdlog.h>
 
+#include <thread>
+
 #include "app.h"
 #include "latentslam/util/errors.h"
 #include "latentslam/io/flight.h"
 #include "latentslam/infer/torch_threads.h"
+#include "latentslam/train/distributed.h"
 #include "latentslam/train/export.h"
 #include "latentslam/train/train_config.h"
 #include "latentslam/train/trainer.h"
@@ -28,9 +31,23 @@ int main(int argc, char** argv) {
   std::string checkpoint, export_out;
   export_cmd->add_option("--checkpoint", checkpoint, "run folder or checkpoint file (or a model.pt of an older export, to stamp its weights checksum)")->required()->check(CLI::ExistingPath);
   export_cmd->add_option("--out", export_out, "model file to write")->required();
+  int dist_timeout_s = 300;
+  app.add_option("--dist-timeout", dist_timeout_s,
+                 "distributed runs (under torchrun): seconds a rank waits for the others before it stops "
+                 "with an error")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 86400));
 
   return lslam::app::Main(app, argc, argv, flags, [&] {
-    lslam::infer::SetTorchThreads(flags.threads);
+    // Under torchrun (RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT): one rank of a data-parallel
+    // run. Its ranks on one machine share the cores, and only rank 0 logs below warn.
+    const auto world = *export_cmd ? lslam::train::World{} : lslam::train::WorldFromEnvironment();
+    int threads = flags.threads;
+    if (threads == 0 && world.distributed()) {
+      threads = std::max(1, int(std::thread::hardware_concurrency()) / world.local_size);
+    }
+    if (!world.writer() && spdlog::get_level() < spdlog::level::warn) spdlog::set_level(spdlog::level::warn);
+    lslam::infer::SetTorchThreads(threads);
     if (*export_cmd) {
       lslam::train::ExportCheckpoint(checkpoint, export_out);
       spdlog::info("exported {} -> {}", checkpoint, export_out);
@@ -51,7 +68,8 @@ int main(int argc, char** argv) {
       return lslam::kExitOk;
     }
     if (out.empty() && resume.empty()) throw lslam::ConfigError("--out: required (or --resume RUN_DIR)");
-    const auto s = lslam::train::Train(config, resume.empty() ? out : resume, !resume.empty());
+    const auto s = lslam::train::Train(config, resume.empty() ? out : resume, !resume.empty(), world,
+                                       std::chrono::seconds(dist_timeout_s));
     spdlog::info("done: {} steps in {:.0f} s, {:.0f} frames/s, {:.1f} s waiting for data; validation "
                  "free energy {:.1f} -> {:.1f}; model: {}", s.steps, s.seconds, s.frames_per_s, s.data_wait_s,
                  s.first_val_free_energy, s.last_val_free_energy, s.model.string());

@@ -45,7 +45,7 @@ TEST(FreeEnergyTest, SequenceLossIsFiniteAndTrainsEveryNetwork) {
   const auto frames = torch::randn({3, 5, 3, 32, 32});
   const auto actions = torch::randn({3, 5, 4});
   torch::Tensor recon;
-  const FreeEnergy f = SequenceFreeEnergy(model, frames, actions, {}, &recon);
+  const FreeEnergy f = SequenceFreeEnergy(model, frames, actions, SampleNoise(3, 5, m), {}, &recon);
   EXPECT_EQ(recon.sizes(), frames.sizes());
   EXPECT_TRUE(std::isfinite(f.total.item<double>()));
   EXPECT_GT(f.kl.item<double>(), 0.0);
@@ -57,6 +57,41 @@ TEST(FreeEnergyTest, SequenceLossIsFiniteAndTrainsEveryNetwork) {
     EXPECT_GT(grad.abs().sum().item<double>(), 0.0) << item.key() << " gets no gradient";
   }
   EXPECT_EQ(OpenLoopPrediction(model, frames, actions, 2).sizes(), frames.sizes());
+}
+
+// What data-parallel training rests on: two shards of a batch, each with its rows of the whole
+// batch's noise, give the whole batch's free energy and gradients as their means.
+TEST(FreeEnergyTest, ShardsOfABatchAverageToTheWholeBatch) {
+  ModelOptions m;
+  m.image_size = 32;
+  m.latent_size = 8;
+  m.encoder_channels = {4, 8, 8, 8, 8};
+  m.decoder_channels = {8, 8, 8, 4};
+  m.encoder_hidden = 16;
+  m.prior_hidden = 16;
+  torch::manual_seed(3);
+  StateSpaceModel model(m);
+  const auto frames = torch::randn({4, 3, 3, 32, 32});
+  const auto actions = torch::randn({4, 3, 4});
+  const auto noise = SampleNoise(4, 3, m);
+  const auto gradients = [&](int64_t begin, int64_t count, double* loss) {
+    model->zero_grad();
+    const FreeEnergy f = SequenceFreeEnergy(model, frames.narrow(0, begin, count), actions.narrow(0, begin, count),
+                                            noise.narrow(0, begin, count), {});
+    f.total.backward();
+    *loss = f.total.item<double>();
+    std::vector<torch::Tensor> g;
+    for (const auto& p : model->parameters()) g.push_back(p.grad().clone());
+    return g;
+  };
+  double whole = 0, first = 0, second = 0;
+  const auto g = gradients(0, 4, &whole), g0 = gradients(0, 2, &first), g1 = gradients(2, 2, &second);
+  EXPECT_NEAR((first + second) / 2, whole, 1e-5 * std::abs(whole));
+  EXPECT_GT(std::abs(first - second), 1e-3) << "the shards differ, so the test can tell them apart";
+  for (size_t i = 0; i < g.size(); ++i) {
+    const double scale = g[i].abs().max().item<double>() + 1e-12;
+    EXPECT_LT(((g0[i] + g1[i]) / 2 - g[i]).abs().max().item<double>(), 1e-5 * scale) << "parameter " << i;
+  }
 }
 
 }  // namespace

@@ -7,6 +7,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config
   libtorch-dev            # PyTorch 1.13 C++ frontend + TorchScript (train/, infer/)
+  libgloo-dev             # Gloo's headers, for libtorch's c10d ProcessGroupGloo (distributed training)
   libopencv-dev           # image ops, video and camera input, PNG output
   libeigen3-dev           # SLAM core linear algebra
   libhdf5-dev             # flight files (C++ API)

@@ -1,6 +1,7 @@
 # latentslam::train: the generative model, free-energy training and TorchScript export.
 add_library(latentslam_train SHARED
   latentslam/train/checkpoint.cc
+  latentslam/train/distributed.cc
   latentslam/train/export.cc
   latentslam/train/free_energy.cc
   latentslam/train/networks.cc
@@ -18,6 +19,9 @@ target_include_directories(latentslam_train PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(latentslam_train PUBLIC latentslam_core latentslam_infer ${TORCH_LIBRARIES}
                       PRIVATE spdlog::spdlog opencv_imgproc opencv_imgcodecs)
+# c10d's Gloo process group (ProcessGroupGloo.hpp is compiled only with USE_C10D_GLOO; its
+# symbols are in libtorch_cpu, Gloo's headers in libgloo-dev).
+target_compile_definitions(latentslam_train PRIVATE USE_C10D_GLOO)
 lslam_warnings(latentslam_train)
 # <torch/torch.h> costs ~25 s per translation unit here; compile it once.
 target_precompile_headers(latentslam_train PRIVATE <torch/torch.h>)

@@ -31,13 +31,6 @@ namespace {
 [[noreturn]] void Bad(const std::string& path, const std::string& problem) {
   throw DataError(path + ": " + problem);
 }
-
-// The first non-empty line of a libtorch message (TorchScript's start with a newline).
-std::string FirstLine(const std::string& what) {
-  const size_t start = what.find_first_not_of("\n ");
-  if (start == std::string::npos) return "no detail";
-  return what.substr(start, what.find('\n', start) - start);
-}
 }  // namespace
 
 std::string DefaultModelPath() {

@@ -28,4 +28,12 @@ class DataError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The first non-empty line of a library's message (libtorch's carry backtraces, TorchScript's
+// start with a newline), for one-line errors.
+inline std::string FirstLine(const std::string& what) {
+  const size_t start = what.find_first_not_of("\n ");
+  if (start == std::string::npos) return "no detail";
+  return what.substr(start, what.find('\n', start) - start);
+}
+
 }  // namespace lslam

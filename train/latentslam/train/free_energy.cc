@@ -16,9 +16,13 @@ torch::Tensor GaussianNll(const torch::Tensor& x, const torch::Tensor& mean, dou
   return per_element.flatten(1).sum(1);
 }
 
+torch::Tensor SampleNoise(int64_t batch, int64_t steps, const ModelOptions& model) {
+  return torch::randn({batch, steps, int64_t(model.latent_size)});
+}
+
 FreeEnergy SequenceFreeEnergy(StateSpaceModel& model, const torch::Tensor& frames,
-                              const torch::Tensor& prev_actions, const SequenceOptions& o,
-                              torch::Tensor* reconstructions) {
+                              const torch::Tensor& prev_actions, const torch::Tensor& noise,
+                              const SequenceOptions& o, torch::Tensor* reconstructions) {
   const int64_t batch = frames.size(0), steps = frames.size(1);
   RecurrentState rec = model->prior->Initial(batch);
   torch::Tensor state = torch::zeros({batch, model->options.latent_size});
@@ -29,7 +33,7 @@ FreeEnergy SequenceFreeEnergy(StateSpaceModel& model, const torch::Tensor& frame
     const torch::Tensor frame = frames.select(1, t);
     auto [next_rec, prior] = model->prior->forward(state, action, rec);
     const Gaussian post = model->posterior->forward(frame, state, action, next_rec.h);
-    state = post.mean + post.std * torch::randn_like(post.std);  // reparameterised sample
+    state = post.mean + post.std * noise.select(1, t);  // reparameterised sample
     const torch::Tensor mean_frame = model->likelihood->forward(state);
     kl = kl + GaussianKl(post, prior);
     nll = nll + GaussianNll(frame, mean_frame, o.observation_std);

@@ -66,9 +66,11 @@ Batch WindowSampler::Assemble(const std::vector<std::pair<size_t, int64_t>>& win
   return {torch::stack(frames), torch::stack(actions)};
 }
 
-Batch WindowSampler::Get(size_t index) const {
-  const auto begin = plan_.begin() + long(index) * batch_size_;
-  return Assemble({begin, begin + batch_size_});
+Batch WindowSampler::Get(size_t index) const { return Get(index, 0, size_t(batch_size_)); }
+
+Batch WindowSampler::Get(size_t index, size_t first, size_t count) const {
+  const auto begin = plan_.begin() + long(index * size_t(batch_size_) + first);
+  return Assemble({begin, begin + long(count)});
 }
 
 std::vector<Batch> WindowSampler::FixedBatches(int max_windows) const {

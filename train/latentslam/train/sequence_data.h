@@ -40,7 +40,10 @@ class WindowSampler {
 
   void StartEpoch(int epoch);
   size_t batches() const;  // in the current epoch (the last partial batch is dropped)
+  // Batch `index` of the epoch, or its windows [first, first + count) only (a rank's shard;
+  // first + count <= batch size).
   Batch Get(size_t index) const;
+  Batch Get(size_t index, size_t first, size_t count) const;
   // A fixed set of at most `max_windows` windows (offset 0, in order), for validation.
   std::vector<Batch> FixedBatches(int max_windows) const;
   size_t windows() const { return plan_.size(); }

@@ -13,6 +13,7 @@
 #include <limits>
 
 #include "latentslam/util/atomic_file.h"
+#include "latentslam/util/checksum.h"
 #include "latentslam/util/errors.h"
 #include "latentslam/util/progress.h"
 #include "latentslam/train/checkpoint.h"
@@ -31,10 +32,11 @@ namespace {
 double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
 // metrics.jsonl: appended row by row; on resume, rows after the checkpoint are dropped so the
-// curve continues from where the checkpoint left it.
+// curve continues from where the checkpoint left it. Ranks other than 0 keep the rows in memory
+// only (early stopping reads them) and write nothing.
 class MetricsLog {
  public:
-  MetricsLog(const fs::path& path, int64_t keep_through_step) : path_(path) {
+  MetricsLog(const fs::path& path, int64_t keep_through_step, bool write) : path_(path), write_(write) {
     std::vector<std::string> kept;
     if (std::ifstream in(path); in) {
       for (std::string line; std::getline(in, line);) {
@@ -45,22 +47,25 @@ class MetricsLog {
         }
       }
     }
+    if (!write_) return;
     std::string text;
     for (const auto& l : kept) text += l + "\n";
     WriteFileAtomically(path, text);
     out_.open(path, std::ios::app);
   }
   void Add(const Json& row) {
+    rows_.push_back(row);
+    if (!write_) return;
     errno = 0;
     out_ << row.dump() << "\n";
     out_.flush();
     if (!out_) throw std::runtime_error(path_.string() + ": write failed: " + std::strerror(errno != 0 ? errno : EIO));
-    rows_.push_back(row);
   }
   const std::vector<Json>& rows() const { return rows_; }
 
  private:
   fs::path path_;
+  bool write_;
   std::ofstream out_;
   std::vector<Json> rows_;
 };
@@ -94,21 +99,30 @@ Split LoadFlights(const TrainConfig& c) {
   return s;
 }
 
-FreeEnergy Evaluate(StateSpaceModel& model, const std::vector<Batch>& batches, const SequenceOptions& so) {
+// The validation free energy. Every rank draws each batch's noise whole and scores its own shard
+// of the windows; the sums over the ranks give the single-process value.
+FreeEnergy Evaluate(StateSpaceModel& model, const std::vector<Batch>& batches, const SequenceOptions& so,
+                    Communicator& comm) {
   torch::NoGradGuard no_grad;
   model->eval();
   double kl = 0, nll = 0, n = 0;
   for (const auto& b : batches) {
-    const FreeEnergy f = SequenceFreeEnergy(model, b.frames, b.prev_actions, so);
-    const double w = double(b.frames.size(0));
+    const torch::Tensor noise = SampleNoise(b.frames.size(0), b.frames.size(1), model->options);
+    const Shard s = ShardOf(b.frames.size(0), comm.world());
+    if (s.size() == 0) continue;
+    const FreeEnergy f = SequenceFreeEnergy(model, b.frames.narrow(0, s.begin, s.size()),
+                                            b.prev_actions.narrow(0, s.begin, s.size()),
+                                            noise.narrow(0, s.begin, s.size()), so);
+    const double w = double(s.size());
     kl += f.kl.item<double>() * w;
     nll += f.nll.item<double>() * w;
     n += w;
   }
   model->train();
+  const std::vector<double> sums = comm.Sum({kl, nll, n});
   FreeEnergy out;
-  out.kl = torch::tensor(kl / n);
-  out.nll = torch::tensor(nll / n);
+  out.kl = torch::tensor(sums[0] / sums[2]);
+  out.nll = torch::tensor(sums[1] / sums[2]);
   out.total = so.kl_weight * out.kl + out.nll;
   return out;
 }
@@ -150,26 +164,27 @@ void WriteReconstructionSample(StateSpaceModel& model, const Batch& b, const Seq
   const int64_t k = std::min<int64_t>(4, b.frames.size(0));
   const auto frames = b.frames.narrow(0, 0, k), actions = b.prev_actions.narrow(0, 0, k);
   torch::Tensor recon;
-  SequenceFreeEnergy(model, frames, actions, so, &recon);
+  SequenceFreeEnergy(model, frames, actions, SampleNoise(k, frames.size(1), c.model), so, &recon);
   const int observed = std::max(1, c.train.sequence_length / 2);
   WriteReconstructions(out, frames, recon, OpenLoopPrediction(model, frames, actions, observed), observed, c.model);
 }
 
 // The optimisation loop of one Train call: epochs of steps, the progress line and metrics rows,
-// validation, checkpoints.
+// validation, checkpoints. Each rank steps on its shard of every batch; only rank 0 writes.
 class TrainingLoop {
  public:
   TrainingLoop(const TrainConfig& c, const fs::path& run_dir, StateSpaceModel& model, torch::optim::Adam& optimizer,
                WindowSampler& sampler, const std::vector<Batch>& val_batches, MetricsLog& metrics,
-               Progress& progress, TrainSummary& summary)
+               Progress& progress, TrainSummary& summary, Communicator& comm)
       : c_(c), run_dir_(run_dir), model_(model), optimizer_(optimizer), sampler_(sampler),
-        val_batches_(val_batches), metrics_(metrics), progress_(progress), summary_(summary),
+        val_batches_(val_batches), metrics_(metrics), progress_(progress), summary_(summary), comm_(comm),
+        shard_(ShardOf(c.train.batch_size, comm.world())), writer_(comm.world().writer()),
         config_json_(config::ToJson(c).dump()), so_{c.train.observation_std, c.train.kl_weight},
         per_epoch_(int64_t(sampler.batches())),
         total_steps_(c.train.max_steps > 0 ? std::min<int64_t>(c.train.max_steps, per_epoch_ * c.train.epochs)
                                            : per_epoch_ * c.train.epochs),
         frames_per_step_(int64_t(c.train.batch_size) * c.train.sequence_length),
-        tty_(isatty(fileno(stderr)) != 0) {}
+        tty_(writer_ && isatty(fileno(stderr)) != 0) {}
 
   int64_t total_steps() const { return total_steps_; }
   int64_t per_epoch() const { return per_epoch_; }
@@ -180,17 +195,20 @@ class TrainingLoop {
   bool finished() const { return progress_.step >= total_steps_; }
   bool StopEarly() const { return c_.train.patience > 0 && EpochsSinceBest(metrics_.rows()) >= c_.train.patience; }
 
-  void Checkpoint() { SaveCheckpoint(CheckpointPath(run_dir_), model_, optimizer_, progress_, config_json_); }
+  void Checkpoint() {
+    if (writer_) SaveCheckpoint(CheckpointPath(run_dir_), model_, optimizer_, progress_, config_json_);
+  }
 
   // Validation: a metrics row with the epoch's training means and the validation free energy.
   void Validate() {
-    const FreeEnergy v = Evaluate(model_, val_batches_, so_);
+    const FreeEnergy v = Evaluate(model_, val_batches_, so_, comm_);
     const double vfe = v.total.item<double>();
     if (tty_ && progress_.step > 0) std::fprintf(stderr, "\n");
     spdlog::info("validation at step {}: free energy {:.2f} (kl {:.3f}, nll {:.2f})", progress_.step, vfe,
                  v.kl.item<double>(), v.nll.item<double>());
     Json row = {{"step", progress_.step}, {"epoch", progress_.epoch + (progress_.batch > 0 ? 1 : 0)},
-                {"val_free_energy", vfe}, {"val_kl", v.kl.item<double>()}, {"val_nll", v.nll.item<double>()}};
+                {"val_free_energy", vfe}, {"val_kl", v.kl.item<double>()}, {"val_nll", v.nll.item<double>()},
+                {"world_size", comm_.world().size}};
     if (epoch_.count > 0) {
       row["free_energy"] = epoch_.mean_free_energy();
       row["kl"] = epoch_.mean_kl();
@@ -210,7 +228,9 @@ class TrainingLoop {
     sampler_.StartEpoch(int(progress_.epoch));
     std::future<Batch> next;
     const auto fetch = [this](int64_t i) {
-      return std::async(std::launch::async, [&sampler = sampler_, i] { return sampler.Get(size_t(i)); });
+      return std::async(std::launch::async, [&sampler = sampler_, i, s = shard_] {
+        return sampler.Get(size_t(i), size_t(s.begin), size_t(s.size()));
+      });
     };
     if (progress_.batch < per_epoch_) next = fetch(progress_.batch);
     while (progress_.batch < per_epoch_ && progress_.step < total_steps_) {
@@ -240,11 +260,18 @@ class TrainingLoop {
   }
 
  private:
-  // One optimiser step on the free energy; stops the run on a non-finite one.
+  // One optimiser step on the free energy of the global batch (this rank's shard, gradients
+  // averaged over the ranks); stops the run on a non-finite one. Every rank draws the whole
+  // batch's noise, so the ranks stay in step with the single-process run and with each other.
   void Step(const Batch& batch, std::future<Batch>& next) {
     optimizer_.zero_grad();
-    const FreeEnergy f = SequenceFreeEnergy(model_, batch.frames, batch.prev_actions, so_);
-    fe_ = f.total.item<double>(), kl_ = f.kl.item<double>(), nll_ = f.nll.item<double>();
+    const torch::Tensor noise = SampleNoise(c_.train.batch_size, c_.train.sequence_length, c_.model);
+    const FreeEnergy f = SequenceFreeEnergy(model_, batch.frames, batch.prev_actions,
+                                            noise.narrow(0, shard_.begin, shard_.size()), so_);
+    f.total.backward();
+    std::vector<double> losses = {f.total.item<double>(), f.kl.item<double>(), f.nll.item<double>()};
+    comm_.AverageGradients(model_->parameters(), losses);
+    fe_ = losses[0], kl_ = losses[1], nll_ = losses[2];
     if (!std::isfinite(fe_)) {
       if (next.valid()) next.wait();
       throw std::runtime_error(fmt::format(
@@ -252,7 +279,6 @@ class TrainingLoop {
           "is {} (step {} or earlier); lower train.optimizer.lr or set train.optimizer.grad_clip",
           progress_.step + 1, kl_, nll_, CheckpointPath(run_dir_).string(), progress_.step));
     }
-    f.total.backward();
     if (c_.train.optimizer.grad_clip > 0) {
       torch::nn::utils::clip_grad_norm_(model_->parameters(), c_.train.optimizer.grad_clip);
     }
@@ -262,15 +288,21 @@ class TrainingLoop {
   // A metrics row with the log window's means, and the progress line.
   void Log(double data_wait_s) {
     const double fps = window_.frames_per_s(frames_per_step_);
-    metrics_.Add({{"step", progress_.step}, {"epoch", progress_.epoch + 1}, {"free_energy", window_.mean_free_energy()},
-                  {"kl", window_.mean_kl()}, {"nll", window_.mean_nll()}, {"frames_per_s", fps},
-                  {"data_wait_ms", 1000.0 * data_wait_s}});
+    Json row = {{"step", progress_.step}, {"epoch", progress_.epoch + 1}, {"free_energy", window_.mean_free_energy()},
+                {"kl", window_.mean_kl()}, {"nll", window_.mean_nll()}, {"frames_per_s", fps},
+                {"data_wait_ms", 1000.0 * data_wait_s}, {"world_size", comm_.world().size}};
+    if (comm_.world().distributed()) {  // per step, over the log window
+      row["comm_ms"] = 1000.0 * comm_.traffic().seconds / window_.count;
+      row["allreduce_bytes"] = comm_.traffic().bytes / window_.count;
+      comm_.ResetTraffic();
+    }
+    metrics_.Add(row);
     const double eta = double(total_steps_ - progress_.step) * window_.seconds / window_.count;
     const std::string line = fmt::format(
         "step {:>6}/{} [{}] epoch {} | F {:.1f} (kl {:.2f}, nll {:.1f}) | {:.0f} frames/s | ETA {}", progress_.step,
         total_steps_, ProgressBar(double(progress_.step) / double(total_steps_), 30), progress_.epoch + 1,
         window_.mean_free_energy(), window_.mean_kl(), window_.mean_nll(), fps, FormatDuration(eta));
-    std::fprintf(stderr, tty_ ? "\r%s" : "%s\n", line.c_str());
+    if (writer_) std::fprintf(stderr, tty_ ? "\r%s" : "%s\n", line.c_str());
     window_.Reset();
   }
 
@@ -283,6 +315,9 @@ class TrainingLoop {
   MetricsLog& metrics_;
   Progress& progress_;
   TrainSummary& summary_;
+  Communicator& comm_;
+  const Shard shard_;
+  const bool writer_;
   const std::string config_json_;
   const SequenceOptions so_;
   const int64_t per_epoch_, total_steps_, frames_per_step_;
@@ -295,7 +330,8 @@ class TrainingLoop {
 
 }  // namespace
 
-TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_requested) {
+TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_requested, const World& world,
+                   std::chrono::milliseconds timeout) {
   const auto t_start = Clock::now();
   // A run stopped before its first checkpoint has only its config: it starts again from step 0.
   const bool resume = resume_requested && fs::exists(CheckpointPath(run_dir));
@@ -307,9 +343,10 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
     throw ConfigError(run_dir.string() + ": already holds a training run; use --resume " +
                       run_dir.string() + " or another --out");
   }
-  config::WriteResolved(run_dir.string(), config::ToJson(c));
   if (c.data.flights.empty()) throw ConfigError("data.flights: no flights to train on (--data)");
-  torch::manual_seed(c.train.seed);
+  CheckGlobalBatch(c.train.batch_size, world);
+  if (world.writer()) config::WriteResolved(run_dir.string(), config::ToJson(c));
+  torch::manual_seed(c.train.seed);  // the same on every rank: the ranks draw the same noise
 
   const Split data = LoadFlights(c);
   WindowSampler sampler(data.train, c.train.sequence_length, c.train.batch_size, c.train.seed);
@@ -339,9 +376,33 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
     spdlog::info("resuming {} at step {} (epoch {}, batch {})", run_dir.string(), progress.step,
                  progress.epoch + 1, progress.batch);
   }
-  MetricsLog metrics(run_dir / "metrics.jsonl", resume ? progress.step : -1);
+  MetricsLog metrics(run_dir / "metrics.jsonl", resume ? progress.step : -1, world.writer());
+
+  // The process group, once every input is known to be good; then every rank checks that it
+  // runs rank 0's training, and takes rank 0's parameters.
+  Communicator comm(world, timeout);
+  if (world.distributed()) {
+    const std::string config_json = config::ToJson(c).dump();
+    const std::vector<int64_t> mine = {
+        int64_t(std::stoull(Fnv1a64().Add(config_json.data(), config_json.size()).hex(), nullptr, 16)),
+        progress.step, int64_t(metrics.rows().size())};
+    const std::vector<int64_t> rank0 = comm.BroadcastValues(mine);
+    if (comm.Sum({rank0 != mine ? 1.0 : 0.0})[0] > 0) {
+      throw ConfigError(fmt::format(
+          "{}: the ranks run different trainings (config checksum, checkpoint step {} vs rank 0's {}, metrics rows "
+          "{} vs {}): every rank needs the same command line and, to resume, the run folder on storage every rank "
+          "sees",
+          world.name(), mine[1], rank0[1], mine[2], rank0[2]));
+    }
+    std::vector<torch::Tensor> state = model->parameters();
+    for (const auto& b : model->buffers()) state.push_back(b);
+    comm.Broadcast(state);
+    spdlog::info("distributed: {} ranks, {} windows each per step (global batch {})", world.size,
+                 c.train.batch_size / world.size, c.train.batch_size);
+    comm.ResetTraffic();
+  }
   TrainSummary summary;
-  TrainingLoop loop(c, run_dir, model, optimizer, sampler, val_batches, metrics, progress, summary);
+  TrainingLoop loop(c, run_dir, model, optimizer, sampler, val_batches, metrics, progress, summary, comm);
   int64_t val_windows = 0;
   for (const auto& b : val_batches) val_windows += b.frames.size(0);
   spdlog::info("{} training windows ({} batches per epoch), {} validation windows; {} steps",
@@ -355,14 +416,18 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
                  c.train.patience);
   }
 
+  summary.frames_per_s =
+      loop.step_seconds() > 0 ? double(summary.steps * loop.frames_per_step()) / loop.step_seconds() : 0;
+  summary.data_wait_s = loop.wait_seconds();
+  if (!world.writer()) {
+    summary.seconds = Seconds(t_start, Clock::now());
+    return summary;
+  }
   // The end: model.pt and the pictures.
   summary.model = run_dir / "model.pt";
   ExportPosterior(model, ExportMetadata(c, progress.step), summary.model);
   WriteLossCurves(run_dir / "loss.png", metrics.rows());
   WriteReconstructionSample(model, val_batches.front(), loop.sequence_options(), c, run_dir / "reconstructions.png");
-  summary.frames_per_s =
-      loop.step_seconds() > 0 ? double(summary.steps * loop.frames_per_step()) / loop.step_seconds() : 0;
-  summary.data_wait_s = loop.wait_seconds();
   summary.seconds = Seconds(t_start, Clock::now());
   return summary;
 }

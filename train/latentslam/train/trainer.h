@@ -3,8 +3,10 @@
 // metrics.jsonl, and at the end the exported model.pt and the loss and reconstruction PNGs.
 #pragma once
 
+#include <chrono>
 #include <filesystem>
 
+#include "latentslam/train/distributed.h"
 #include "latentslam/train/train_config.h"
 
 namespace lslam::train {
@@ -25,7 +27,13 @@ struct TrainSummary {
 // `config` is then the run's own config.json (with any overrides, e.g. more epochs) and is
 // written back as the run's config. A run stopped before its first checkpoint is trained from
 // the start.
-TrainSummary Train(const TrainConfig& config, const std::filesystem::path& run_dir, bool resume);
+//
+// With a distributed `world` (torchrun), every rank calls Train with the same arguments: each
+// steps on its shard of every global batch (train.batch_size, divisible by the world size), the
+// gradients are averaged through a Gloo process group, and only rank 0 writes to `run_dir`. A
+// collective that gets no answer within `timeout` (a rank died) stops the run with an error.
+TrainSummary Train(const TrainConfig& config, const std::filesystem::path& run_dir, bool resume,
+                   const World& world = {}, std::chrono::milliseconds timeout = std::chrono::minutes(5));
 
 // (ExportCheckpoint is in export.h, CheckpointPath in checkpoint.h.)
 
