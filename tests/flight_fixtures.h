@@ -50,6 +50,9 @@ struct CommandResult {
 };
 CommandResult RunCommand(const std::string& command);
 
+// A loopback TCP port nobody listens on now (the kernel's pick), for tests that start servers.
+int FreeTcpPort();
+
 // Debian's python3 with h5py (and torch), or "" when it is not installed.
 std::string PythonWithH5py();
 

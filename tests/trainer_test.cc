@@ -6,9 +6,12 @@
 #include <gtest/gtest.h>
 #include <torch/script.h>
 
+#include <chrono>
 #include <fstream>
+#include <map>
 
 #include "flight_fixtures.h"
+#include "latentslam/train/checkpoint.h"
 
 namespace lslam::train {
 namespace {
@@ -140,6 +143,125 @@ TEST_F(TrainerTest, DivergenceStopsWithAClearMessage) {
                                            "--set train.observation_std=0.000001"));
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("non-finite free energy at step"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(run / "model.pt"));
+}
+
+// ---- Distributed training under the real torchrun (Debian's python3-torch) ----
+
+// torchrun launching `ranks` processes on this machine, on a port of their own (CTest runs tests
+// in parallel). Debian's torchrun needs --redirects/--tee 1 or 2 (PLATFORM-NOTES.md), which is
+// what tools/lslam-torchrun adds.
+std::string Torchrun(int ranks) {
+  return std::string(LSLAM_SOURCE_DIR) + "/tools/lslam-torchrun --no_python --nproc_per_node=" +
+         std::to_string(ranks) + " --master_port=" + std::to_string(testing::FreeTcpPort()) + " ";
+}
+
+#define LSLAM_SKIP_WITHOUT_TORCHRUN()                                   \
+  if (testing::RunCommand("command -v torchrun").status != 0)           \
+  GTEST_SKIP() << "torchrun not found (Debian's python3-torch ships it)"
+
+std::map<std::string, torch::Tensor> Parameters(const fs::path& run) {
+  const auto config = LoadTrainConfig(std::string(LSLAM_SOURCE_DIR) + "/configs/train/tiny.json", {});
+  StateSpaceModel model(config.model);
+  LoadCheckpoint(CheckpointPath(run), model, nullptr);
+  std::map<std::string, torch::Tensor> out;
+  for (const auto& p : model->named_parameters()) out[p.key()] = p.value().clone();
+  return out;
+}
+
+// Two ranks with the global batch B on the tiny flights, against one process with batch B. The
+// ranks draw the whole batch's reparameterisation noise and each uses its rows, so nothing needs
+// disabling: the two runs are the same computation split differently.
+TEST_F(TrainerTest, TwoRanksUnderTorchrunTrainAsOneProcessWithTheSameBatch) {
+  LSLAM_SKIP_WITHOUT_TORCHRUN();
+  const fs::path one = dir_ / "one", two = dir_ / "two";
+  auto r = testing::RunCommand(Train("--out " + one.string() + " --set train.max_steps=5"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = testing::RunCommand(Torchrun(2) + Train("--out " + two.string() + " --set train.max_steps=5"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto a = Parameters(one), b = Parameters(two);
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0;
+  for (const auto& [name, value] : a) worst = std::max(worst, (value - b.at(name)).abs().max().item<double>());
+  EXPECT_LE(worst, 1e-5) << "largest parameter difference after 5 steps";
+  // Rank 0 alone wrote: one metrics row per event (two writers would double them), marked with
+  // the world size and the communication per step.
+  const auto rows_one = Metrics(one), rows_two = Metrics(two);
+  ASSERT_EQ(rows_one.size(), rows_two.size());
+  EXPECT_NEAR(LastValidation(rows_two), LastValidation(rows_one), 1e-6 * std::abs(LastValidation(rows_one)));
+  for (const auto& row : rows_two) EXPECT_EQ(row["world_size"], 2) << row.dump();
+  bool logged_traffic = false;
+  for (const auto& row : rows_two) {
+    if (row.contains("allreduce_bytes")) {
+      logged_traffic = true;
+      EXPECT_GT(row["allreduce_bytes"].get<double>(), 4.0 * double(a.size()));
+      EXPECT_GE(row["comm_ms"].get<double>(), 0.0);
+    }
+  }
+  EXPECT_TRUE(logged_traffic);
+  EXPECT_TRUE(fs::exists(two / "model.pt"));
+}
+
+// A two-rank run killed (every process, kill -9) after a checkpoint resumes under torchrun to
+// the uninterrupted run's final validation free energy; resumed by one process, it gets the
+// same (the global batch and its noise do not depend on the world size).
+TEST_F(TrainerTest, AKilledDistributedRunResumesToTheSameResult) {
+  LSLAM_SKIP_WITHOUT_TORCHRUN();
+  const fs::path full = dir_ / "full", killed = dir_ / "killed", moved = dir_ / "killed-one-rank";
+  const std::string every = " --set train.checkpoint_every=5";
+  auto r = testing::RunCommand(Torchrun(2) + Train("--out " + full.string() + every));
+  ASSERT_EQ(r.status, 0) << r.output;
+  // setsid: torchrun and its workers form one process group, killed together.
+  r = testing::RunCommand("(setsid " + Torchrun(2) + Train("--out " + killed.string() + every) + " > " +
+                          (dir_ / "killed.log").string() + " 2>&1 & pid=$!; for i in $(seq 1200); do [ -f " +
+                          CheckpointPath(killed).string() + " ] && break; sleep 0.05; done; kill -KILL -$pid; wait $pid)");
+  ASSERT_TRUE(fs::exists(CheckpointPath(killed))) << r.output;
+  ASSERT_FALSE(fs::exists(killed / "model.pt")) << "the run ended before it was killed";
+  fs::copy(killed, moved, fs::copy_options::recursive);
+  r = testing::RunCommand(Torchrun(2) + App("train") + " --threads 1 --log-level warn --resume " + killed.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const double expected = LastValidation(Metrics(full));
+  EXPECT_EQ(Metrics(killed).back()["step"], 45);
+  EXPECT_NEAR(LastValidation(Metrics(killed)), expected, 1e-6 * std::abs(expected));
+  r = testing::RunCommand(App("train") + " --threads 1 --log-level warn --resume " + moved.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  // One process sums the batch in another order: float rounding over 40 steps, not a change.
+  EXPECT_NEAR(LastValidation(Metrics(moved)), expected, 1e-4 * std::abs(expected));
+}
+
+// A broken launch is a config error (exit 2) before any output, and it never waits for ranks.
+TEST_F(TrainerTest, ABadWorldIsAConfigErrorBeforeAnyOutput) {
+  const fs::path run = dir_ / "bad";
+  const std::string world = "RANK=0 WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 ";
+  auto r = testing::RunCommand("env -u MASTER_PORT " + world + Train("--out " + run.string()));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("lslam-train: error: MASTER_PORT: not set"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(run));
+  r = testing::RunCommand(world + "MASTER_PORT=" + std::to_string(testing::FreeTcpPort()) + " " +
+                          Train("--out " + run.string() + " --set train.batch_size=7"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("train.batch_size: 7 (the global batch) is not divisible by WORLD_SIZE 2"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(run));
+}
+
+// A rank that dies in the middle of training (launched by hand, so no torchrun tears the others
+// down) makes the other fail with a clear message instead of waiting forever.
+TEST_F(TrainerTest, ARankThatDiesStopsTheOthersWithAClearMessage) {
+  const fs::path run = dir_ / "dies";
+  const std::string world = "WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=" + std::to_string(testing::FreeTcpPort());
+  const std::string train = Train("--out " + run.string() + " --set train.checkpoint_every=5 --dist-timeout 60");
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = testing::RunCommand(
+      "(env RANK=1 " + world + " " + train + " > /dev/null 2>&1 & one=$!; env RANK=0 " + world + " " + train +
+      " & zero=$!; for i in $(seq 1200); do [ -f " + CheckpointPath(run).string() +
+      " ] && break; sleep 0.05; done; kill -KILL $one; wait $zero; echo \"rank 0 exit $?\")");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_NE(r.output.find("rank 0 exit 1"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("lslam-train: error: rank 0/2: distributed training stopped while"), std::string::npos)
+      << r.output;
+  EXPECT_LT(seconds, 60.0) << "rank 0 noticed the dead rank only at the timeout, or never";
   EXPECT_FALSE(fs::exists(run / "model.pt"));
 }
 

@@ -184,7 +184,8 @@ class TrainingLoop {
         total_steps_(c.train.max_steps > 0 ? std::min<int64_t>(c.train.max_steps, per_epoch_ * c.train.epochs)
                                            : per_epoch_ * c.train.epochs),
         frames_per_step_(int64_t(c.train.batch_size) * c.train.sequence_length),
-        tty_(writer_ && isatty(fileno(stderr)) != 0) {}
+        progress_line_(writer_ && spdlog::should_log(spdlog::level::info)),
+        tty_(progress_line_ && isatty(fileno(stderr)) != 0) {}
 
   int64_t total_steps() const { return total_steps_; }
   int64_t per_epoch() const { return per_epoch_; }
@@ -302,7 +303,7 @@ class TrainingLoop {
         "step {:>6}/{} [{}] epoch {} | F {:.1f} (kl {:.2f}, nll {:.1f}) | {:.0f} frames/s | ETA {}", progress_.step,
         total_steps_, ProgressBar(double(progress_.step) / double(total_steps_), 30), progress_.epoch + 1,
         window_.mean_free_energy(), window_.mean_kl(), window_.mean_nll(), fps, FormatDuration(eta));
-    if (writer_) std::fprintf(stderr, tty_ ? "\r%s" : "%s\n", line.c_str());
+    if (progress_line_) std::fprintf(stderr, tty_ ? "\r%s" : "%s\n", line.c_str());
     window_.Reset();
   }
 
@@ -321,6 +322,7 @@ class TrainingLoop {
   const std::string config_json_;
   const SequenceOptions so_;
   const int64_t per_epoch_, total_steps_, frames_per_step_;
+  const bool progress_line_;  // rank 0 at --log-level info or below
   const bool tty_;
   RunningMeans window_, epoch_;
   double step_seconds_ = 0, wait_seconds_ = 0;
