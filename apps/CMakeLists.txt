@@ -19,6 +19,8 @@ target_link_libraries(lslam-eval PRIVATE latentslam_eval)
 set_target_properties(lslam-train lslam-run lslam-synth lslam-eval PROPERTIES
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS lslam-train lslam-run lslam-synth lslam-eval RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# torchrun with the flags Debian's torchrun needs (docs/training.md, "Distributed").
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/tools/lslam-torchrun DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # The ROS 1 node, where Debian's ROS packages are installed (ros/CMakeLists.txt).
 if(LSLAM_HAVE_ROS)

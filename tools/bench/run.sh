@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs the benchmarks side by side with their alternatives and writes JSON results and a Markdown
-# summary into OUT (default bench-output/). Build first (tools/build.sh). About 5 minutes here.
+# summary into OUT (default bench-output/). Build first (tools/build.sh). About 6-7 minutes here.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${LSLAM_BUILD_DIR:-$root/build}
@@ -23,6 +23,9 @@ for t in 1 2; do
   tail -n 2 "$out/train-$t/metrics.jsonl" | head -n 1 > "$out/cpp_train_$t.json"
   "$python" "$root/tools/bench/python_reference.py" $t "$model" > "$out/python_reference_$t.json"
 done
+
+# Distributed training: 1 process x 2 threads vs 2 processes x 1 thread, and the projection.
+"$root/tools/bench/scaling.sh" "$out" > /dev/null 2>&1
 
 # Peak memory: lslam-run over a 10,000-frame flight (and over its first 1,000 frames, to see what
 # grows with frames), and training at the default batch on two lab flights.
@@ -53,5 +56,9 @@ bench() { grep -A12 "\"name\": \"$2\"" "$1" | grep -o '"real_time": *[0-9.e+-]*'
   echo "| peak RSS KiB, lslam-train default batch, 2 flights | $rss_train | |"
   echo
   echo "Parameters: Python reference $(num "$out/python_reference_1.json" parameters)."
+  echo
+  echo "Distributed training (tools/bench/scaling.sh):"
+  echo
+  cat "$out/scaling.md"
 } > "$out/summary.md"
 cat "$out/summary.md"
