@@ -77,7 +77,7 @@ TEST(FreeEnergyTest, ShardsOfABatchAverageToTheWholeBatch) {
   const auto gradients = [&](int64_t begin, int64_t count, double* loss) {
     model->zero_grad();
     const FreeEnergy f = SequenceFreeEnergy(model, frames.narrow(0, begin, count), actions.narrow(0, begin, count),
-                                            noise.narrow(0, begin, count), {});
+                                            noise.narrow(1, begin, count), {});
     f.total.backward();
     *loss = f.total.item<double>();
     std::vector<torch::Tensor> g;

@@ -17,7 +17,7 @@ torch::Tensor GaussianNll(const torch::Tensor& x, const torch::Tensor& mean, dou
 }
 
 torch::Tensor SampleNoise(int64_t batch, int64_t steps, const ModelOptions& model) {
-  return torch::randn({batch, steps, int64_t(model.latent_size)});
+  return torch::randn({steps, batch, int64_t(model.latent_size)});
 }
 
 FreeEnergy SequenceFreeEnergy(StateSpaceModel& model, const torch::Tensor& frames,
@@ -33,7 +33,7 @@ FreeEnergy SequenceFreeEnergy(StateSpaceModel& model, const torch::Tensor& frame
     const torch::Tensor frame = frames.select(1, t);
     auto [next_rec, prior] = model->prior->forward(state, action, rec);
     const Gaussian post = model->posterior->forward(frame, state, action, next_rec.h);
-    state = post.mean + post.std * noise.select(1, t);  // reparameterised sample
+    state = post.mean + post.std * noise[t];  // reparameterised sample
     const torch::Tensor mean_frame = model->likelihood->forward(state);
     kl = kl + GaussianKl(post, prior);
     nll = nll + GaussianNll(frame, mean_frame, o.observation_std);

@@ -27,14 +27,16 @@ struct SequenceOptions {
 };
 
 // frames [B, L, 3, S, S] normalised; prev_actions [B, L, A] (a_{t-1} for step t, zeros before
-// the first frame); noise [B, L, D] standard normal, the reparameterisation's (drawn by the
-// caller, so that ranks splitting a batch draw the single-process batch's noise: SampleNoise).
+// the first frame); noise [L, B, D] standard normal, the reparameterisation's (drawn by the
+// caller, so that ranks splitting a batch use the single-process batch's noise: SampleNoise).
 // With `reconstructions`, also returns the likelihood's means [B, L, 3, S, S].
 FreeEnergy SequenceFreeEnergy(StateSpaceModel& model, const torch::Tensor& frames,
                               const torch::Tensor& prev_actions, const torch::Tensor& noise,
                               const SequenceOptions& options, torch::Tensor* reconstructions = nullptr);
 
-// Standard normal noise [batch, steps, latent] from libtorch's default generator.
+// Standard normal noise [steps, batch, latent] from libtorch's default generator: the same
+// numbers as one [batch, latent] draw per step when batch x latent is a multiple of 16 (libtorch
+// fills normals in blocks of 16), as the trainer drew them before it ran distributed.
 torch::Tensor SampleNoise(int64_t batch, int64_t steps, const ModelOptions& model);
 
 // Filters the first `observed` frames with the posterior, then imagines the rest with the prior

@@ -112,7 +112,7 @@ FreeEnergy Evaluate(StateSpaceModel& model, const std::vector<Batch>& batches, c
     if (s.size() == 0) continue;
     const FreeEnergy f = SequenceFreeEnergy(model, b.frames.narrow(0, s.begin, s.size()),
                                             b.prev_actions.narrow(0, s.begin, s.size()),
-                                            noise.narrow(0, s.begin, s.size()), so);
+                                            noise.narrow(1, s.begin, s.size()), so);
     const double w = double(s.size());
     kl += f.kl.item<double>() * w;
     nll += f.nll.item<double>() * w;
@@ -268,7 +268,7 @@ class TrainingLoop {
     optimizer_.zero_grad();
     const torch::Tensor noise = SampleNoise(c_.train.batch_size, c_.train.sequence_length, c_.model);
     const FreeEnergy f = SequenceFreeEnergy(model_, batch.frames, batch.prev_actions,
-                                            noise.narrow(0, shard_.begin, shard_.size()), so_);
+                                            noise.narrow(1, shard_.begin, shard_.size()), so_);
     f.total.backward();
     std::vector<double> losses = {f.total.item<double>(), f.kl.item<double>(), f.nll.item<double>()};
     comm_.AverageGradients(model_->parameters(), losses);
