@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "small_model.h"
+
 namespace lslam::train {
 namespace {
 
@@ -62,13 +64,7 @@ TEST(FreeEnergyTest, SequenceLossIsFiniteAndTrainsEveryNetwork) {
 // What data-parallel training rests on: two shards of a batch, each with its rows of the whole
 // batch's noise, give the whole batch's free energy and gradients as their means.
 TEST(FreeEnergyTest, ShardsOfABatchAverageToTheWholeBatch) {
-  ModelOptions m;
-  m.image_size = 32;
-  m.latent_size = 8;
-  m.encoder_channels = {4, 8, 8, 8, 8};
-  m.decoder_channels = {8, 8, 8, 4};
-  m.encoder_hidden = 16;
-  m.prior_hidden = 16;
+  const ModelOptions m = testing::SmallModel();
   torch::manual_seed(3);
   StateSpaceModel model(m);
   const auto frames = torch::randn({4, 3, 3, 32, 32});

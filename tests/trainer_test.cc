@@ -225,8 +225,9 @@ TEST_F(TrainerTest, AKilledDistributedRunResumesToTheSameResult) {
   EXPECT_NEAR(LastValidation(Metrics(killed)), expected, 1e-6 * std::abs(expected));
   r = testing::RunCommand(App("train") + " --threads 1 --log-level warn --resume " + moved.string());
   ASSERT_EQ(r.status, 0) << r.output;
-  // One process sums the batch in another order: float rounding over 40 steps, not a change.
-  EXPECT_NEAR(LastValidation(Metrics(moved)), expected, 1e-4 * std::abs(expected));
+  // One process computes the batch of 8 where two ranks computed 4 + 4: only float rounding
+  // may differ.
+  EXPECT_NEAR(LastValidation(Metrics(moved)), expected, 1e-5 * std::abs(expected));
 }
 
 // A broken launch is a config error (exit 2) before any output, and it never waits for ranks.

@@ -89,6 +89,33 @@ std::vector<std::vector<size_t>> PlanBuckets(const std::vector<int64_t>& bytes, 
   return buckets;
 }
 
+namespace {
+
+// The tensors flattened into one buffer, and copied back from it.
+torch::Tensor Flatten(const std::vector<torch::Tensor>& tensors, const std::vector<size_t>& pick) {
+  std::vector<torch::Tensor> flat;
+  for (size_t i : pick) flat.push_back(tensors[i].reshape(-1));
+  return torch::cat(flat);
+}
+
+void Unflatten(const torch::Tensor& buffer, const std::vector<torch::Tensor>& tensors, const std::vector<size_t>& pick) {
+  torch::NoGradGuard no_grad;
+  int64_t offset = 0;
+  for (size_t i : pick) {
+    const int64_t n = tensors[i].numel();
+    tensors[i].view(-1).copy_(buffer.narrow(0, offset, n));
+    offset += n;
+  }
+}
+
+std::vector<int64_t> Bytes(const std::vector<torch::Tensor>& tensors) {
+  std::vector<int64_t> bytes;
+  for (const auto& t : tensors) bytes.push_back(t.numel() * int64_t(t.element_size()));
+  return bytes;
+}
+
+}  // namespace
+
 // The c10d objects: the TCPStore (torchrun's agent store, or one hosted by rank 0) and the Gloo
 // process group over it.
 class Communicator::Group {
@@ -119,18 +146,44 @@ class Communicator::Group {
     }
   }
 
-  // Runs one collective to completion; a failure or a timeout becomes one clear line.
-  void Run(const char* what, const std::function<c10::intrusive_ptr<c10d::Work>(c10d::ProcessGroupGloo&)>& start) {
-    try {
-      start(*group_)->wait(timeout_);
-    } catch (const c10::Error& e) {
-      throw Failure(what, e.what_without_backtrace());
-    } catch (const std::exception& e) {
-      throw Failure(what, e.what());
+  enum Op { kBroadcast, kAverage, kSum };
+
+  // `op` over the tensors (rank 0's values, or the mean over the ranks), in flat buckets.
+  void Bucketed(const std::vector<torch::Tensor>& tensors, Op op, Traffic& traffic) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (const auto& bucket : PlanBuckets(Bytes(tensors), kBucketBytes)) {
+      std::vector<torch::Tensor> buffer = {Flatten(tensors, bucket).detach()};
+      Collective(buffer, op);
+      if (op == kAverage) buffer[0].div_(world_.size);
+      Unflatten(buffer[0], tensors, bucket);
+      traffic.bytes += buffer[0].numel() * int64_t(buffer[0].element_size());
+      ++traffic.calls;
     }
+    traffic.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  // `op` over a few numbers (kBroadcast or kSum).
+  template <class T>
+  std::vector<T> Values(const std::vector<T>& values, Op op) {
+    std::vector<torch::Tensor> buffer = {torch::tensor(values, c10::CppTypeToScalarType<T>::value)};
+    Collective(buffer, op);
+    return {buffer[0].data_ptr<T>(), buffer[0].data_ptr<T>() + buffer[0].numel()};
   }
 
  private:
+  // Runs one collective to completion; a failure or a timeout becomes one clear line.
+  void Collective(std::vector<torch::Tensor>& buffer, Op op) {
+    static constexpr const char* kWhat[] = {"broadcasting from rank 0", "averaging the gradients",
+                                            "summing over the ranks"};
+    try {
+      (op == kBroadcast ? group_->broadcast(buffer) : group_->allreduce(buffer))->wait(timeout_);
+    } catch (const c10::Error& e) {
+      throw Failure(kWhat[op], e.what_without_backtrace());
+    } catch (const std::exception& e) {
+      throw Failure(kWhat[op], e.what());
+    }
+  }
+
   std::string Endpoint() const { return fmt::format("{}:{}", world_.master_addr, world_.master_port); }
   std::runtime_error Failure(const std::string& what, const std::string& cause) const {
     return std::runtime_error(fmt::format(
@@ -150,56 +203,16 @@ Communicator::Communicator(const World& world, std::chrono::milliseconds timeout
 
 Communicator::~Communicator() = default;
 
-namespace {
-
-// The tensors flattened into one buffer, and copied back from it.
-torch::Tensor Flatten(const std::vector<torch::Tensor>& tensors, const std::vector<size_t>& pick) {
-  std::vector<torch::Tensor> flat;
-  for (size_t i : pick) flat.push_back(tensors[i].reshape(-1));
-  return torch::cat(flat);
-}
-
-void Unflatten(const torch::Tensor& buffer, const std::vector<torch::Tensor>& tensors, const std::vector<size_t>& pick) {
-  torch::NoGradGuard no_grad;
-  int64_t offset = 0;
-  for (size_t i : pick) {
-    const int64_t n = tensors[i].numel();
-    tensors[i].view(-1).copy_(buffer.narrow(0, offset, n));
-    offset += n;
-  }
-}
-
-std::vector<int64_t> Bytes(const std::vector<torch::Tensor>& tensors) {
-  std::vector<int64_t> bytes;
-  for (const auto& t : tensors) bytes.push_back(t.numel() * int64_t(t.element_size()));
-  return bytes;
-}
-
-}  // namespace
-
 void Communicator::Broadcast(const std::vector<torch::Tensor>& tensors) {
-  if (!group_) return;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (const auto& bucket : PlanBuckets(Bytes(tensors), kBucketBytes)) {
-    std::vector<torch::Tensor> buffer = {Flatten(tensors, bucket).detach()};
-    group_->Run("broadcasting the parameters", [&](auto& g) { return g.broadcast(buffer); });
-    Unflatten(buffer[0], tensors, bucket);
-    traffic_.bytes += buffer[0].numel() * int64_t(buffer[0].element_size());
-    ++traffic_.calls;
-  }
-  traffic_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (group_) group_->Bucketed(tensors, Group::kBroadcast, traffic_);
 }
 
 std::vector<int64_t> Communicator::BroadcastValues(const std::vector<int64_t>& values) {
-  if (!group_) return values;
-  std::vector<torch::Tensor> buffer = {torch::tensor(values, torch::kInt64)};
-  group_->Run("comparing the ranks' runs", [&](auto& g) { return g.broadcast(buffer); });
-  return {buffer[0].data_ptr<int64_t>(), buffer[0].data_ptr<int64_t>() + buffer[0].numel()};
+  return group_ ? group_->Values(values, Group::kBroadcast) : values;
 }
 
 void Communicator::AverageGradients(const std::vector<torch::Tensor>& parameters, std::vector<double>& scalars) {
   if (!group_) return;
-  const auto t0 = std::chrono::steady_clock::now();
   std::vector<torch::Tensor> grads;
   for (const auto& p : parameters) {
     // An unused parameter has no gradient; zeros keep every rank's buffers the same shape.
@@ -207,25 +220,12 @@ void Communicator::AverageGradients(const std::vector<torch::Tensor>& parameters
     grads.push_back(p.grad());
   }
   grads.push_back(torch::tensor(std::vector<float>(scalars.begin(), scalars.end())));
-  const auto buckets = PlanBuckets(Bytes(grads), kBucketBytes);
-  for (const auto& bucket : buckets) {
-    std::vector<torch::Tensor> buffer = {Flatten(grads, bucket)};
-    group_->Run("averaging the gradients", [&](auto& g) { return g.allreduce(buffer); });
-    buffer[0].div_(world_.size);
-    Unflatten(buffer[0], grads, bucket);
-    traffic_.bytes += buffer[0].numel() * int64_t(buffer[0].element_size());
-    ++traffic_.calls;
-  }
-  const auto& averaged = grads.back();
-  for (size_t i = 0; i < scalars.size(); ++i) scalars[i] = averaged[int64_t(i)].item<double>();
-  traffic_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  group_->Bucketed(grads, Group::kAverage, traffic_);
+  for (size_t i = 0; i < scalars.size(); ++i) scalars[i] = grads.back()[int64_t(i)].item<double>();
 }
 
 std::vector<double> Communicator::Sum(const std::vector<double>& values) {
-  if (!group_) return values;
-  std::vector<torch::Tensor> buffer = {torch::tensor(values, torch::kFloat64)};
-  group_->Run("summing the validation", [&](auto& g) { return g.allreduce(buffer); });
-  return {buffer[0].data_ptr<double>(), buffer[0].data_ptr<double>() + buffer[0].numel()};
+  return group_ ? group_->Values(values, Group::kSum) : values;
 }
 
 }  // namespace lslam::train
