@@ -3,7 +3,7 @@ add_library(lslam_app STATIC app.cc)
 target_link_libraries(lslam_app PUBLIC CLI11::CLI11 spdlog::spdlog latentslam_core)
 lslam_warnings(lslam_app)
 
-foreach(name train run synth eval)
+foreach(name train run synth eval import)
   add_executable(lslam-${name} lslam_${name}.cc)
   target_link_libraries(lslam-${name} PRIVATE lslam_app)
   lslam_warnings(lslam-${name})
@@ -16,9 +16,9 @@ lslam_warnings(lslam_view_cells_setup)
 target_link_libraries(lslam-run PRIVATE lslam_view_cells_setup)
 target_link_libraries(lslam-synth PRIVATE latentslam_synth)
 target_link_libraries(lslam-eval PRIVATE latentslam_eval)
-set_target_properties(lslam-train lslam-run lslam-synth lslam-eval PROPERTIES
+set_target_properties(lslam-train lslam-run lslam-synth lslam-eval lslam-import PROPERTIES
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
-install(TARGETS lslam-train lslam-run lslam-synth lslam-eval RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS lslam-train lslam-run lslam-synth lslam-eval lslam-import RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # torchrun with the flags Debian's torchrun needs (docs/training.md, "Distributed").
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/tools/lslam-torchrun DESTINATION ${CMAKE_INSTALL_BINDIR})
 

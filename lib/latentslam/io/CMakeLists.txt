@@ -1,6 +1,7 @@
 lslam_layer(io
   capture_source.cc
   flight.cc
+  flight_import.cc
   flight_probe.cc
   flight_source.cc
   frame_log.cc
@@ -9,9 +10,11 @@ lslam_layer(io
   map_output.cc
   model_metadata.cc
   odometry_csv.cc
+  px4_log.cc
   run_manifest.cc
   source_support.cc
   trajectory_file.cc
+  ulog.cc
 )
 target_link_libraries(latentslam_io
   PUBLIC latentslam_slam latentslam_util

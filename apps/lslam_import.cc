@@ -1,0 +1,69 @@
+// lslam-import: real recordings in as flights (format v1). `px4`: a PX4 flight controller's
+// ULog (odometry, commands, resets) with the camera from a video or an image folder, aligned by
+// time.
+#include <spdlog/spdlog.h>
+
+#include "app.h"
+#include "latentslam/io/capture_source.h"
+#include "latentslam/io/flight_import.h"
+#include "latentslam/io/image_folder_source.h"
+#include "latentslam/io/px4_log.h"
+#include "latentslam/io/ulog.h"
+#include "latentslam/util/errors.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Import real recordings as flights (HDF5, format v1).", "lslam-import"};
+  lslam::app::CommonFlags flags;
+  lslam::app::AddCommonFlags(app, flags, 1);
+  app.require_subcommand(1);
+
+  auto* px4 = app.add_subcommand("px4", "a PX4 ULog (.ulg) plus the camera's video or image folder");
+  std::string ulog, video, crop, images, out, actions = "auto";
+  double offset = 0, fps = 10;
+  bool list = false;
+  px4->add_option("--ulog", ulog, "the flight controller's log")->required()->check(CLI::ExistingFile);
+  auto* frames = px4->add_option_group("frames", "the camera");
+  frames->add_option("--video", video, "video file")->check(CLI::ExistingFile);
+  frames->add_option("--images", images, "folder of .png/.jpg frames in name order")->check(CLI::ExistingDirectory);
+  auto* crop_opt = px4->add_option("--crop", crop, "x,y,w,h: use this rectangle of each video frame");
+  px4->add_option("--fps", fps, "frame rate of --images, or of a video whose container gives none")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 10000.0));
+  px4->add_option("--offset", offset,
+                  "seconds added to each frame's time to put it on the log's clock (0: the first frame at the "
+                  "first vehicle_local_position sample)")
+      ->capture_default_str();
+  px4->add_option("--actions", actions, "commands as actions: auto, actuator_controls, attitude_setpoint, rates_setpoint")
+      ->capture_default_str();
+  px4->add_flag("--list", list, "print the log's topics, message counts and length, write nothing");
+  px4->add_option("--out", out, "flight file to write (atomically)");
+
+  return lslam::app::Main(app, argc, argv, flags, [&] {
+    const lslam::ULogFile log(ulog);
+    if (list) {
+      std::string text = fmt::format("{}: ULog version {}, {} dropouts ({:.0f} ms)\n", ulog, log.version(),
+                                     log.dropouts(), log.dropout_ms());
+      for (const auto& t : log.topics()) text += fmt::format("  {} ({} messages)\n", t, log.count(t));
+      lslam::app::PrintConfig(text.substr(0, text.size() - 1));
+      return lslam::kExitOk;
+    }
+    if (video.empty() == images.empty()) throw lslam::ConfigError("px4: give the camera as exactly one of --video or --images");
+    if (out.empty()) throw lslam::ConfigError("--out: required (the flight file to write)");
+    const lslam::TimedTracks tracks = lslam::ReadPx4Tracks(log, actions);
+    spdlog::info("{}: {} odometry samples over {:.1f} s, {} resets; actions ({}) from {} commands", ulog,
+                 tracks.odometry.t.size(), tracks.odometry.t.back(), tracks.odometry_resets.size(),
+                 fmt::join(tracks.action_names, ", "), tracks.actions.t.size());
+    const std::optional<cv::Rect> crop_rect =
+        crop_opt->count() == 0 ? std::nullopt : std::optional(lslam::ParseCrop(crop));
+    const auto source = !video.empty() ? lslam::OpenVideoSource(video, crop_rect, fps)
+                                       : lslam::OpenImageFolderSource(images, "", fps);
+    if (flags.check) return lslam::kExitOk;
+    const lslam::ImportSummary s = lslam::ImportFlight(*source, tracks, offset, out);
+    if (s.before + s.after > 0) {
+      spdlog::warn("{} frames before and {} after the log's odometry were left out", s.before, s.after);
+    }
+    spdlog::info("wrote {}: {} frames at {:.2f} ... {:.2f} s of the log, {} odometry resets among them", out, s.frames,
+                 s.first_s, s.last_s, s.resets);
+    return lslam::kExitOk;
+  });
+}
