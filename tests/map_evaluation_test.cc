@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 
 #include "flight_fixtures.h"
 #include "latentslam/io/run_manifest.h"
@@ -55,6 +56,55 @@ TEST(MapEvaluationTest, ReportsEveryRunSideBySide) {
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("is not a frame of"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "bad"));
+}
+
+// The standard-format exports of a real run with loop closures (lab-test, latent view cells): an evaluator written apart from
+// lslam-eval (tests/python/ape2d.py, numpy) gets the same map error from trajectory_map.tum and
+// groundtruth.tum; the KITTI files and the g2o graph have a line per frame, experience and link.
+TEST(MapEvaluationTest, TheTumExportGivesAnIndependentEvaluatorTheSameMapError) {
+  const std::string python = testing::PythonWithH5py();
+  if (python.empty()) GTEST_SKIP() << "Debian's python3 with numpy not found";
+  const fs::path dir = testing::TestDir("eval-tum");
+  const std::string flight = (dir / "lab-test.h5").string();
+  auto r = testing::RunCommand(App("synth") + " --preset lab-test --log-level warn --out " + flight);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const fs::path run = dir / "latent";
+  r = testing::RunCommand(App("run") + " --log-level warn --flight " + flight + " --out " + run.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = testing::RunCommand(App("eval") + " --log-level warn --run " + run.string() + " --flight " + flight + " --out " +
+                          (dir / "report").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream in(dir / "report" / "report.json");
+  const Json report = Json::parse(in);
+  const auto& e = report["runs"][0];
+  ASSERT_GT(e["counts"]["loop_closures"].get<int>(), 0) << "a map that differs from its odometry";
+  const auto ape = [&](const std::string& estimate) {
+    const auto a = testing::RunCommand(python + " " + LSLAM_SOURCE_DIR + "/tests/python/ape2d.py " +
+                                       (run / estimate).string() + " " + (run / "groundtruth.tum").string());
+    EXPECT_EQ(a.status, 0) << a.output;
+    double rms = NAN, max = NAN;
+    std::istringstream(a.output) >> rms >> max;
+    return std::pair{rms, max};
+  };
+  const auto [rms, max] = ape("trajectory_map.tum");
+  const double expected = e["map_error_m"]["rms"];
+  EXPECT_NEAR(rms, expected, 1e-5 + 1e-5 * expected);
+  EXPECT_NEAR(max, e["map_error_m"]["max"].get<double>(), 1e-5);
+  EXPECT_NEAR(ape("odometry.tum").first, e["odometry_error_m"]["rms"].get<double>(), 1e-5);
+  EXPECT_NE(ape("trajectory_online.tum").first, rms) << "online estimates are not the final map's";
+  const auto lines = [&](const std::string& file, const std::string& prefix) {
+    std::ifstream f(run / file);
+    int n = 0;
+    for (std::string line; std::getline(f, line);) n += line.rfind(prefix, 0) == 0 ? 1 : 0;
+    return n;
+  };
+  EXPECT_EQ(lines("trajectory_map.kitti", ""), 1500);
+  EXPECT_EQ(lines("groundtruth.kitti", ""), 1500);
+  EXPECT_EQ(lines("trajectory_map.tum", "#"), 1);
+  std::ifstream sin(run / "summary.json");
+  const Json summary = Json::parse(sin);
+  EXPECT_EQ(lines("map.g2o", "VERTEX_SE2 "), summary["experiences"].get<int>());
+  EXPECT_EQ(lines("map.g2o", "EDGE_SE2 "), summary["links"].get<int>());
 }
 
 // A real template run, and a copy with one false loop closure planted in its frame log: the frame

@@ -13,6 +13,7 @@ lslam_layer(io
   px4_log.cc
   run_manifest.cc
   source_support.cc
+  trajectory_export.cc
   trajectory_file.cc
   ulog.cc
 )

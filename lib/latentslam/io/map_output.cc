@@ -7,6 +7,7 @@
 #include "latentslam/util/alignment.h"
 #include "latentslam/io/map_file.h"
 #include "latentslam/io/run_manifest.h"
+#include "latentslam/io/trajectory_export.h"
 #include "latentslam/util/atomic_file.h"
 #include "latentslam/util/config.h"
 #include "latentslam/util/errors.h"
@@ -67,8 +68,10 @@ void MapOutput::Add(const FrameRecord& f, const FrameResult& r) {
   frames_.Add(f.index, f.timestamp, r);
   trajectory_.Add(f.index, f.timestamp, r, f.odometry, f.groundtruth);
   map_.emplace_back(r.map_pose.x, r.map_pose.y);
-  if (f.odometry) odometry_.emplace_back((*f.odometry)[0], (*f.odometry)[1]);
-  if (f.groundtruth) gt_.emplace_back((*f.groundtruth)[0], (*f.groundtruth)[1]);
+  online_.push_back({f.timestamp, r.map_pose.x, r.map_pose.y, 0, r.map_pose.yaw});
+  const auto stamped = [&](const Eigen::Vector4f& v) { return StampedPose{f.timestamp, v[0], v[1], v[2], v[3]}; };
+  if (f.odometry) odometry_.emplace_back((*f.odometry)[0], (*f.odometry)[1]), odometry_poses_.push_back(stamped(*f.odometry));
+  if (f.groundtruth) gt_.emplace_back((*f.groundtruth)[0], (*f.groundtruth)[1]), gt_poses_.push_back(stamped(*f.groundtruth));
   experience_of_frame_.push_back(r.experience.experience);
   offset_of_frame_.push_back(r.offset);
   ms_view_.push_back(r.ms_view);
@@ -137,10 +140,12 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   // Map error after the best similarity alignment, when ground truth is known. The map's
   // positions are the final (relaxed) poses of each frame's experience plus the odometry since it.
   std::vector<Eigen::Vector2d> final_map;
+  std::vector<StampedPose> final_poses;
   for (size_t i = 0; i < experience_of_frame_.size(); ++i) {
     const Pose2& o = offset_of_frame_[i];
     const Pose2 p = Apply(em.experiences()[size_t(experience_of_frame_[i])].pose, Motion{o.x, o.y, o.yaw});
     final_map.emplace_back(p.x, p.y);
+    final_poses.push_back({online_[i].t, p.x, p.y, 0, p.yaw});
   }
   Similarity2 to_gt;
   const bool aligned = gt_.size() == final_map.size() && gt_.size() >= 2;
@@ -156,8 +161,23 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   WriteFigure(em, vc.size(), aligned ? &to_gt : nullptr);
   frames_.Commit();  // the streamed files: complete, then renamed into place
   trajectory_.Commit();
+  // The standard formats (io/trajectory_export.h): the estimate as it was at each frame
+  // (online), each frame where the final map puts it (what lslam-eval scores), the raw odometry
+  // and the ground truth where every frame has them, and the map graph.
+  std::vector<std::string> files = {"config.json", "map.json", "map.png", "frames.jsonl", "trajectory.csv", "map.g2o"};
+  const auto both = [&](const std::string& name, const std::vector<StampedPose>& poses) {
+    WriteTum(dir_ / (name + ".tum"), poses);
+    WriteKitti(dir_ / (name + ".kitti"), poses);
+    files.push_back(name + ".tum");
+    files.push_back(name + ".kitti");
+  };
+  both("trajectory_online", online_);
+  both("trajectory_map", final_poses);
+  if (odometry_poses_.size() == online_.size()) both("odometry", odometry_poses_);
+  if (gt_poses_.size() == online_.size()) both("groundtruth", gt_poses_);
+  WriteG2o(dir_ / "map.g2o", em);
   // summary.json last, listing the files it belongs with (io/run_manifest.h).
-  summary["files"] = RunManifest(dir_, {"config.json", "map.json", "map.png", "frames.jsonl", "trajectory.csv"});
+  summary["files"] = RunManifest(dir_, files);
   WriteFileAtomically(dir_ / "summary.json", summary.dump(2) + "\n");
   return summary;
 }

@@ -2,8 +2,9 @@
 // renamed when complete): map.json (experiences, links, view cells with their descriptors, the
 // parameters used), config.json (those parameters), trajectory.csv and frames.jsonl (one row per
 // frame, streamed to temporary files during the run), map.png (ground truth, raw odometry and
-// the experience map side by side, like the drone paper's Figure 2), and last summary.json
-// (counts, per-stage latency, and the checksums of the other files: io/run_manifest.h).
+// the experience map side by side, like the drone paper's Figure 2), the trajectories in TUM and
+// KITTI form and the map as g2o (io/trajectory_export.h), and last summary.json (counts,
+// per-stage latency, and the checksums of the other files: io/run_manifest.h).
 #pragma once
 
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "latentslam/io/frame_log.h"
+#include "latentslam/io/trajectory_export.h"
 #include "latentslam/io/trajectory_file.h"
 #include "latentslam/slam/slam_runtime.h"
 #include "latentslam/util/alignment.h"
@@ -72,6 +74,7 @@ class MapOutput {
   TrajectoryWriter trajectory_;
   // For the figure and the summary: a few numbers per frame.
   std::vector<Eigen::Vector2d> gt_, odometry_, map_;
+  std::vector<StampedPose> online_, odometry_poses_, gt_poses_;  // for the standard formats
   std::vector<int> experience_of_frame_;
   std::vector<Pose2> offset_of_frame_;   // odometry since the experience, for the final map pose
   std::vector<size_t> loop_frames_, reset_frames_;  // frames that closed a loop / reset the odometry
