@@ -62,9 +62,13 @@ TEST(MapOutputTest, WritesEveryOutputMatchingTheRuntime) {
   EXPECT_FALSE(png.empty());
   int files = 0;
   for (const auto& e : fs::directory_iterator(out)) files += e.is_regular_file();
-  EXPECT_EQ(files, 6) << "no temporary files left";
-  // summary.json lists the others, as they are.
-  EXPECT_EQ(s["files"], RunManifest(out, {"config.json", "map.json", "map.png", "frames.jsonl", "trajectory.csv"}));
+  EXPECT_EQ(files, 15) << "no temporary files left";
+  // summary.json lists the others, as they are: the standard formats too, raw odometry and
+  // ground truth included since every frame has them.
+  EXPECT_EQ(s["files"], RunManifest(out, {"config.json", "map.json", "map.png", "frames.jsonl", "trajectory.csv",
+                                          "map.g2o", "trajectory_online.tum", "trajectory_online.kitti",
+                                          "trajectory_map.tum", "trajectory_map.kitti", "odometry.tum",
+                                          "odometry.kitti", "groundtruth.tum", "groundtruth.kitti"}));
   EXPECT_NO_THROW(CheckRunFolder(out));
 }
 
