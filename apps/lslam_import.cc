@@ -1,13 +1,15 @@
 // lslam-import: real recordings in as flights (format v1). `px4`: a PX4 flight controller's
 // ULog (odometry, commands, resets) with the camera from a video or an image folder, aligned by
-// time.
+// time; `euroc` and `tum`: public datasets in the EuRoC ASL and TUM RGB-D layouts.
 #include <spdlog/spdlog.h>
 
 #include "app.h"
 #include "latentslam/io/capture_source.h"
+#include "latentslam/io/euroc_dataset.h"
 #include "latentslam/io/flight_import.h"
 #include "latentslam/io/image_folder_source.h"
 #include "latentslam/io/px4_log.h"
+#include "latentslam/io/tum_rgbd_dataset.h"
 #include "latentslam/io/ulog.h"
 #include "latentslam/util/errors.h"
 
@@ -38,7 +40,35 @@ int main(int argc, char** argv) {
   px4->add_flag("--list", list, "print the log's topics, message counts and length, write nothing");
   px4->add_option("--out", out, "flight file to write (atomically)");
 
+  std::string root, camera = "cam0";
+  auto* euroc = app.add_subcommand("euroc", "an EuRoC MAV sequence (ASL layout: mav0/cam0, state_groundtruth_estimate0)");
+  euroc->add_option("--root", root, "the sequence folder (holding mav0/)")->required()->check(CLI::ExistingDirectory);
+  euroc->add_option("--camera", camera, "the camera folder under mav0")->capture_default_str();
+  euroc->add_option("--out", out, "flight file to write (atomically)")->required();
+  auto* tum = app.add_subcommand("tum", "a TUM RGB-D sequence (rgb.txt, groundtruth.txt)");
+  tum->add_option("--root", root, "the sequence folder")->required()->check(CLI::ExistingDirectory);
+  tum->add_option("--out", out, "flight file to write (atomically)")->required();
+
+  // Frames and tracks into the flight, with what was left out.
+  const auto import = [&](lslam::FrameSource& source, const lslam::TimedTracks& tracks, double offset_s) {
+    const lslam::ImportSummary s = lslam::ImportFlight(source, tracks, offset_s, out);
+    if (s.before + s.after > 0) {
+      spdlog::warn("{} frames before and {} after the odometry were left out", s.before, s.after);
+    }
+    spdlog::info("wrote {}: {} frames at {:.2f} ... {:.2f} s, {} odometry resets among them", out, s.frames, s.first_s,
+                 s.last_s, s.resets);
+    return lslam::kExitOk;
+  };
+
   return lslam::app::Main(app, argc, argv, flags, [&] {
+    if (*euroc || *tum) {
+      const lslam::DatasetRecording d = *euroc ? lslam::ReadEurocDataset(root, camera) : lslam::ReadTumRgbdDataset(root);
+      spdlog::warn("{}: no odometry in the dataset: the flight's odometry is its ground truth, so a map of it tests "
+                   "place recognition, not the correction of drift", root);
+      const auto source = lslam::OpenImageListSource(root, d.images, d.times);
+      if (flags.check) return lslam::kExitOk;
+      return import(*source, d.tracks, 0.0);
+    }
     const lslam::ULogFile log(ulog);
     if (list) {
       std::string text = fmt::format("{}: ULog version {}, {} dropouts ({:.0f} ms)\n", ulog, log.version(),
@@ -58,12 +88,6 @@ int main(int argc, char** argv) {
     const auto source = !video.empty() ? lslam::OpenVideoSource(video, crop_rect, fps)
                                        : lslam::OpenImageFolderSource(images, "", fps);
     if (flags.check) return lslam::kExitOk;
-    const lslam::ImportSummary s = lslam::ImportFlight(*source, tracks, offset, out);
-    if (s.before + s.after > 0) {
-      spdlog::warn("{} frames before and {} after the log's odometry were left out", s.before, s.after);
-    }
-    spdlog::info("wrote {}: {} frames at {:.2f} ... {:.2f} s of the log, {} odometry resets among them", out, s.frames,
-                 s.first_s, s.last_s, s.resets);
-    return lslam::kExitOk;
+    return import(*source, tracks, offset);
   });
 }

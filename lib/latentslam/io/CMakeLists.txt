@@ -1,5 +1,6 @@
 lslam_layer(io
   capture_source.cc
+  euroc_dataset.cc
   flight.cc
   flight_import.cc
   flight_probe.cc
@@ -12,9 +13,11 @@ lslam_layer(io
   odometry_csv.cc
   px4_log.cc
   run_manifest.cc
+  timed_tracks.cc
   source_support.cc
   trajectory_export.cc
   trajectory_file.cc
+  tum_rgbd_dataset.cc
   ulog.cc
 )
 target_link_libraries(latentslam_io

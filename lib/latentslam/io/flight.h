@@ -22,6 +22,10 @@ inline constexpr unsigned long long kMaxActions = 64;  // action columns (comman
 
 using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+// A flight recorded without commands (a public dataset) has one action column of zeros with
+// this name; readers treat it as no commands.
+inline constexpr const char* kNoCommandsAction = "none";
+
 // Column names used when a writer is not told otherwise.
 std::vector<std::string> DefaultActionNames();       // yaw, pitch, roll, thrust
 std::vector<std::string> OdometryColumns();          // x, y, z, yaw
@@ -37,6 +41,11 @@ struct FlightTracks {
   RowMatrixXf groundtruth;                 // [N, G], G >= 4, or 0 x 0
   bool has_groundtruth() const { return groundtruth.rows() > 0; }
 };
+
+// Whether the flight carries commands (not only the kNoCommandsAction column).
+inline bool HasCommands(const FlightTracks& t) {
+  return !(t.action_names.size() == 1 && t.action_names[0] == kNoCommandsAction);
+}
 
 // Opens a flight and checks everything later stages rely on (see docs/flight-format.md);
 // throws DataError with "<file>: <dataset>: <problem>" otherwise. Frames stay on disk and are

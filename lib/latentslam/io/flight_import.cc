@@ -82,14 +82,14 @@ ImportSummary ImportFlight(FrameSource& frames, const TimedTracks& tracks, doubl
       FlightWriter::Options o;
       o.height = f.rgb.rows;
       o.width = f.rgb.cols;
-      o.action_names = tracks.action_names;
+      o.action_names = tracks.action_names.empty() ? std::vector<std::string>{kNoCommandsAction} : tracks.action_names;
       o.groundtruth_columns = tracks.groundtruth_columns;
       o.compression_level = compression_level;
       writer.emplace(out, o);
       summary.first_s = t;
     }
     const Eigen::VectorXf odometry = Interpolate(tracks.odometry, t, 3, tracks.odometry_resets);
-    const Eigen::VectorXf action = tracks.actions.empty() ? Eigen::VectorXf() : Hold(tracks.actions, t);
+    const Eigen::VectorXf action = tracks.actions.empty() ? Eigen::VectorXf::Zero(1) : Hold(tracks.actions, t);
     const Eigen::VectorXf gt = tracks.groundtruth.empty() ? Eigen::VectorXf()
                                                           : Interpolate(tracks.groundtruth, t, gt_yaw, {});
     writer->Append(f.rgb.ptr<uint8_t>(), t, action.data(), odometry.data(), gt.size() > 0 ? gt.data() : nullptr);

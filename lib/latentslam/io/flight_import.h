@@ -21,7 +21,8 @@ struct ImportSummary {
 // (frame.timestamp + offset_s) lies within the odometry. At each frame the odometry and ground
 // truth are interpolated linearly (yaw along the shorter arc), except across a reset, where the
 // nearer sample is taken; the action is the latest command at or before the frame (zeros before
-// the first). Throws DataError naming both sources when no frame overlaps the odometry (with
+// the first; a recording without commands gets the one kNoCommandsAction column of zeros).
+// Throws DataError naming both sources when no frame overlaps the odometry (with
 // both time ranges, so that --offset can be chosen), or when a series' times do not increase.
 ImportSummary ImportFlight(FrameSource& frames, const TimedTracks& tracks, double offset_s,
                            const std::filesystem::path& out, int compression_level = 4);

@@ -24,7 +24,11 @@ class FlightSource final : public FrameSource {
     f.timestamp = t.timestamps[i];
     f.odometry = t.odometry.row(static_cast<Eigen::Index>(i)).transpose();
     const float* a = t.actions.data() + i * static_cast<size_t>(t.actions.cols());
-    f.action.assign(a, a + t.actions.cols());
+    if (HasCommands(t)) {
+      f.action.assign(a, a + t.actions.cols());
+    } else {
+      f.action.clear();  // recorded without commands: the model gets zeros, as from a video
+    }
     if (t.has_groundtruth()) {
       const Eigen::Index g = t.groundtruth.cols();
       if (!f.groundtruth || f.groundtruth->size() != g) f.groundtruth.emplace(g);
@@ -36,7 +40,9 @@ class FlightSource final : public FrameSource {
   }
   double frame_rate_hz() const override { return rate_; }
   int64_t frame_count() const override { return static_cast<int64_t>(reader_.size()); }
-  std::vector<std::string> action_names() const override { return reader_.tracks().action_names; }
+  std::vector<std::string> action_names() const override {
+    return HasCommands(reader_.tracks()) ? reader_.tracks().action_names : std::vector<std::string>{};
+  }
   std::string label() const override { return "flight " + Summarize(reader_); }
 
  private:

@@ -99,11 +99,14 @@ class ImageFolderSource final : public FrameSource {
       : dir_(dir), csv_(csv), files_(ListImages(dir)) {
     CheckRate(fps, "image folder source: fps");
     if (!csv.empty()) odometry_ = ReadOdometryCsv(csv, files_.size(), dir);
-    rate_ = MedianRate(odometry_.timestamps, fps);
-    Decode(0);   // learns the size and checks the first image decodes
-    width_ = bgr_.cols;
-    height_ = bgr_.rows;
-    pending_ = true;
+    Start(fps);
+  }
+  // Listed images with their times (a dataset's index file), for `label`.
+  ImageFolderSource(const std::string& label, std::vector<fs::path> files, std::vector<double> timestamps)
+      : dir_(label), csv_(""), files_(std::move(files)) {
+    if (files_.empty()) throw DataError(label + ": no images listed");
+    odometry_.timestamps = std::move(timestamps);
+    Start(10);
   }
 
   bool Next(Frame& f) override {
@@ -138,6 +141,14 @@ class ImageFolderSource final : public FrameSource {
   }
 
  private:
+  void Start(double fps) {
+    rate_ = MedianRate(odometry_.timestamps, fps);
+    Decode(0);   // learns the size and checks the first image decodes
+    width_ = bgr_.cols;
+    height_ = bgr_.rows;
+    pending_ = true;
+  }
+
   void Decode(size_t i) {
     ReadBytes(files_[i], bytes_);
     bool ok = false;
@@ -169,6 +180,11 @@ class ImageFolderSource final : public FrameSource {
 std::unique_ptr<FrameSource> OpenImageFolderSource(const std::string& dir,
                                                    const std::string& odometry_csv, double fps) {
   return std::make_unique<ImageFolderSource>(dir, odometry_csv, fps);
+}
+
+std::unique_ptr<FrameSource> OpenImageListSource(const std::string& label, std::vector<std::filesystem::path> files,
+                                                 std::vector<double> timestamps) {
+  return std::make_unique<ImageFolderSource>(label, std::move(files), std::move(timestamps));
 }
 
 }  // namespace lslam

@@ -1,8 +1,10 @@
 #pragma once
 
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "latentslam/slam/frame_source.h"
 
@@ -19,6 +21,11 @@ namespace lslam {
 std::unique_ptr<FrameSource> OpenImageFolderSource(const std::string& dir,
                                                    const std::string& odometry_csv,
                                                    double fps = 10);
+
+// The images a dataset's index lists, with their times (seconds, increasing), named `label` in
+// messages; the same checks as a folder's.
+std::unique_ptr<FrameSource> OpenImageListSource(const std::string& label, std::vector<std::filesystem::path> files,
+                                                 std::vector<double> timestamps);
 
 
 }  // namespace lslam

@@ -1,0 +1,82 @@
+#include "latentslam/io/timed_tracks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <charconv>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "latentslam/util/errors.h"
+#include "latentslam/util/utf8.h"
+
+namespace lslam {
+
+void SetGroundTruthPoses(TimedTracks& tracks, const std::vector<PoseSample>& poses) {
+  const long n = long(poses.size());
+  tracks.groundtruth_columns = DefaultGroundTruthColumns();
+  tracks.groundtruth.t.clear();
+  tracks.groundtruth.values.resize(n, 6);
+  for (long i = 0; i < n; ++i) {
+    const PoseSample& p = poses[size_t(i)];
+    const double q = std::sqrt(p.qw * p.qw + p.qx * p.qx + p.qy * p.qy + p.qz * p.qz);
+    const double w = p.qw / q, x = p.qx / q, y = p.qy / q, z = p.qz / q;
+    const double yaw = std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z));
+    const double pitch = std::asin(std::clamp(2 * (w * y - z * x), -1.0, 1.0));
+    const double roll = std::atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y));
+    tracks.groundtruth.t.push_back(p.t);
+    tracks.groundtruth.values.row(i) << float(p.x), float(p.y), float(p.z), float(yaw), float(roll), float(pitch);
+  }
+  tracks.odometry.t = tracks.groundtruth.t;
+  tracks.odometry.values = tracks.groundtruth.values.leftCols(4);
+}
+
+std::vector<IndexRow> ReadIndex(const std::filesystem::path& file, char separator, size_t columns) {
+  std::ifstream in(file);
+  if (!in) throw DataError(file.string() + ": cannot be opened");
+  std::vector<IndexRow> rows;
+  size_t n = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++n;
+    const size_t start = line.find_first_not_of(" \t\r");
+    if (start == std::string::npos || line[start] == '#') continue;
+    IndexRow row;
+    row.line = n;
+    std::istringstream fields(line);
+    for (std::string f; separator == ' ' ? bool(fields >> f) : bool(std::getline(fields, f, separator));) {
+      const size_t a = f.find_first_not_of(" \t\r"), b = f.find_last_not_of(" \t\r");
+      row.fields.push_back(a == std::string::npos ? std::string() : f.substr(a, b - a + 1));
+    }
+    if (row.fields.size() < columns) {
+      throw DataError(fmt::format("{}: line {}: {} fields, expected at least {}", file.string(), n, row.fields.size(),
+                                  columns));
+    }
+    rows.push_back(std::move(row));
+  }
+  if (in.bad()) throw DataError(file.string() + ": cannot be read");
+  if (rows.empty()) throw DataError(file.string() + ": no rows");
+  return rows;
+}
+
+double IndexNumber(const std::filesystem::path& file, const IndexRow& row, size_t i, const char* column) {
+  const std::string& f = row.fields.at(i);
+  char* end = nullptr;
+  const double v = std::strtod(f.c_str(), &end);
+  if (f.empty() || end != f.c_str() + f.size() || !std::isfinite(v)) {
+    throw DataError(fmt::format("{}: line {}: {}: '{}' is not a number", file.string(), row.line, column, Printable(f)));
+  }
+  return v;
+}
+
+int64_t IndexInteger(const std::filesystem::path& file, const IndexRow& row, size_t i, const char* column) {
+  const std::string& f = row.fields.at(i);
+  int64_t v = 0;
+  const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
+  if (f.empty() || ec != std::errc() || end != f.data() + f.size()) {
+    throw DataError(fmt::format("{}: line {}: {}: '{}' is not an integer", file.string(), row.line, column, Printable(f)));
+  }
+  return v;
+}
+
+}  // namespace lslam
