@@ -61,6 +61,9 @@ int main(int argc, char** argv) {
   };
 
   return lslam::app::Main(app, argc, argv, flags, [&] {
+    if (!flags.config.empty() || !flags.sets.empty()) {
+      throw lslam::ConfigError("--config/--set: lslam-import has no config; its flags say everything");
+    }
     if (*euroc || *tum) {
       const lslam::DatasetRecording d = *euroc ? lslam::ReadEurocDataset(root, camera) : lslam::ReadTumRgbdDataset(root);
       spdlog::warn("{}: no odometry in the dataset: the flight's odometry is its ground truth, so a map of it tests "

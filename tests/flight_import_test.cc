@@ -137,5 +137,20 @@ TEST(FlightImportTest, Px4LogsPlusTheDroneClipBecomeFlightsThatLslamRunMaps) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST(FlightImportTest, UsageErrorsExit2) {
+  auto r = testing::RunCommand(App("import") + " --help");
+  EXPECT_EQ(r.status, 0) << r.output;
+  for (const char* sub : {"px4", "euroc", "tum"}) EXPECT_NE(r.output.find(sub), std::string::npos) << r.output;
+  r = testing::RunCommand(App("import"));
+  EXPECT_EQ(r.status, 2) << "a subcommand is required: " << r.output;
+  r = testing::RunCommand(App("import") + " tum --root /tmp --no-such-flag");
+  EXPECT_EQ(r.status, 2) << r.output;
+  r = testing::RunCommand(App("import") + " --set a.b=1 tum --root /tmp --out /tmp/never.h5");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("lslam-import has no config"), std::string::npos) << r.output;
+  r = testing::RunCommand(App("import") + " px4 --ulog /nonexistent.ulg --out x.h5");
+  EXPECT_EQ(r.status, 2) << "CLI11 checks the file exists: " << r.output;
+}
+
 }  // namespace
 }  // namespace lslam
