@@ -31,16 +31,7 @@ DatasetRecording ReadEurocDataset(const fs::path& root, const std::string& camer
   }
   std::vector<PoseSample> poses;
   for (const auto& row : ReadIndex(gt_csv, ',', 8)) {
-    PoseSample p;
-    p.t = double(IndexInteger(gt_csv, row, 0, "timestamp [ns]") - t0) * 1e-9;
-    p.x = IndexNumber(gt_csv, row, 1, "p_RS_R_x");
-    p.y = IndexNumber(gt_csv, row, 2, "p_RS_R_y");
-    p.z = IndexNumber(gt_csv, row, 3, "p_RS_R_z");
-    p.qw = IndexNumber(gt_csv, row, 4, "q_RS_w");
-    p.qx = IndexNumber(gt_csv, row, 5, "q_RS_x");
-    p.qy = IndexNumber(gt_csv, row, 6, "q_RS_y");
-    p.qz = IndexNumber(gt_csv, row, 7, "q_RS_z");
-    poses.push_back(p);
+    poses.push_back(IndexPose(gt_csv, row, double(IndexInteger(gt_csv, row, 0, "timestamp [ns]") - t0) * 1e-9, true));
   }
   SetGroundTruthPoses(d.tracks, poses);
   return d;

@@ -79,4 +79,21 @@ int64_t IndexInteger(const std::filesystem::path& file, const IndexRow& row, siz
   return v;
 }
 
+PoseSample IndexPose(const std::filesystem::path& file, const IndexRow& row, double t, bool w_first) {
+  static constexpr const char* kWxyz[] = {"x", "y", "z", "qw", "qx", "qy", "qz"};
+  static constexpr const char* kXyzw[] = {"x", "y", "z", "qx", "qy", "qz", "qw"};
+  const char* const* names = w_first ? kWxyz : kXyzw;
+  double v[7];
+  for (size_t i = 0; i < 7; ++i) v[i] = IndexNumber(file, row, i + 1, names[i]);
+  PoseSample p;
+  p.t = t;
+  p.x = v[0], p.y = v[1], p.z = v[2];
+  if (w_first) {
+    p.qw = v[3], p.qx = v[4], p.qy = v[5], p.qz = v[6];
+  } else {
+    p.qx = v[3], p.qy = v[4], p.qz = v[5], p.qw = v[6];
+  }
+  return p;
+}
+
 }  // namespace lslam

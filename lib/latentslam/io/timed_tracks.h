@@ -59,5 +59,8 @@ std::vector<IndexRow> ReadIndex(const std::filesystem::path& file, char separato
 // A field as a number (DataError "<file>: line L: <column>: ..." when it is not one).
 double IndexNumber(const std::filesystem::path& file, const IndexRow& row, size_t i, const char* column);
 int64_t IndexInteger(const std::filesystem::path& file, const IndexRow& row, size_t i, const char* column);
+// A pose from fields 1-7 of a row: position x y z, then the quaternion w x y z (`w_first`, as
+// EuRoC stores it) or x y z w (as TUM does); `t` is the row's time.
+PoseSample IndexPose(const std::filesystem::path& file, const IndexRow& row, double t, bool w_first);
 
 }  // namespace lslam

@@ -27,16 +27,7 @@ DatasetRecording ReadTumRgbdDataset(const fs::path& root) {
   }
   std::vector<PoseSample> poses;
   for (const auto& row : ReadIndex(gt, ' ', 8)) {
-    PoseSample p;
-    p.t = IndexNumber(gt, row, 0, "timestamp") - t0;
-    p.x = IndexNumber(gt, row, 1, "tx");
-    p.y = IndexNumber(gt, row, 2, "ty");
-    p.z = IndexNumber(gt, row, 3, "tz");
-    p.qx = IndexNumber(gt, row, 4, "qx");
-    p.qy = IndexNumber(gt, row, 5, "qy");
-    p.qz = IndexNumber(gt, row, 6, "qz");
-    p.qw = IndexNumber(gt, row, 7, "qw");
-    poses.push_back(p);
+    poses.push_back(IndexPose(gt, row, IndexNumber(gt, row, 0, "timestamp") - t0, false));
   }
   SetGroundTruthPoses(d.tracks, poses);
   return d;
