@@ -24,6 +24,8 @@ install(PROGRAMS ${PROJECT_SOURCE_DIR}/tools/lslam-torchrun DESTINATION ${CMAKE_
 
 # The ROS 1 node, where Debian's ROS packages are installed (ros/CMakeLists.txt).
 if(LSLAM_HAVE_ROS)
+  target_link_libraries(lslam-import PRIVATE latentslam_ros)  # lslam-import bag
+  target_compile_definitions(lslam-import PRIVATE LSLAM_HAVE_ROS)
   add_executable(lslam-ros lslam_ros.cc)
   target_link_libraries(lslam-ros PRIVATE lslam_view_cells_setup latentslam_ros)
   lslam_warnings(lslam-ros)

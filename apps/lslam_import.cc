@@ -1,6 +1,7 @@
 // lslam-import: real recordings in as flights (format v1). `px4`: a PX4 flight controller's
 // ULog (odometry, commands, resets) with the camera from a video or an image folder, aligned by
-// time; `euroc` and `tum`: public datasets in the EuRoC ASL and TUM RGB-D layouts.
+// time; `euroc` and `tum`: public datasets in the EuRoC ASL and TUM RGB-D layouts; `bag`: a ROS 1
+// bag's camera and odometry topics (where the ROS 1 message packages are installed).
 #include <spdlog/spdlog.h>
 
 #include "app.h"
@@ -12,6 +13,9 @@
 #include "latentslam/io/tum_rgbd_dataset.h"
 #include "latentslam/io/ulog.h"
 #include "latentslam/util/errors.h"
+#ifdef LSLAM_HAVE_ROS
+#include "latentslam/ros/bag_recording.h"
+#endif
 
 int main(int argc, char** argv) {
   CLI::App app{"Import real recordings as flights (HDF5, format v1).", "lslam-import"};
@@ -49,6 +53,20 @@ int main(int argc, char** argv) {
   tum->add_option("--root", root, "the sequence folder")->required()->check(CLI::ExistingDirectory);
   tum->add_option("--out", out, "flight file to write (atomically)")->required();
 
+#ifdef LSLAM_HAVE_ROS
+  std::string bag;
+  lslam::ros1::BagTopics topics;
+  auto* bag_cmd = app.add_subcommand("bag", "a ROS 1 bag: sensor_msgs/Image or CompressedImage, nav_msgs/Odometry or "
+                                            "geometry_msgs/PoseStamped (topics are listed when not given)");
+  bag_cmd->add_option("--bag", bag, "the bag (format 2.0)")->required()->check(CLI::ExistingFile);
+  bag_cmd->add_option("--image-topic", topics.image, "the camera");
+  bag_cmd->add_option("--odom-topic", topics.odometry, "the odometry");
+  bag_cmd->add_option("--groundtruth-topic", topics.groundtruth, "optional: ground truth poses");
+  bag_cmd->add_option("--out", out, "flight file to write (atomically)")->required();
+  frames->add_option("--bag", bag, "ROS 1 bag holding the camera (with --image-topic)")->check(CLI::ExistingFile);
+  px4->add_option("--image-topic", topics.image, "the camera topic of --bag");
+#endif
+
   // Frames and tracks into the flight, with what was left out.
   const auto import = [&](lslam::FrameSource& source, const lslam::TimedTracks& tracks, double offset_s) {
     const lslam::ImportSummary s = lslam::ImportFlight(source, tracks, offset_s, out);
@@ -64,6 +82,14 @@ int main(int argc, char** argv) {
     if (!flags.config.empty() || !flags.sets.empty()) {
       throw lslam::ConfigError("--config/--set: lslam-import has no config; its flags say everything");
     }
+#ifdef LSLAM_HAVE_ROS
+    if (*bag_cmd) {
+      lslam::ros1::BagRecording r = lslam::ros1::OpenBagRecording(bag, topics);
+      spdlog::info("{}: {}; {} odometry samples", bag, r.frames->label(), r.tracks.odometry.t.size());
+      if (flags.check) return lslam::kExitOk;
+      return import(*r.frames, r.tracks, 0.0);
+    }
+#endif
     if (*euroc || *tum) {
       const lslam::DatasetRecording d = *euroc ? lslam::ReadEurocDataset(root, camera) : lslam::ReadTumRgbdDataset(root);
       spdlog::warn("{}: no odometry in the dataset: the flight's odometry is its ground truth, so a map of it tests "
@@ -80,7 +106,14 @@ int main(int argc, char** argv) {
       lslam::app::PrintConfig(text.substr(0, text.size() - 1));
       return lslam::kExitOk;
     }
-    if (video.empty() == images.empty()) throw lslam::ConfigError("px4: give the camera as exactly one of --video or --images");
+#ifdef LSLAM_HAVE_ROS
+    const bool from_bag = !bag.empty();
+#else
+    const bool from_bag = false;
+#endif
+    if (int(!video.empty()) + int(!images.empty()) + int(from_bag) != 1) {
+      throw lslam::ConfigError("px4: give the camera as exactly one of --video, --images or --bag");
+    }
     if (out.empty()) throw lslam::ConfigError("--out: required (the flight file to write)");
     const lslam::TimedTracks tracks = lslam::ReadPx4Tracks(log, actions);
     spdlog::info("{}: {} odometry samples over {:.1f} s, {} resets; actions ({}) from {} commands", ulog,
@@ -88,8 +121,13 @@ int main(int argc, char** argv) {
                  fmt::join(tracks.action_names, ", "), tracks.actions.t.size());
     const std::optional<cv::Rect> crop_rect =
         crop_opt->count() == 0 ? std::nullopt : std::optional(lslam::ParseCrop(crop));
-    const auto source = !video.empty() ? lslam::OpenVideoSource(video, crop_rect, fps)
-                                       : lslam::OpenImageFolderSource(images, "", fps);
+    std::unique_ptr<lslam::FrameSource> source;
+#ifdef LSLAM_HAVE_ROS
+    if (from_bag) source = lslam::ros1::OpenBagImages(bag, topics.image);
+#endif
+    if (!source) {
+      source = !video.empty() ? lslam::OpenVideoSource(video, crop_rect, fps) : lslam::OpenImageFolderSource(images, "", fps);
+    }
     if (flags.check) return lslam::kExitOk;
     return import(*source, tracks, offset);
   });

@@ -12,8 +12,8 @@ if(NOT ROSCPP_FOUND OR NOT ROSCORE_PROGRAM OR NOT ROSBAG_PROGRAM)
 endif()
 set(LSLAM_HAVE_ROS ON PARENT_SCOPE)
 
-add_library(latentslam_ros STATIC latentslam/ros/conversions.cc latentslam/ros/map_markers.cc
-            latentslam/ros/parameters.cc)
+add_library(latentslam_ros STATIC latentslam/ros/bag_recording.cc latentslam/ros/conversions.cc
+            latentslam/ros/map_markers.cc latentslam/ros/parameters.cc)
 target_include_directories(latentslam_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(latentslam_ros PUBLIC PkgConfig::ROSCPP latentslam_core PRIVATE opencv_imgcodecs opencv_imgproc)
 lslam_warnings(latentslam_ros)

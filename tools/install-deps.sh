@@ -11,6 +11,7 @@ PACKAGES=(
   libopencv-dev           # image ops, video and camera input, PNG output
   libeigen3-dev           # SLAM core linear algebra
   libhdf5-dev             # flight files (C++ API)
+  libbz2-dev liblz4-dev   # compressed chunks of ROS bags (lslam-import bag)
   libspdlog-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev   # libFuzzer targets (tests/fuzz, tools/fuzz.sh)

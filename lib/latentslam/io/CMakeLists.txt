@@ -12,6 +12,7 @@ lslam_layer(io
   model_metadata.cc
   odometry_csv.cc
   px4_log.cc
+  rosbag_file.cc
   run_manifest.cc
   timed_tracks.cc
   source_support.cc
@@ -23,6 +24,7 @@ lslam_layer(io
 target_link_libraries(latentslam_io
   PUBLIC latentslam_slam latentslam_util
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_videoio ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} spdlog::spdlog
+          bz2 lz4  # ROS bag chunks (libbz2-dev, liblz4-dev)
           Threads::Threads)
 target_include_directories(latentslam_io SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(latentslam_io PRIVATE ${HDF5_DEFINITIONS})
