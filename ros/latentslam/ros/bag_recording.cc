@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <ros/serialization.h>
 
+#include <functional>
 #include <set>
 
 #include "latentslam/ros/conversions.h"
@@ -155,6 +156,18 @@ std::string DescribeTopics(const RosBagFile& bag) {
 
 namespace {
 
+// Calls `visit(data, size)` for every message of `topic`, in file order.
+void ForEachMessage(const RosBagFile& bag, const Topic& topic, const std::function<void(const uint8_t*, size_t)>& visit) {
+  RosBagFile::Cursor cursor(bag);
+  uint32_t conn = 0;
+  uint64_t time_ns = 0;
+  const uint8_t* data = nullptr;
+  size_t size = 0;
+  while (cursor.Next(conn, time_ns, data, size)) {
+    if (topic.ids.count(conn) != 0) visit(data, size);
+  }
+}
+
 // The first and last image stamps, and the image count's rate over them.
 struct Span {
   ros::Time first, last;
@@ -163,17 +176,11 @@ struct Span {
 Span ImageSpan(const RosBagFile& bag, const Topic& image, const std::string& name) {
   Span s;
   bool any = false;
-  RosBagFile::Cursor cursor(bag);
-  uint32_t conn = 0;
-  uint64_t time_ns = 0;
-  const uint8_t* data = nullptr;
-  size_t size = 0;
-  while (cursor.Next(conn, time_ns, data, size)) {
-    if (image.ids.count(conn) == 0) continue;
+  ForEachMessage(bag, image, [&](const uint8_t* data, size_t size) {
     const ros::Time t = ImageStamp(image, data, size, bag.path().string() + ": " + name);
     if (!any) s.first = t;
     s.last = t, any = true;
-  }
+  });
   if (!any) throw DataError(bag.path().string() + ": " + name + ": no messages");
   const double span = Seconds(s.last, s.first);
   if (image.messages > 1 && span > 0) s.rate = double(image.messages - 1) / span;
@@ -183,16 +190,10 @@ Span ImageSpan(const RosBagFile& bag, const Topic& image, const std::string& nam
 // The poses of an odometry-like topic, times in seconds since `t0`: x, y, z, yaw.
 void ReadPoses(const RosBagFile& bag, const Topic& topic, const std::string& name, ros::Time t0, TimedSeries& out) {
   std::vector<std::pair<double, Eigen::Vector4f>> poses;
-  RosBagFile::Cursor cursor(bag);
-  uint32_t conn = 0;
-  uint64_t time_ns = 0;
-  const uint8_t* data = nullptr;
-  size_t size = 0;
-  while (cursor.Next(conn, time_ns, data, size)) {
-    if (topic.ids.count(conn) == 0) continue;
+  ForEachMessage(bag, topic, [&](const uint8_t* data, size_t size) {
     const auto [pose, stamp] = PoseOf(topic, data, size, bag.path().string() + ": " + name);
     poses.emplace_back(Seconds(stamp, t0), pose);
-  }
+  });
   if (poses.empty()) throw DataError(bag.path().string() + ": " + name + ": no messages");
   out.values.resize(long(poses.size()), 4);
   for (size_t i = 0; i < poses.size(); ++i) {
