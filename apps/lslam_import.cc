@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   lslam::app::AddCommonFlags(app, flags, 1);
   app.require_subcommand(1);
 
-  auto* px4 = app.add_subcommand("px4", "a PX4 ULog (.ulg) plus the camera's video or image folder");
+  auto* px4 = app.add_subcommand("px4", "a PX4 ULog (.ulg) plus the camera: a video, an image folder or a bag topic");
   std::string ulog, video, crop, images, out, actions = "auto";
   double offset = 0, fps = 10;
   bool list = false;
