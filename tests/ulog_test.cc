@@ -131,6 +131,34 @@ TEST_F(BadULogTest, DataForAnIdNoSubscriptionDefined) {
                              {path, "for id 60000, which no add-logged message defined"});
 }
 
+// Appended data (the DATA_APPENDED flag): the main part ends inside a message the logger had
+// not finished, and the appended part (here: the rest of the real log from a later message on)
+// starts at the flag bits' offset. Every complete message is read, the unfinished one skipped.
+TEST_F(BadULogTest, AppendedDataIsFollowedPastAnUnfinishedMessage) {
+  size_t lost_data = 0;  // data messages among the ten cut out
+  const auto path = Damaged("sample_log_small.ulg", [&](std::string& b) {
+    std::vector<size_t> starts;
+    for (size_t pos = 16; pos + 3 <= b.size();) {
+      starts.push_back(pos);
+      uint16_t size;
+      std::memcpy(&size, &b[pos], 2);
+      pos += 3 + size;
+    }
+    const size_t m = starts.size() / 2;
+    for (size_t i = m; i < m + 10; ++i) lost_data += b[starts[i] + 2] == 'D' ? 1 : 0;
+    const uint64_t cut = starts[m] + 5;  // inside message m
+    b[16 + 3 + 8] = 0x01;                // DATA_APPENDED
+    std::memcpy(&b[16 + 3 + 16], &cut, 8);
+    b = b.substr(0, cut) + b.substr(starts[m + 10]);
+  });
+  const ULogFile log(path), whole(Sample("sample_log_small.ulg"));
+  size_t total = 0, total_whole = 0;
+  for (const auto& t : whole.topics()) total_whole += whole.count(t);
+  for (const auto& t : log.topics()) total += log.count(t);
+  ASSERT_GT(lost_data, 0u);
+  EXPECT_EQ(total, total_whole - lost_data);
+}
+
 TEST(ULogTest, AMissingFileNamesIt) {
   testing::ExpectOneLineWith(testing::ErrorOf<DataError>([&] { ULogFile{"/nonexistent/x.ulg"}; }),
                              {"/nonexistent/x.ulg: cannot open it"});

@@ -165,10 +165,14 @@ struct ULogFile::Impl {
     return cuts;
   }
 
-  // Parses the messages in [begin, end).
-  void ParseMessages(size_t begin, size_t end) {
+  // Parses the messages in [begin, end). A part that appended data follows may end in a message
+  // the logger had not finished (the PX4 specification allows it): `partial_tail` skips it.
+  void ParseMessages(size_t begin, size_t end, bool partial_tail) {
     size_t pos = begin;
     while (pos < end) {
+      if (partial_tail && (pos + kMessageHeaderBytes > end || pos + kMessageHeaderBytes + Get<uint16_t>(&bytes[pos]) > end)) {
+        return;
+      }
       if (pos + kMessageHeaderBytes > end) {
         Bad(fmt::format("truncated: {} bytes left at byte {}, less than a message header", end - pos, pos));
       }
@@ -243,9 +247,10 @@ struct ULogFile::Impl {
     version = bytes[7];
     start_us = Get<uint64_t>(&bytes[8]);
     size_t begin = kHeaderBytes;
-    for (const size_t end : Parts()) {
-      ParseMessages(begin, end);
-      begin = end;
+    const std::vector<size_t> parts = Parts();
+    for (size_t i = 0; i < parts.size(); ++i) {
+      ParseMessages(begin, parts[i], i + 1 < parts.size());
+      begin = parts[i];
     }
     for (const auto& [name, format] : formats) TypeSize(name);  // every format resolves
   }
