@@ -61,7 +61,7 @@ TEST(PosteriorFilterTest, PreprocessingIsOneContract) {
   train::ExportPosterior(model, meta, path);
   PosteriorFilter filter(path.string());
   auto exported = torch::jit::load(path.string());
-  for (const auto& [height, width] : {std::pair{48, 64}, std::pair{32, 32}, std::pair{120, 160}}) {
+  for (const auto& [height, width] : {std::pair{48, 64}, std::pair{32, 32}, std::pair{120, 160}, std::pair{218, 291}}) {
     const auto rgb = torch::randint(0, 256, {height, width, 3}, torch::kUInt8);
     const auto trainer = train::PreprocessFrames(rgb.unsqueeze(0), m);
     const auto script = exported.get_method("preprocess")({rgb}).toTensor();

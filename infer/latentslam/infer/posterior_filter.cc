@@ -23,6 +23,10 @@ struct PosteriorFilter::Impl {
   double pixel_mean = 0.5, pixel_std = 0.25;
   std::vector<float> mean;  // the last descriptor
   std::vector<float> preprocessed;  // Preprocess's result, channel-major
+  // Area resize: output row/column i averages input rows/columns [begin[i], end[i]), the windows
+  // of adaptive_avg_pool2d, for the frame size they were made for.
+  int window_height = -1, window_width = -1;
+  std::vector<int> row_begin, row_end, col_begin, col_end;
 
   void PrepareInput(const FrameView& f);  // the frame into `input`, in place
 };
@@ -131,37 +135,59 @@ int PosteriorFilter::size() const { return impl_->info.latent_size; }
 const ModelInfo& PosteriorFilter::info() const { return impl_->info; }
 void PosteriorFilter::Reset() { impl_->state = impl_->initial; }
 
-void PosteriorFilter::Impl::PrepareInput(const FrameView& f) {
-  Impl& d = *this;
-  torch::NoGradGuard no_grad;
-  // The preprocessing contract (lib/latentslam/io/model_metadata.h): area resize, scale to
-  // [0, 1], normalise, into the preallocated input; (x / 255 - mean) / std as one multiply and
-  // one subtract.
-  const int64_t side = d.info.image_size;
-  const auto rgb = torch::from_blob(const_cast<uint8_t*>(f.rgb), {1, f.height, f.width, 3}, torch::kUInt8)
-                       .permute({0, 3, 1, 2});
-  if (f.width == side && f.height == side) {
-    d.input.copy_(rgb);
-  } else {
-    at::adaptive_avg_pool2d_out(d.input, rgb.to(torch::kFloat32), {side, side});
+namespace {
+// adaptive_avg_pool2d's windows along one axis: [floor(i n / s), ceil((i + 1) n / s)).
+void Windows(int n, int s, std::vector<int>& begin, std::vector<int>& end) {
+  begin.resize(size_t(s));
+  end.resize(size_t(s));
+  for (int i = 0; i < s; ++i) {
+    begin[size_t(i)] = int((int64_t(i) * n) / s);
+    end[size_t(i)] = int(((int64_t(i) + 1) * n + s - 1) / s);
   }
-  d.input.mul_(1.0 / (255.0 * d.pixel_std)).sub_(d.pixel_mean / d.pixel_std);
+}
+}  // namespace
+
+void PosteriorFilter::Impl::PrepareInput(const FrameView& f) {
+  // The preprocessing contract (lib/latentslam/io/model_metadata.h): area resize (the windows of
+  // adaptive_avg_pool2d), scale to [0, 1], normalise: straight from the interleaved uint8 frame
+  // into the channel-major input, in one pass. (Through libtorch, converting, permuting and
+  // pooling a 160x120 frame took about 0.3 ms; this takes a few hundredths.)
+  const int side = int(info.image_size);
+  if (f.height != window_height || f.width != window_width) {
+    Windows(f.height, side, row_begin, row_end);
+    Windows(f.width, side, col_begin, col_end);
+    window_height = f.height, window_width = f.width;
+  }
+  const float scale = float(1.0 / (255.0 * pixel_std)), shift = float(pixel_mean / pixel_std);
+  float* out = input.data_ptr<float>();
+  const size_t plane = size_t(side) * size_t(side);
+  for (int y = 0; y < side; ++y) {
+    const int r0 = row_begin[size_t(y)], r1 = row_end[size_t(y)];
+    for (int x = 0; x < side; ++x) {
+      const int c0 = col_begin[size_t(x)], c1 = col_end[size_t(x)];
+      uint32_t sum[3] = {0, 0, 0};
+      for (int r = r0; r < r1; ++r) {
+        const uint8_t* p = f.rgb + (size_t(r) * size_t(f.width) + size_t(c0)) * 3;
+        for (int c = c0; c < c1; ++c, p += 3) sum[0] += p[0], sum[1] += p[1], sum[2] += p[2];
+      }
+      const float inv = 1.0f / float((r1 - r0) * (c1 - c0));
+      const size_t at = size_t(y) * size_t(side) + size_t(x);
+      for (int ch = 0; ch < 3; ++ch) out[size_t(ch) * plane + at] = float(sum[ch]) * inv * scale - shift;
+    }
+  }
 }
 
 const float* PosteriorFilter::Preprocess(const FrameView& f) {
   Impl& d = *impl_;
   d.PrepareInput(f);
-  // d.input may be strided channels-last (adaptive_avg_pool2d_out keeps its input's layout):
-  // copy it out channel-major.
-  const auto x = d.input.contiguous();
-  d.preprocessed.assign(x.data_ptr<float>(), x.data_ptr<float>() + x.numel());
+  d.preprocessed.assign(d.input.data_ptr<float>(), d.input.data_ptr<float>() + d.input.numel());
   return d.preprocessed.data();
 }
 
 const float* PosteriorFilter::Encode(const FrameView& f) {
   Impl& d = *impl_;
+  c10::InferenceMode inference;
   d.PrepareInput(f);
-  torch::NoGradGuard no_grad;
   const torch::Tensor& frame = d.input;
   if (f.prev_action != nullptr && f.action_size == d.info.action_size) {
     std::memcpy(d.action.data_ptr<float>(), f.prev_action, sizeof(float) * size_t(f.action_size));
