@@ -36,7 +36,7 @@ cmake --build "$build" --parallel "$(nproc)" > "$build/build.log" 2>&1 || { tail
 # Seeds: small real instances of each input.
 seeds=$build/seeds
 rm -rf "$seeds"
-mkdir -p "$seeds"/{flight_reader,config,map_reader,odometry_csv,model_metadata}
+mkdir -p "$seeds"/{flight_reader,config,map_reader,odometry_csv,model_metadata,ulog,rosbag}
 "$apps/lslam-synth" --log-level warn --preset tiny --set frames=4 --set camera.width=16 --set camera.height=12 \
   --out "$seeds/flight_reader/tiny.h5"
 "$apps/lslam-run" --log-level warn --view-cells template --flight "$seeds/flight_reader/tiny.h5" --out "$seeds/run"
@@ -55,9 +55,34 @@ name = next(n for n in z.namelist() if n.endswith("extra/metadata.json"))
 open(sys.argv[2], "wb").write(z.read(name))
 EOF
 
+# A minimal ULog (header, flag bits, a format, a subscription, two data messages) and small bags
+# of three messages in each chunk compression, written here; the real PX4 sample too where it is.
+/usr/bin/python3 - "$seeds/ulog/minimal.ulg" <<'PY'
+import struct, sys
+def msg(t, body): return struct.pack("<HB", len(body), ord(t)) + body
+fmt = b"vehicle_local_position:uint64_t timestamp;float x;float y;float z;float heading;uint8_t xy_reset_counter;uint8_t[3] _padding0;"
+out = b"ULog\x01\x12\x35\x01" + struct.pack("<Q", 1000) + msg("B", bytes(40)) + msg("F", fmt)
+out += msg("A", struct.pack("<BH", 0, 0) + b"vehicle_local_position")
+for k in range(2):
+    out += msg("D", struct.pack("<H", 0) + struct.pack("<Q4fB3x", 2000 + 1000 * k, 1.0, 2.0, -0.5, 0.1, k))
+open(sys.argv[1], "wb").write(out)
+PY
+sample=$root/../shared/data/real/px4/sample_log_small.ulg
+if [ -f "$sample" ]; then cp "$sample" "$seeds/ulog/"; fi
+/usr/bin/python3 - "$seeds/rosbag" <<'PY' || echo "fuzz: rosbag starts without seeds (no python3-rosbag)"
+import sys, rosbag, rospy
+from geometry_msgs.msg import PoseStamped
+for c in ("none", "bz2", "lz4"):
+    with rosbag.Bag(f"{sys.argv[1]}/{c}.bag", "w", compression=c) as bag:
+        for i in range(3):
+            p = PoseStamped()
+            p.header.stamp = rospy.Time(100 + i)
+            bag.write("/pose", p, p.header.stamp)
+PY
+
 mkdir -p "$build/findings" "$build/corpus"
 status=0
-for target in flight_reader config map_reader odometry_csv model_metadata; do
+for target in flight_reader config map_reader odometry_csv model_metadata ulog rosbag; do
   [ -z "$only" ] || [ "$only" = "$target" ] || continue
   corpus=$build/corpus/$target
   mkdir -p "$corpus"

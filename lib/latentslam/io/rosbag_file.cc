@@ -107,9 +107,12 @@ bool ParseRecordIn(const std::vector<uint8_t>& buf, size_t& pos, Fields& header,
 
 void Decompress(const std::string& compression, const std::vector<uint8_t>& in, uint32_t size, std::vector<uint8_t>& out,
                 const std::string& where) {
+  if (size > kMaxRecordPart) throw DataError(fmt::format("{}: {} bytes uncompressed, over the 1 GiB limit of a chunk", where, size));
+  if (compression == "none" && in.size() != size) {
+    throw DataError(where + ": uncompressed chunk of " + std::to_string(in.size()) + " bytes, its header says " + std::to_string(size));
+  }
   out.resize(size);
   if (compression == "none") {
-    if (in.size() != size) throw DataError(where + ": uncompressed chunk of " + std::to_string(in.size()) + " bytes, its header says " + std::to_string(size));
     std::memcpy(out.data(), in.data(), size);
     return;
   }
