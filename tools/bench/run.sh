@@ -9,7 +9,7 @@ python=/usr/bin/python3   # Debian's, with python3-torch
 mkdir -p "$out"
 model=$root/data/models/lab/model.pt
 
-for b in render_bench view_cells_bench posterior_bench slam_core_bench; do
+for b in render_bench view_cells_bench posterior_bench slam_core_bench peak_bench; do
   "$build/tools/bench/$b" --benchmark_out="$out/$b.json" --benchmark_out_format=json >/dev/null
 done
 # Training throughput, same model, batch 32 x 10, 1 and 2 threads: C++ trainer vs Python reference.
@@ -48,6 +48,7 @@ bench() { grep -A12 "\"name\": \"$2\"" "$1" | grep -o '"real_time": *[0-9.e+-]*'
     echo "| training frames/s, $t thread(s) | $(num "$out/cpp_train_$t.json" frames_per_s) | Python reference $(num "$out/python_reference_$t.json" train_frames_per_s) |"
   done
   echo "| posterior step ms (160x120 frame incl. preprocessing, 1 thread) | $(bench "$out/posterior_bench.json" "BM_PosteriorEncode/160/1/min_time:2.000") | Python jit $(num "$out/python_reference_1.json" jit_step_ms_p50), optimised $(num "$out/python_reference_1.json" jit_optimized_step_ms_p50), eager $(num "$out/python_reference_1.json" eager_step_ms_p50) (64x64 input, no preprocessing) |"
+  echo "| one core's fp32 peak, GFLOP/s (12 AVX-512 FMA chains) | $(grep -o '"GFLOP/s": *[0-9.e+-]*' "$out/peak_bench.json" | head -n 1 | sed 's/.*: *//' | awk '{printf "%.1f", $1}') | |"
   echo "| render ms per 160x120 frame | $(bench "$out/render_bench.json" "BM_RenderLabTest/160/min_time:3.000") | |"
   echo "| latent match ms at 1e6 cells | $(bench "$out/view_cells_bench.json" "BM_LatentMatch/1000000") | |"
   echo "| pose-cell step ms, 21x21x36 | $(bench "$out/slam_core_bench.json" "BM_PoseCellsStep/21") | |"
