@@ -58,6 +58,14 @@ fs::path PrepareRunFolder(const fs::path& dir) {
 }
 }  // namespace
 
+namespace {
+std::vector<Eigen::Vector2d> Xy(const std::vector<StampedPose>& poses) {
+  std::vector<Eigen::Vector2d> out;
+  for (const auto& p : poses) out.emplace_back(p.x, p.y);
+  return out;
+}
+}  // namespace
+
 MapOutput::MapOutput(const fs::path& dir, Json parameters)
     : dir_(PrepareRunFolder(dir)),
       parameters_(std::move(parameters)),
@@ -67,19 +75,18 @@ MapOutput::MapOutput(const fs::path& dir, Json parameters)
 void MapOutput::Add(const FrameRecord& f, const FrameResult& r) {
   frames_.Add(f.index, f.timestamp, r);
   trajectory_.Add(f.index, f.timestamp, r, f.odometry, f.groundtruth);
-  map_.emplace_back(r.map_pose.x, r.map_pose.y);
   online_.push_back({f.timestamp, r.map_pose.x, r.map_pose.y, 0, r.map_pose.yaw});
   const auto stamped = [&](const Eigen::Vector4f& v) { return StampedPose{f.timestamp, v[0], v[1], v[2], v[3]}; };
-  if (f.odometry) odometry_.emplace_back((*f.odometry)[0], (*f.odometry)[1]), odometry_poses_.push_back(stamped(*f.odometry));
-  if (f.groundtruth) gt_.emplace_back((*f.groundtruth)[0], (*f.groundtruth)[1]), gt_poses_.push_back(stamped(*f.groundtruth));
+  if (f.odometry) odometry_poses_.push_back(stamped(*f.odometry));
+  if (f.groundtruth) gt_poses_.push_back(stamped(*f.groundtruth));
   experience_of_frame_.push_back(r.experience.experience);
   offset_of_frame_.push_back(r.offset);
   ms_view_.push_back(r.ms_view);
   ms_pose_.push_back(r.ms_pose_cells);
   ms_map_.push_back(r.ms_experience);
   ms_total_.push_back(r.ms_total);
-  if (r.experience.loop_closure) loop_frames_.push_back(map_.size() - 1);
-  if (r.odometry.reset) reset_frames_.push_back(map_.size() - 1);
+  if (r.experience.loop_closure) loop_frames_.push_back(online_.size() - 1);
+  if (r.odometry.reset) reset_frames_.push_back(online_.size() - 1);
   loop_closures_ += r.experience.loop_closure;
   bridged_ += r.odometry.bridged;
   resets_ += r.odometry.reset;
@@ -128,7 +135,7 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
 
   // summary.json
   Json summary = extra_summary;
-  summary["frames"] = map_.size();
+  summary["frames"] = online_.size();
   summary["view_cells"] = vc.size();
   summary["experiences"] = em.experiences().size();
   summary["links"] = em.links().size();
@@ -139,6 +146,7 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
                            {"experience_map", Percentiles(ms_map_)}, {"total", Percentiles(ms_total_)}};
   // Map error after the best similarity alignment, when ground truth is known. The map's
   // positions are the final (relaxed) poses of each frame's experience plus the odometry since it.
+  const std::vector<Eigen::Vector2d> truth = Xy(gt_poses_), raw = Xy(odometry_poses_);
   std::vector<Eigen::Vector2d> final_map;
   std::vector<StampedPose> final_poses;
   for (size_t i = 0; i < experience_of_frame_.size(); ++i) {
@@ -148,17 +156,17 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
     final_poses.push_back({online_[i].t, p.x, p.y, 0, p.yaw});
   }
   Similarity2 to_gt;
-  const bool aligned = gt_.size() == final_map.size() && gt_.size() >= 2;
+  const bool aligned = truth.size() == final_map.size() && truth.size() >= 2;
   if (aligned) {
-    to_gt = AlignSimilarity(final_map, gt_);
-    const AlignmentError e = ResidualError(to_gt, final_map, gt_);
+    to_gt = AlignSimilarity(final_map, truth);
+    const AlignmentError e = ResidualError(to_gt, final_map, truth);
     summary["map_error_m"] = {{"rms", e.rms}, {"max", e.max}};
-    if (odometry_.size() == gt_.size()) {
-      const AlignmentError o = ResidualError(AlignSimilarity(odometry_, gt_), odometry_, gt_);
+    if (raw.size() == truth.size()) {
+      const AlignmentError o = ResidualError(AlignSimilarity(raw, truth), raw, truth);
       summary["odometry_error_m"] = {{"rms", o.rms}, {"max", o.max}};
     }
   }
-  WriteFigure(em, vc.size(), aligned ? &to_gt : nullptr);
+  WriteFigure(em, vc.size(), aligned ? &to_gt : nullptr, truth, raw);
   frames_.Commit();  // the streamed files: complete, then renamed into place
   trajectory_.Commit();
   // The standard formats (io/trajectory_export.h): the estimate as it was at each frame
@@ -182,7 +190,8 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   return summary;
 }
 
-void MapOutput::WriteFigure(const ExperienceMap& em, size_t view_cells, const Similarity2* to_gt) const {
+void MapOutput::WriteFigure(const ExperienceMap& em, size_t view_cells, const Similarity2* to_gt,
+                            const std::vector<Eigen::Vector2d>& truth, const std::vector<Eigen::Vector2d>& raw) const {
   constexpr int kPanel = 460, kHeight = 560;
   plot::Figure fig(3 * kPanel, kHeight + 52);
   fig.SetTitle("ground truth | raw odometry | experience map");
@@ -193,26 +202,26 @@ void MapOutput::WriteFigure(const ExperienceMap& em, size_t view_cells, const Si
   std::vector<size_t> before_reset;
   for (const size_t f : reset_frames_) before_reset.push_back(f > 0 ? f - 1 : f);
 
-  plot::Axes& gt = Panel(fig, 0, kPanel, kHeight, gt_.empty() ? "ground truth: none" : "ground truth");
+  plot::Axes& gt = Panel(fig, 0, kPanel, kHeight, truth.empty() ? "ground truth: none" : "ground truth");
   std::vector<plot::Point> track;
-  for (const auto& p : gt_) track.push_back(P(p));
+  for (const auto& p : truth) track.push_back(P(p));
   gt.Line(track, plot::kGreen, 2, "flown path");
   if (!track.empty()) gt.Markers({track.front()}, plot::kBlack, plot::Marker::kSquare, 6, "start");
   const std::string loops = " (" + std::to_string(loop_frames_.size()) + ")";
   const std::string resets = " (" + std::to_string(reset_frames_.size()) + ")";
-  gt.Markers(At(gt_, loop_frames_), plot::kPurple, plot::Marker::kCircle, 6, "loop closure" + loops);
-  gt.Markers(At(gt_, before_reset), plot::kRed, plot::Marker::kCross, 6, "odometry reset" + resets);
+  gt.Markers(At(truth, loop_frames_), plot::kPurple, plot::Marker::kCircle, 6, "loop closure" + loops);
+  gt.Markers(At(truth, before_reset), plot::kRed, plot::Marker::kCross, 6, "odometry reset" + resets);
 
-  plot::Axes& odo = Panel(fig, 1, kPanel, kHeight, odometry_.empty() ? "raw odometry: none" : "raw odometry");
+  plot::Axes& odo = Panel(fig, 1, kPanel, kHeight, raw.empty() ? "raw odometry: none" : "raw odometry");
   track.clear();
-  for (size_t i = 0; i < odometry_.size(); ++i) {
+  for (size_t i = 0; i < raw.size(); ++i) {
     // No line across a reset: the jump back to the origin is not a path.
     if (std::binary_search(reset_frames_.begin(), reset_frames_.end(), i)) track.push_back({NAN, NAN});
-    track.push_back(P(odometry_[i]));
+    track.push_back(P(raw[i]));
   }
   odo.Line(track, plot::kRed, 1, "odometry");
-  if (!odometry_.empty()) odo.Markers({P(odometry_.front())}, plot::kBlack, plot::Marker::kSquare, 6, "start");
-  odo.Markers(At(odometry_, before_reset), plot::kRed, plot::Marker::kCross, 6, "reset (lost here)" + resets);
+  if (!raw.empty()) odo.Markers({P(raw.front())}, plot::kBlack, plot::Marker::kSquare, 6, "start");
+  odo.Markers(At(raw, before_reset), plot::kRed, plot::Marker::kCross, 6, "reset (lost here)" + resets);
 
   plot::Axes& map = Panel(fig, 2, kPanel, kHeight, to_gt ? "experience map (aligned to ground truth)" : "experience map");
   std::vector<Eigen::Vector2d> nodes;

@@ -65,16 +65,18 @@ class MapOutput {
   nlohmann::json Finish(const SlamRuntime& runtime, const nlohmann::json& extra_summary);
 
  private:
-  // map.png; `to_gt` (may be null) aligns the experience map to the ground truth.
-  void WriteFigure(const ExperienceMap& map, size_t view_cells, const Similarity2* to_gt) const;
+  // map.png; `to_gt` (may be null) aligns the experience map to the ground truth; `truth` and
+  // `raw` are the ground-truth and odometry tracks (x, y).
+  void WriteFigure(const ExperienceMap& map, size_t view_cells, const Similarity2* to_gt,
+                   const std::vector<Eigen::Vector2d>& truth, const std::vector<Eigen::Vector2d>& raw) const;
 
   std::filesystem::path dir_;
   nlohmann::json parameters_;
   FrameLogWriter frames_;
   TrajectoryWriter trajectory_;
   // For the figure and the summary: a few numbers per frame.
-  std::vector<Eigen::Vector2d> gt_, odometry_, map_;
-  std::vector<StampedPose> online_, odometry_poses_, gt_poses_;  // for the standard formats
+  // Per frame: the online map pose, and the raw odometry and ground truth where known.
+  std::vector<StampedPose> online_, odometry_poses_, gt_poses_;
   std::vector<int> experience_of_frame_;
   std::vector<Pose2> offset_of_frame_;   // odometry since the experience, for the final map pose
   std::vector<size_t> loop_frames_, reset_frames_;  // frames that closed a loop / reset the odometry

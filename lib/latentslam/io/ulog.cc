@@ -321,8 +321,8 @@ std::vector<std::string> ULogFile::topics() const {
 }
 
 bool ULogFile::has(const std::string& topic) const {
-  const auto t = topics();
-  return std::find(t.begin(), t.end(), topic) != t.end();
+  return std::any_of(impl_->subscriptions.begin(), impl_->subscriptions.end(),
+                     [&](const auto& s) { return !s.second.messages.empty() && Impl::Name(s.second) == topic; });
 }
 
 size_t ULogFile::count(const std::string& topic) const { return has(topic) ? impl_->Find(topic).messages.size() : 0; }

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <ros/serialization.h>
+#include <std_msgs/Header.h>
 
 #include <functional>
 #include <set>
@@ -85,9 +86,10 @@ std::pair<Eigen::Vector4f, ros::Time> PoseOf(const Topic& t, const uint8_t* data
   return {PosePose(m.pose), m.header.stamp};
 }
 
-ros::Time ImageStamp(const Topic& t, const uint8_t* data, size_t size, const std::string& where) {
-  return t.type == kImage ? Decode<sensor_msgs::Image>(data, size, where).header.stamp
-                          : Decode<sensor_msgs::CompressedImage>(data, size, where).header.stamp;
+// An image's stamp without decoding its pixels: both image types start with their
+// std_msgs/Header, so the serialised message begins with the serialised header.
+ros::Time ImageStamp(const uint8_t* data, size_t size, const std::string& where) {
+  return Decode<std_msgs::Header>(data, size, where).stamp;
 }
 
 // The image messages, decoded one by one as the importer asks for them.
@@ -177,7 +179,7 @@ Span ImageSpan(const RosBagFile& bag, const Topic& image, const std::string& nam
   Span s;
   bool any = false;
   ForEachMessage(bag, image, [&](const uint8_t* data, size_t size) {
-    const ros::Time t = ImageStamp(image, data, size, bag.path().string() + ": " + name);
+    const ros::Time t = ImageStamp(data, size, bag.path().string() + ": " + name);
     if (!any) s.first = t;
     s.last = t, any = true;
   });
