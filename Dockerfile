@@ -13,7 +13,7 @@ RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DLSLAM_USE_CCACHE=
 FROM debian:bookworm-slim AS runtime
 RUN apt-get update -q \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
-      libtorch1.13 libhdf5-cpp-103-1 libspdlog1.10 libopencv-core406 libopencv-imgproc406 \
+      libtorch1.13 libopenblas0-openmp libhdf5-cpp-103-1 libspdlog1.10 libopencv-core406 libopencv-imgproc406 \
       libopencv-imgcodecs406 libopencv-videoio406 \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /opt/latentslam /opt/latentslam

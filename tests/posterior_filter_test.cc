@@ -127,8 +127,8 @@ TEST(PosteriorFilterTest, RejectsWhatIsNotAnExportedPosterior) {
                                                 "[o.writestr(n, i.read(n)) for n in i.namelist() if '/code/' not in n]\" " +
                                        DefaultModelPath() + " " + (dir / "nocode.pt").string());
     ASSERT_EQ(r.status, 0) << r.output;
-    const std::string m = testing::ErrorOf<DataError>([&] { PosteriorFilter f((dir / "nocode.pt").string()); });
-    testing::ExpectOneLineWith(m, {(dir / "nocode.pt").string() + ": not a TorchScript model (Unknown type name"});
+    const std::string message = testing::ErrorOf<DataError>([&] { PosteriorFilter f((dir / "nocode.pt").string()); });
+    testing::ExpectOneLineWith(message, {(dir / "nocode.pt").string() + ": not a TorchScript model (Unknown type name"});
   }
   PosteriorFilter ok(DefaultModelPath());
   EXPECT_THROW(ok.CheckActions({"yaw", "pitch", "roll"}, "flight x.h5"), DataError);

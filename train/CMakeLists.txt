@@ -1,6 +1,7 @@
 # latentslam::train: the generative model, free-energy training and TorchScript export.
 add_library(latentslam_train SHARED
   latentslam/train/checkpoint.cc
+  latentslam/train/compute_format.cc
   latentslam/train/distributed.cc
   latentslam/train/export.cc
   latentslam/train/free_energy.cc

@@ -3,8 +3,11 @@ prior (LSTM cell 200), posterior (conv 16-32-64-128-256 stride 2, linear 200, he
 [features, h, s, a]) and likelihood (linear to 256x2x2, 4 upsample+conv stages, conv to RGB),
 the same free energy (KL + Gaussian NLL, std 0.5), batch 32 x 10 steps of 64x64 frames, Adam.
 Also times the exported model.pt's step in Python (as loaded, and frozen +
-optimize_for_inference) and an eager posterior step.
+optimize_for_inference) and an eager posterior step. Also trains with the C++ trainer's speed
+levers applied in Python too (channels-last convolution weights; with bf16 autocast), so that
+both languages are compared on equal terms as well.
 Usage: python_reference.py THREADS MODEL.pt  -> one JSON line on stdout."""
+import contextlib
 import json
 import math
 import sys
@@ -86,9 +89,10 @@ def main(threads, model_path):
     opt = torch.optim.Adam(model.parameters(), lr=1e-4)
     frames, actions = torch.randn(32, 10, 3, S, S), torch.randn(32, 10, A)
 
-    def train_step():
+    def train_step(bf16=False):
         opt.zero_grad()
-        loss = model.free_energy(frames, actions)
+        with torch.autocast("cpu", dtype=torch.bfloat16) if bf16 else contextlib.nullcontext():
+            loss = model.free_energy(frames, actions)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(model.parameters(), 10.0)
         opt.step()
@@ -96,6 +100,10 @@ def main(threads, model_path):
     train_ms = timed(train_step, 2, 8)
     out = {"threads": threads, "parameters": params, "train_step_ms": train_ms,
            "train_frames_per_s": 320 / (train_ms / 1000)}
+    model.to(memory_format=torch.channels_last)  # the convolution weights NHWC
+    out["train_frames_per_s_channels_last"] = 320 / (timed(train_step, 2, 8) / 1000)
+    out["train_frames_per_s_channels_last_bf16"] = 320 / (timed(lambda: train_step(True), 2, 8) / 1000)
+    model.to(memory_format=torch.contiguous_format)
     with torch.no_grad():
         m = torch.jit.load(model_path).eval()
         st = m.initial_state()

@@ -16,11 +16,16 @@ done
 for i in 1 2; do
   [ -f "$out/lab-train-$i.h5" ] || "$build/apps/lslam-synth" --log-level warn --preset lab-train-$i --out "$out/lab-train-$i.h5"
 done
+# The C++ trainer in its default compute format (channels-last fp32), in plain NCHW, and in bf16.
 for t in 1 2; do
-  rm -rf "$out/train-$t"
-  "$build/apps/lslam-train" --log-level warn --threads $t --data "$out"/lab-train-{1,2}.h5 --out "$out/train-$t" \
-    --set train.max_steps=10 --set train.log_every=5 --set train.observation_std=0.5
-  tail -n 2 "$out/train-$t/metrics.jsonl" | head -n 1 > "$out/cpp_train_$t.json"
+  for v in default:channels_last:fp32 contiguous:contiguous:fp32 bf16:channels_last:bf16; do
+    IFS=: read -r name layout precision <<< "$v"
+    rm -rf "$out/train-$t"
+    "$build/apps/lslam-train" --log-level warn --threads $t --data "$out"/lab-train-{1,2}.h5 --out "$out/train-$t" \
+      --set train.max_steps=10 --set train.log_every=5 --set train.observation_std=0.5 \
+      --set train.memory_format=$layout --set train.precision=$precision
+    tail -n 2 "$out/train-$t/metrics.jsonl" | head -n 1 > "$out/cpp_train_${t}_$name.json"
+  done
   "$python" "$root/tools/bench/python_reference.py" $t "$model" > "$out/python_reference_$t.json"
 done
 
@@ -45,7 +50,9 @@ bench() { grep -A12 "\"name\": \"$2\"" "$1" | grep -o '"real_time": *[0-9.e+-]*'
   echo "| measure | C++ | alternative |"
   echo "|---|---|---|"
   for t in 1 2; do
-    echo "| training frames/s, $t thread(s) | $(num "$out/cpp_train_$t.json" frames_per_s) | Python reference $(num "$out/python_reference_$t.json" train_frames_per_s) |"
+    echo "| training frames/s, $t thread(s): fp32 NCHW | $(num "$out/cpp_train_${t}_contiguous.json" frames_per_s) | Python reference $(num "$out/python_reference_$t.json" train_frames_per_s) |"
+    echo "| training frames/s, $t thread(s): fp32 channels-last (C++ default) | $(num "$out/cpp_train_${t}_default.json" frames_per_s) | Python channels-last $(num "$out/python_reference_$t.json" train_frames_per_s_channels_last) |"
+    echo "| training frames/s, $t thread(s): bf16 channels-last | $(num "$out/cpp_train_${t}_bf16.json" frames_per_s) | Python channels-last bf16 autocast $(num "$out/python_reference_$t.json" train_frames_per_s_channels_last_bf16) |"
   done
   echo "| posterior step ms (160x120 frame incl. preprocessing, 1 thread) | $(bench "$out/posterior_bench.json" "BM_PosteriorEncode/160/1/min_time:2.000") | Python jit $(num "$out/python_reference_1.json" jit_step_ms_p50), optimised $(num "$out/python_reference_1.json" jit_optimized_step_ms_p50), eager $(num "$out/python_reference_1.json" eager_step_ms_p50) (64x64 input, no preprocessing) |"
   echo "| one core's fp32 peak, GFLOP/s (12 AVX-512 FMA chains) | $(grep -o '"GFLOP/s": *[0-9.e+-]*' "$out/peak_bench.json" | head -n 1 | sed 's/.*: *//' | awk '{printf "%.1f", $1}') | |"

@@ -103,7 +103,7 @@ void Unflatten(const torch::Tensor& buffer, const std::vector<torch::Tensor>& te
   int64_t offset = 0;
   for (size_t i : pick) {
     const int64_t n = tensors[i].numel();
-    tensors[i].view(-1).copy_(buffer.narrow(0, offset, n));
+    tensors[i].copy_(buffer.narrow(0, offset, n).view(tensors[i].sizes()));  // any memory format
     offset += n;
   }
 }

@@ -3,8 +3,10 @@
 namespace lslam::train {
 namespace F = torch::nn::functional;
 
+// The Gaussians are float32 also when the layers before them ran in bfloat16 (compute_format.h):
+// a bfloat16 std cannot hold min_std beside 1, and the KL's log needs the bits.
 torch::Tensor PositiveStd(const torch::Tensor& raw, double min_std) {
-  return F::softplus(raw) + min_std;
+  return F::softplus(raw.to(torch::kFloat)) + min_std;
 }
 
 PriorOptions PriorOptions::From(const ModelOptions& m) {
@@ -25,7 +27,7 @@ std::pair<RecurrentState, Gaussian> PriorImpl::forward(const torch::Tensor& prev
                                                        const RecurrentState& rec) {
   auto [h, c] = cell->forward(torch::cat({prev_state, prev_action}, 1), std::make_tuple(rec.h, rec.c));
   const auto out = head->forward(h).chunk(2, 1);
-  return {{h, c}, {out[0], PositiveStd(out[1], options.min_std)}};
+  return {{h, c}, {out[0].to(torch::kFloat), PositiveStd(out[1], options.min_std)}};
 }
 
 PosteriorOptions PosteriorOptions::From(const ModelOptions& m) {
@@ -53,7 +55,7 @@ Gaussian PosteriorImpl::forward(const torch::Tensor& frame, const torch::Tensor&
   for (const auto& conv : *convs) x = F::leaky_relu(conv->as<torch::nn::Conv2d>()->forward(x), slope);
   x = F::leaky_relu(features->forward(x.flatten(1)), slope);
   const auto out = head->forward(torch::cat({x, h, prev_state, prev_action}, 1)).chunk(2, 1);
-  return {out[0], PositiveStd(out[1], options.min_std)};
+  return {out[0].to(torch::kFloat), PositiveStd(out[1], options.min_std)};
 }
 
 LikelihoodOptions LikelihoodOptions::From(const ModelOptions& m) {
@@ -81,7 +83,7 @@ torch::Tensor LikelihoodImpl::forward(const torch::Tensor& state) {
     x = (*convs)[i]->as<torch::nn::Conv2d>()->forward(F::interpolate(x, up));
     if (i + 1 < convs->size()) x = F::leaky_relu(x, slope);
   }
-  return x;  // normalised pixel space: no squashing
+  return x.to(torch::kFloat);  // normalised pixel space: no squashing
 }
 
 StateSpaceModelImpl::StateSpaceModelImpl(const ModelOptions& m) : options(m) {

@@ -52,6 +52,10 @@ struct TrainOptions {
   long long checkpoint_every = 500;    // steps
   long long log_every = 10;            // steps
   unsigned long long seed = 1;
+  // How a step computes (compute_format.h; docs/training.md "Speed"): convolution weights
+  // "channels_last" or "contiguous"; the forward pass in "fp32" or autocast to "bf16".
+  std::string memory_format = "channels_last";
+  std::string precision = "fp32";
   OptimizerOptions optimizer;
 };
 
@@ -103,6 +107,8 @@ void VisitFields(V& v, TrainOptions& o) {
   v("checkpoint_every", o.checkpoint_every, config::Between(1, 1e12));
   v("log_every", o.log_every, config::Between(1, 1e12));
   v("seed", o.seed, config::Between(0, config::kMaxSeed));
+  v("memory_format", o.memory_format, config::OneOf{{"channels_last", "contiguous"}});
+  v("precision", o.precision, config::OneOf{{"fp32", "bf16"}});
   v("optimizer", o.optimizer);
 }
 

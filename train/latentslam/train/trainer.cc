@@ -17,6 +17,7 @@
 #include "latentslam/util/errors.h"
 #include "latentslam/util/progress.h"
 #include "latentslam/train/checkpoint.h"
+#include "latentslam/train/compute_format.h"
 #include "latentslam/train/export.h"
 #include "latentslam/train/free_energy.h"
 #include "latentslam/train/sequence_data.h"
@@ -267,8 +268,11 @@ class TrainingLoop {
   void Step(const Batch& batch, std::future<Batch>& next) {
     optimizer_.zero_grad();
     const torch::Tensor noise = SampleNoise(c_.train.batch_size, c_.train.sequence_length, c_.model);
-    const FreeEnergy f = SequenceFreeEnergy(model_, batch.frames, batch.prev_actions,
-                                            noise.narrow(1, shard_.begin, shard_.size()), so_);
+    const FreeEnergy f = [&] {
+      const PrecisionScope precision(c_.train.precision);
+      return SequenceFreeEnergy(model_, batch.frames, batch.prev_actions, noise.narrow(1, shard_.begin, shard_.size()),
+                                so_);
+    }();
     f.total.backward();
     std::vector<double> losses = {f.total.item<double>(), f.kl.item<double>(), f.nll.item<double>()};
     comm_.AverageGradients(model_->parameters(), losses);
@@ -378,6 +382,7 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
     spdlog::info("resuming {} at step {} (epoch {}, batch {})", run_dir.string(), progress.step,
                  progress.epoch + 1, progress.batch);
   }
+  ApplyMemoryFormat(model, c.train.memory_format);
   MetricsLog metrics(run_dir / "metrics.jsonl", resume ? progress.step : -1, world.writer());
 
   // The process group, once every input is known to be good; then every rank checks that it
