@@ -16,11 +16,14 @@ ViewCellsSetup MakeViewCells(const SlamConfig& config, const std::string& model,
     return s;
   }
   s.model = model.empty() ? infer::DefaultModelPath() : model;
-  s.posterior = std::make_unique<infer::PosteriorFilter>(s.model);
+  s.posterior = std::make_unique<infer::PosteriorFilter>(
+      s.model, config.view_cells.posterior == "libtorch" ? infer::PosteriorBackend::kLibtorch
+                                                         : infer::PosteriorBackend::kNative);
   if (!action_names.empty()) s.posterior->CheckActions(action_names, source);
   else spdlog::warn("the source gives no actions: the posterior gets zero commands");
-  spdlog::info("model: {} ({}x{} input, {}-d latent), {} inference thread(s)", s.model, s.posterior->info().image_size,
-               s.posterior->info().image_size, s.posterior->info().latent_size, infer::TorchThreads());
+  spdlog::info("model: {} ({}x{} input, {}-d latent), {} step, {} inference thread(s)", s.model,
+               s.posterior->info().image_size, s.posterior->info().image_size, s.posterior->info().latent_size,
+               s.posterior->info().backend, infer::TorchThreads());
   s.cells = std::make_unique<LatentViewCells>(config.view_cells.latent, *s.posterior);
   return s;
 }

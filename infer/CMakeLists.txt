@@ -1,6 +1,7 @@
 # latentslam::infer: loading an exported TorchScript posterior and running it as a filter,
 # the descriptor provider used onboard.
 add_library(latentslam_infer SHARED
+  latentslam/infer/native_posterior.cc
   latentslam/infer/posterior_filter.cc
   latentslam/infer/torch_threads.cc
   latentslam/infer/weights_checksum.cc
@@ -12,7 +13,12 @@ set_target_properties(latentslam_infer PROPERTIES EXPORT_NAME infer
 target_include_directories(latentslam_infer PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(latentslam_infer PUBLIC latentslam_core ${TORCH_LIBRARIES})
+# oneDNN, the library libtorch itself runs its CPU kernels on. Found by hand: Debian's
+# dnnl-config.cmake insists on OpenCL, which the CPU library does not need.
+find_path(DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.hpp REQUIRED)
+find_library(DNNL_LIBRARY dnnl REQUIRED)
+target_include_directories(latentslam_infer SYSTEM PRIVATE ${DNNL_INCLUDE_DIR})
+target_link_libraries(latentslam_infer PUBLIC latentslam_core ${TORCH_LIBRARIES} PRIVATE ${DNNL_LIBRARY})
 lslam_warnings(latentslam_infer)
 target_compile_definitions(latentslam_infer PRIVATE LSLAM_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 

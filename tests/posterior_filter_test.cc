@@ -45,6 +45,56 @@ TEST(PosteriorFilterTest, MatchesTheExportedModuleStepByStep) {
   filter.Reset();
 }
 
+// The native backend (oneDNN primitives built from the archive's weights) against libtorch's
+// frozen step, on the shipped model and 200 frames of a flight: the same descriptors to 1e-5,
+// frame after frame (the recurrent state carries any difference forward), and after a Reset.
+TEST(PosteriorFilterTest, TheNativeBackendAgreesWithLibtorch) {
+  PosteriorFilter native(DefaultModelPath());
+  PosteriorFilter reference(DefaultModelPath(), PosteriorBackend::kLibtorch);
+  EXPECT_EQ(native.info().backend, "native");
+  EXPECT_EQ(reference.info().backend, "libtorch");
+  const auto sample = testing::MakeSampleFlight(200, 120, 160, false);
+  double worst = 0, largest = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<float> prev(4, 0.0f);
+    for (size_t n = 0; n < sample.size(); ++n) {
+      const FrameView frame{sample.rgb.data() + n * 120 * 160 * 3, 160, 120, prev.data(), 4};
+      const float* d = native.Encode(frame);
+      const float* r = reference.Encode(frame);
+      for (int k = 0; k < 32; ++k) {
+        worst = std::max(worst, double(std::abs(d[k] - r[k])));
+        largest = std::max(largest, double(std::abs(r[k])));
+      }
+      for (int k = 0; k < 4; ++k) prev[size_t(k)] = sample.tracks.actions(long(n), k);
+    }
+    native.Reset();
+    reference.Reset();
+  }
+  ::testing::Test::RecordProperty("worst_difference", std::to_string(worst));
+  ::testing::Test::RecordProperty("largest", std::to_string(largest));
+  EXPECT_LE(worst, 1e-5);
+  EXPECT_GT(largest, 0.1) << "descriptors this small would make the comparison empty";
+}
+
+// When the archive's code is not what its weights and metadata describe (here: its leaky slope
+// is 0.2, the metadata says 0.02), the native step would compute something else: the filter
+// notices at load and runs libtorch, which runs the archive's own code.
+TEST(PosteriorFilterTest, ANativeStepThatDisagreesFallsBackToLibtorch) {
+  train::ModelOptions m = testing::SmallModel();
+  m.leaky_slope = 0.2;
+  torch::manual_seed(5);
+  train::StateSpaceModel model(m);
+  ModelMetadata meta;
+  meta.action_names = DefaultActionNames();
+  meta.config["model"] = {{"leaky_slope", 0.02}, {"min_std", m.min_std}};
+  const fs::path dir = testing::TestDir("posterior-fallback");
+  train::ExportPosterior(model, meta, dir / "model.pt");
+  EXPECT_EQ(PosteriorFilter((dir / "model.pt").string()).info().backend, "libtorch");
+  meta.config["model"]["leaky_slope"] = 0.2;  // the truth: the native step runs
+  train::ExportPosterior(model, meta, dir / "model.pt");
+  EXPECT_EQ(PosteriorFilter((dir / "model.pt").string()).info().backend, "native");
+}
+
 // The one preprocessing contract (lib/latentslam/io/model_metadata.h), written three times: the
 // trainer's PreprocessFrames, the exported module's TorchScript `preprocess`, and the filter's
 // in-place path. The same uint8 frames through all three agree, for a frame that is resized and

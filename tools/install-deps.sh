@@ -8,6 +8,7 @@ PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config
   libtorch-dev            # PyTorch 1.13 C++ frontend + TorchScript (train/, infer/)
   libgloo-dev             # Gloo's headers, for libtorch's c10d ProcessGroupGloo (distributed training)
+  libdnnl-dev             # oneDNN's headers (libtorch's own CPU kernels): the native posterior step (infer/)
   libopenblas0-openmp     # an optimised BLAS for libtorch's linear layers (Debian's default libblas3 is the
                           # reference one: 5x slower posterior steps in Python; docs/BENCHMARKS.md)
   libopencv-dev           # image ops, video and camera input, PNG output

@@ -1,12 +1,14 @@
 #include "latentslam/infer/posterior_filter.h"
 
 #include <ATen/Parallel.h>
+#include <spdlog/spdlog.h>
 #include <torch/script.h>
 
 #include <cstring>
 #include <filesystem>
 #include <optional>
 
+#include "latentslam/infer/native_posterior.h"
 #include "latentslam/infer/weights_checksum.h"
 #include "latentslam/io/model_metadata.h"
 #include "latentslam/util/errors.h"
@@ -28,12 +30,41 @@ struct PosteriorFilter::Impl {
   int window_height = -1, window_width = -1;
   std::vector<int> row_begin, row_end, col_begin, col_end;
 
-  void PrepareInput(const FrameView& f);  // the frame into `input`, in place
+  std::unique_ptr<NativePosterior> native;  // set when the native backend runs the steps
+  void PrepareInput(const FrameView& f, float* out);  // the frame, preprocessed, into out (3 x S x S)
 };
 
 namespace {
 [[noreturn]] void Bad(const std::string& path, const std::string& problem) {
   throw DataError(path + ": " + problem);
+}
+
+std::vector<float> Values(const torch::jit::Module& m, const std::string& name) {
+  const torch::Tensor t = m.attr(name).toTensor().to(torch::kFloat).contiguous();
+  return {t.data_ptr<float>(), t.data_ptr<float>() + t.numel()};
+}
+
+// The weights the native backend needs, from the archive's parameters (export.cc names them)
+// and the model config in its metadata; throws std::exception when they are not all there.
+PosteriorWeights ReadWeights(const torch::jit::Module& m, const ModelInfo& info) {
+  PosteriorWeights w;
+  w.image_size = info.image_size, w.latent_size = info.latent_size, w.action_size = info.action_size;
+  const nlohmann::json& model = info.metadata.at("config").at("model");
+  w.leaky_slope = model.at("leaky_slope").get<double>();
+  w.min_std = model.at("min_std").get<double>();
+  w.lstm_w_ih = Values(m, "lstm_w_ih"), w.lstm_w_hh = Values(m, "lstm_w_hh");
+  w.lstm_b_ih = Values(m, "lstm_b_ih"), w.lstm_b_hh = Values(m, "lstm_b_hh");
+  w.recurrent_size = int(m.attr("lstm_w_hh").toTensor().size(1));
+  for (int i = 0; m.hasattr("conv" + std::to_string(i) + "_w"); ++i) {
+    const std::string name = "conv" + std::to_string(i);
+    w.channels.push_back(int(m.attr(name + "_w").toTensor().size(0)));
+    w.conv_w.push_back(Values(m, name + "_w"));
+    w.conv_b.push_back(Values(m, name + "_b"));
+  }
+  w.hidden = int(m.attr("features_w").toTensor().size(0));
+  w.features_w = Values(m, "features_w"), w.features_b = Values(m, "features_b");
+  w.head_w = Values(m, "head_w"), w.head_b = Values(m, "head_b");
+  return w;
 }
 }  // namespace
 
@@ -48,7 +79,7 @@ std::string DefaultModelPath() {
   return std::string(LSLAM_SOURCE_DATA_DIR) + "/" + relative;
 }
 
-PosteriorFilter::PosteriorFilter(const std::string& path) : impl_(std::make_unique<Impl>()) {
+PosteriorFilter::PosteriorFilter(const std::string& path, PosteriorBackend backend) : impl_(std::make_unique<Impl>()) {
   Impl& d = *impl_;
   d.info.path = path;
   torch::jit::ExtraFilesMap extra{{"metadata.json", ""}};
@@ -96,6 +127,15 @@ PosteriorFilter::PosteriorFilter(const std::string& path) : impl_(std::make_uniq
                   std::to_string(d.info.image_size) + " frame with " + std::to_string(d.info.action_size) +
                   " actions as its metadata says (" + FirstLine(e.what_without_backtrace()) + ")");
   }
+  d.info.backend = "libtorch";
+  if (backend == PosteriorBackend::kNative) {
+    try {
+      d.native = std::make_unique<NativePosterior>(ReadWeights(d.module, d.info));
+    } catch (const std::exception& e) {
+      spdlog::warn("{}: not the posterior the native backend implements ({}); running it through libtorch", path,
+                   FirstLine(e.what()));
+    }
+  }
   // Freeze the weights into the graph and let libtorch fuse and pick its oneDNN kernels for
   // inference (what torch.jit.optimize_for_inference does); keep the plain module if that fails.
   try {
@@ -110,6 +150,32 @@ PosteriorFilter::PosteriorFilter(const std::string& path) : impl_(std::make_uniq
   }
   d.state = d.initial;
   d.mean.resize(size_t(d.info.latent_size));
+  if (d.native) {
+    // Three steps on the same made-up frames and commands through both: the native backend
+    // runs only when it computes what the archive's own code does.
+    torch::NoGradGuard no_grad;
+    const auto gen = at::detail::createCPUGenerator(7);
+    double worst = 0;
+    for (int step = 0; step < 3; ++step) {
+      const auto frame = at::randn({1, 3, d.info.image_size, d.info.image_size}, gen);
+      const auto action = at::randn({1, d.info.action_size}, gen);
+      const auto out = (*d.step)({frame, action, d.state}).toTuple();
+      d.state = out->elements()[2];
+      std::memcpy(d.native->input(), frame.data_ptr<float>(), sizeof(float) * size_t(frame.numel()));
+      const torch::Tensor native =
+          torch::from_blob(const_cast<float*>(d.native->Step(action.data_ptr<float>())), {1, d.info.latent_size});
+      worst = std::max(worst, (native - out->elements()[0].toTensor()).abs().max().item<double>());
+    }
+    d.state = d.initial;
+    d.native->Reset();
+    if (worst <= 1e-4) {
+      d.info.backend = "native";
+    } else {
+      spdlog::warn("{}: the native backend's step differs from libtorch's by {:.3g}; running it through libtorch",
+                   path, worst);
+      d.native.reset();
+    }
+  }
 }
 
 PosteriorFilter::~PosteriorFilter() = default;
@@ -133,7 +199,10 @@ void PosteriorFilter::CheckActions(const std::vector<std::string>& names, const 
 
 int PosteriorFilter::size() const { return impl_->info.latent_size; }
 const ModelInfo& PosteriorFilter::info() const { return impl_->info; }
-void PosteriorFilter::Reset() { impl_->state = impl_->initial; }
+void PosteriorFilter::Reset() {
+  impl_->state = impl_->initial;
+  if (impl_->native) impl_->native->Reset();
+}
 
 namespace {
 // adaptive_avg_pool2d's windows along one axis: [floor(i n / s), ceil((i + 1) n / s)).
@@ -147,7 +216,7 @@ void Windows(int n, int s, std::vector<int>& begin, std::vector<int>& end) {
 }
 }  // namespace
 
-void PosteriorFilter::Impl::PrepareInput(const FrameView& f) {
+void PosteriorFilter::Impl::PrepareInput(const FrameView& f, float* out) {
   // The preprocessing contract (lib/latentslam/io/model_metadata.h): area resize (the windows of
   // adaptive_avg_pool2d), scale to [0, 1], normalise: straight from the interleaved uint8 frame
   // into the channel-major input, in one pass. (Through libtorch, converting, permuting and
@@ -159,7 +228,6 @@ void PosteriorFilter::Impl::PrepareInput(const FrameView& f) {
     window_height = f.height, window_width = f.width;
   }
   const float scale = float(1.0 / (255.0 * pixel_std)), shift = float(pixel_mean / pixel_std);
-  float* out = input.data_ptr<float>();
   const size_t plane = size_t(side) * size_t(side);
   for (int y = 0; y < side; ++y) {
     const int r0 = row_begin[size_t(y)], r1 = row_end[size_t(y)];
@@ -179,17 +247,22 @@ void PosteriorFilter::Impl::PrepareInput(const FrameView& f) {
 
 const float* PosteriorFilter::Preprocess(const FrameView& f) {
   Impl& d = *impl_;
-  d.PrepareInput(f);
+  d.PrepareInput(f, d.input.data_ptr<float>());
   d.preprocessed.assign(d.input.data_ptr<float>(), d.input.data_ptr<float>() + d.input.numel());
   return d.preprocessed.data();
 }
 
 const float* PosteriorFilter::Encode(const FrameView& f) {
   Impl& d = *impl_;
+  const bool has_action = f.prev_action != nullptr && f.action_size == d.info.action_size;
+  if (d.native) {
+    d.PrepareInput(f, d.native->input());
+    return d.native->Step(has_action ? f.prev_action : nullptr);
+  }
   c10::InferenceMode inference;
-  d.PrepareInput(f);
+  d.PrepareInput(f, d.input.data_ptr<float>());
   const torch::Tensor& frame = d.input;
-  if (f.prev_action != nullptr && f.action_size == d.info.action_size) {
+  if (has_action) {
     std::memcpy(d.action.data_ptr<float>(), f.prev_action, sizeof(float) * size_t(f.action_size));
   } else {
     d.action.zero_();

@@ -13,8 +13,13 @@
 
 namespace lslam::infer {
 
+// How a step runs: oneDNN primitives built from the archive's weights (native_posterior.h,
+// checked against libtorch at load), or the archive's TorchScript code through libtorch.
+enum class PosteriorBackend { kNative, kLibtorch };
+
 struct ModelInfo {
   std::string path;
+  std::string backend;       // "native" or "libtorch": what Encode runs
   int image_size = 0;
   int latent_size = 0;
   int action_size = 0;
@@ -30,7 +35,9 @@ class PosteriorFilter : public DescriptorProvider {
  public:
   // Throws DataError naming the file when it is not a TorchScript archive, lacks the metadata
   // or the filter methods, or its metadata disagrees with what the model computes.
-  explicit PosteriorFilter(const std::string& model_path);
+  // kNative falls back to libtorch, with a warning, when the archive's parameters are not the
+  // posterior native_posterior.h implements or its step disagrees with libtorch's (> 1e-4).
+  explicit PosteriorFilter(const std::string& model_path, PosteriorBackend backend = PosteriorBackend::kNative);
   ~PosteriorFilter() override;
 
   // Throws DataError when the frames' source gives other actions than the model was trained

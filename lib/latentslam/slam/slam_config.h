@@ -19,6 +19,9 @@ namespace lslam {
 // view_cells (latent_threshold, template_threshold, template_width, ...).
 struct ViewCellConfig {
   std::string kind = "latent";   // latent | template
+  // How the latent cells' posterior step runs: "native" (oneDNN primitives from the archive's
+  // weights, checked against libtorch at load) or "libtorch" (the archive's TorchScript code).
+  std::string posterior = "native";
   LatentViewCellOptions latent;
   TemplateViewCellOptions templates;
 };
@@ -34,6 +37,7 @@ struct SlamConfig {
 template <class V>
 void VisitFields(V& v, ViewCellConfig& o) {
   v("kind", o.kind, config::OneOf{{"latent", "template"}});
+  v("posterior", o.posterior, config::OneOf{{"native", "libtorch"}});
   v("latent_threshold", o.latent.threshold, config::Between(0, 2));
   v("template_threshold", o.templates.threshold, config::Between(0, 1));
   v("template_width", o.templates.width, config::Between(1, 1024));

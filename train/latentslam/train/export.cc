@@ -97,6 +97,8 @@ void ExportPosterior(StateSpaceModel& model, ModelMetadata metadata, const std::
   metadata.normalisation = ImageNormalisation{};
   metadata.normalisation.mean = m.pixel_mean;
   metadata.normalisation.std = m.pixel_std;
+  // The native step (infer/native_posterior.h) reads the leaky slope and min_std from here.
+  if (!metadata.config.contains("model")) metadata.config["model"] = config::ToJson(m);
   SaveModel(module, std::move(metadata), out);
 }
 
