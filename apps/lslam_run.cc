@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
     nlohmann::json extra = {{"source", source->label()}, {"view_cells_kind", config.view_cells.kind},
                             {"inference_threads", lslam::infer::TorchThreads()}, {"interrupted", stats.stopped}};
     if (stats.stopped) spdlog::warn("stopped by signal {} after {} frames: writing the outputs", lslam::StopSignal(), stats.frames);
-    if (cells.posterior) extra["model"] = cells.model;
+    if (cells.posterior) extra["model"] = cells.model, extra["posterior_step"] = cells.posterior->info().backend;
     if (realtime) extra["realtime_overruns"] = stats.overruns;
     const auto s = output.Finish(runtime, extra);
     spdlog::info("{} frames: {} view cells, {} experiences, {} links, {} loop closures", s["frames"].get<int>(),

@@ -11,6 +11,7 @@
 #include <map>
 
 #include "flight_fixtures.h"
+#include "latentslam/infer/posterior_filter.h"
 #include "latentslam/train/checkpoint.h"
 
 namespace lslam::train {
@@ -126,6 +127,36 @@ TEST_F(TrainerTest, ResumeContinuesWhereItStopped) {
   r = testing::RunCommand(Train("--out " + full.string()));
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("already holds a training run"), std::string::npos) << r.output;
+}
+
+// The compute formats train the same model: NCHW and channels-last to float rounding; bf16
+// autocast close to it, and its export is a float32 model the onboard filter runs natively.
+TEST_F(TrainerTest, TheComputeFormatsTrainTheSameModel) {
+  std::map<std::string, double> validation;
+  for (const std::string v : {"channels_last fp32", "contiguous fp32", "channels_last bf16"}) {
+    const std::string layout = v.substr(0, v.find(' ')), precision = v.substr(v.find(' ') + 1);
+    const fs::path run = dir_ / (layout + "-" + precision);
+    const auto r = testing::RunCommand(Train("--out " + run.string() + " --set train.memory_format=" + layout +
+                                             " --set train.precision=" + precision));
+    ASSERT_EQ(r.status, 0) << r.output;
+    validation[v] = LastValidation(Metrics(run));
+    EXPECT_EQ(Json::parse(std::ifstream(run / "config.json"))["train"]["precision"], precision);
+  }
+  const double fp32 = validation["channels_last fp32"];
+  EXPECT_NEAR(validation["contiguous fp32"], fp32, 1e-3 * fp32);
+  EXPECT_NE(validation["channels_last bf16"], fp32);
+  EXPECT_NEAR(validation["channels_last bf16"], fp32, 0.05 * fp32);
+  auto m = torch::jit::load((dir_ / "channels_last-bf16" / "model.pt").string());
+  for (const auto& p : m.parameters()) {
+    EXPECT_EQ(p.scalar_type(), torch::kFloat);
+    EXPECT_TRUE(p.is_contiguous());
+  }
+  EXPECT_EQ(infer::PosteriorFilter((dir_ / "channels_last-bf16" / "model.pt").string()).info().backend, "native");
+  // A value it does not know is a config error naming the key.
+  const auto r = testing::RunCommand(Train("--out " + (dir_ / "bad").string() + " --set train.precision=fp16"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("train.precision"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
 }
 
 // More windows per batch than the flights hold: a config error naming the key and the flights.

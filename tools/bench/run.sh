@@ -32,6 +32,20 @@ done
 # Distributed training: 1 process x 2 threads vs 2 processes x 1 thread, and the projection.
 "$root/tools/bench/scaling.sh" "$out" > /dev/null 2>&1
 
+# The whole runtime per frame on lab-test (seed 100), 1 thread, latent view cells: the native
+# posterior step and the libtorch one.
+[ -f "$out/lab-test.h5" ] || "$build/apps/lslam-synth" --log-level warn --preset lab-test --out "$out/lab-test.h5"
+for backend in native libtorch; do
+  rm -rf "$out/run-$backend"
+  "$build/apps/lslam-run" --log-level warn --flight "$out/lab-test.h5" --set view_cells.posterior=$backend \
+    --out "$out/run-$backend"
+done
+latency() {  # run folder -> "p50 / p95 / max" of the total per-frame time, ms
+  "$python" -c 'import json, sys
+t = json.load(open(sys.argv[1]))["latency_ms"]["total"]
+print("%.3f / %.3f / %.3f (%.0f frames/s at p50)" % (t["p50"], t["p95"], t["max"], 1000 / t["p50"]))' "$1/summary.json"
+}
+
 # Peak memory: lslam-run over a 10,000-frame flight (and over its first 1,000 frames, to see what
 # grows with frames), and training at the default batch on two lab flights.
 [ -f "$out/long.h5" ] || "$build/apps/lslam-synth" --log-level warn --preset lab-test --set frames=10000 --out "$out/long.h5"
@@ -54,7 +68,10 @@ bench() { grep -A12 "\"name\": \"$2\"" "$1" | grep -o '"real_time": *[0-9.e+-]*'
     echo "| training frames/s, $t thread(s): fp32 channels-last (C++ default) | $(num "$out/cpp_train_${t}_default.json" frames_per_s) | Python channels-last $(num "$out/python_reference_$t.json" train_frames_per_s_channels_last) |"
     echo "| training frames/s, $t thread(s): bf16 channels-last | $(num "$out/cpp_train_${t}_bf16.json" frames_per_s) | Python channels-last bf16 autocast $(num "$out/python_reference_$t.json" train_frames_per_s_channels_last_bf16) |"
   done
-  echo "| posterior step ms (160x120 frame incl. preprocessing, 1 thread) | $(bench "$out/posterior_bench.json" "BM_PosteriorEncode/160/1/min_time:2.000") | Python jit $(num "$out/python_reference_1.json" jit_step_ms_p50), optimised $(num "$out/python_reference_1.json" jit_optimized_step_ms_p50), eager $(num "$out/python_reference_1.json" eager_step_ms_p50) (64x64 input, no preprocessing) |"
+  echo "| posterior step ms (160x120 frame incl. preprocessing, 1 thread), native | $(bench "$out/posterior_bench.json" "BM_PosteriorEncode/160/1/0/min_time:2.000") | Python jit $(num "$out/python_reference_1.json" jit_step_ms_p50), optimised $(num "$out/python_reference_1.json" jit_optimized_step_ms_p50), eager $(num "$out/python_reference_1.json" eager_step_ms_p50) (64x64 input, no preprocessing) |"
+  echo "| posterior step ms, the same through libtorch | $(bench "$out/posterior_bench.json" "BM_PosteriorEncode/160/1/1/min_time:2.000") | |"
+  echo "| preprocessing alone ms (160x120 -> 3x64x64) | $(bench "$out/posterior_bench.json" "BM_PosteriorPreprocess/min_time:1.000") | |"
+  echo "| lslam-run total ms per frame p50 / p95 / max, lab-test, 1 thread, native | $(latency "$out/run-native") | libtorch step: $(latency "$out/run-libtorch") |"
   echo "| one core's fp32 peak, GFLOP/s (12 AVX-512 FMA chains) | $(grep -o '"GFLOP/s": *[0-9.e+-]*' "$out/peak_bench.json" | head -n 1 | sed 's/.*: *//' | awk '{printf "%.1f", $1}') | |"
   echo "| render ms per 160x120 frame | $(bench "$out/render_bench.json" "BM_RenderLabTest/160/min_time:3.000") | |"
   echo "| latent match ms at 1e6 cells | $(bench "$out/view_cells_bench.json" "BM_LatentMatch/1000000") | |"

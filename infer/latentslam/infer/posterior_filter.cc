@@ -170,6 +170,8 @@ PosteriorFilter::PosteriorFilter(const std::string& path, PosteriorBackend backe
     d.native->Reset();
     if (worst <= 1e-4) {
       d.info.backend = "native";
+      spdlog::debug("{}: native step (largest difference from libtorch {:.2g}), oneDNN kernels: {}", path, worst,
+                    d.native->kernels());
     } else {
       spdlog::warn("{}: the native backend's step differs from libtorch's by {:.3g}; running it through libtorch",
                    path, worst);
