@@ -14,6 +14,7 @@
 #include "latentslam/train/trainer.h"
 
 int main(int argc, char** argv) {
+  lslam::infer::LimitOpenMpSpinning(argv);
   CLI::App app{"Train the latent state-space model on recorded flights; export TorchScript.",
                "lslam-train"};
   lslam::app::CommonFlags flags;
@@ -62,7 +63,8 @@ int main(int argc, char** argv) {
       spdlog::info("{}", lslam::Summarize(flight));
       lslam::train::CheckFlightActions(flight, config.model);
     }
-    spdlog::info("libtorch intra-op threads: {}", lslam::infer::TorchThreads());
+    spdlog::info("libtorch intra-op threads: {}; idle threads wait by {}", lslam::infer::TorchThreads(),
+                 lslam::infer::OpenMpWaiting());
     if (flags.check) {
       lslam::app::PrintConfig(lslam::config::ToJson(config).dump(2));
       return lslam::kExitOk;

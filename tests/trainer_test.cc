@@ -159,6 +159,20 @@ TEST_F(TrainerTest, TheComputeFormatsTrainTheSameModel) {
   EXPECT_FALSE(fs::exists(dir_ / "bad"));
 }
 
+// libgomp's idle threads spin 300,000 times by default, which halves training when another
+// process shares the cores: lslam-train runs itself with GOMP_SPINCOUNT=10000 unless the user
+// chose how OpenMP waits.
+TEST_F(TrainerTest, TrainingRunsWithBoundedOpenMpSpinning) {
+  const std::string check = App("train") + " --threads 1 --check --config " + LSLAM_SOURCE_DIR +
+                            "/configs/train/tiny.json --data " + (dir_ / "a.h5").string();
+  auto r = testing::RunCommand("env -u GOMP_SPINCOUNT -u OMP_WAIT_POLICY " + check);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("idle threads wait by GOMP_SPINCOUNT=10000"), std::string::npos) << r.output;
+  r = testing::RunCommand("env -u GOMP_SPINCOUNT OMP_WAIT_POLICY=PASSIVE " + check);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("idle threads wait by OMP_WAIT_POLICY=PASSIVE\n"), std::string::npos) << r.output;
+}
+
 // More windows per batch than the flights hold: a config error naming the key and the flights.
 TEST_F(TrainerTest, ABatchTheFlightsCannotFillNamesTheKeyAndTheFlights) {
   const auto r = testing::RunCommand(Train("--out " + (dir_ / "big").string() + " --set train.batch_size=4096"));
