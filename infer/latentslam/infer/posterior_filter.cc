@@ -31,6 +31,8 @@ struct PosteriorFilter::Impl {
   std::vector<int> row_begin, row_end, col_begin, col_end;
 
   std::unique_ptr<NativePosterior> native;  // set when the native backend runs the steps
+  // Builds `native` from the module's weights and keeps it when its steps agree with `step`'s.
+  bool UseNative();
   void PrepareInput(const FrameView& f, float* out);  // the frame, preprocessed, into out (3 x S x S)
 };
 
@@ -127,14 +129,14 @@ PosteriorFilter::PosteriorFilter(const std::string& path, PosteriorBackend backe
                   std::to_string(d.info.image_size) + " frame with " + std::to_string(d.info.action_size) +
                   " actions as its metadata says (" + FirstLine(e.what_without_backtrace()) + ")");
   }
+  d.state = d.initial;
+  d.mean.resize(size_t(d.info.latent_size));
   d.info.backend = "libtorch";
-  if (backend == PosteriorBackend::kNative) {
-    try {
-      d.native = std::make_unique<NativePosterior>(ReadWeights(d.module, d.info));
-    } catch (const std::exception& e) {
-      spdlog::warn("{}: not the posterior the native backend implements ({}); running it through libtorch", path,
-                   FirstLine(e.what()));
-    }
+  if (backend == PosteriorBackend::kNative && d.UseNative()) {
+    d.info.backend = "native";
+    d.step.reset();  // the TorchScript module is not needed any more: free it
+    d.module = torch::jit::Module();
+    return;
   }
   // Freeze the weights into the graph and let libtorch fuse and pick its oneDNN kernels for
   // inference (what torch.jit.optimize_for_inference does); keep the plain module if that fails.
@@ -148,36 +150,42 @@ PosteriorFilter::PosteriorFilter(const std::string& path, PosteriorBackend backe
   } catch (const c10::Error& e) {
     d.step = d.module.get_method("step");
   }
-  d.state = d.initial;
-  d.mean.resize(size_t(d.info.latent_size));
-  if (d.native) {
-    // Three steps on the same made-up frames and commands through both: the native backend
-    // runs only when it computes what the archive's own code does.
-    torch::NoGradGuard no_grad;
-    const auto gen = at::detail::createCPUGenerator(7);
-    double worst = 0;
-    for (int step = 0; step < 3; ++step) {
-      const auto frame = at::randn({1, 3, d.info.image_size, d.info.image_size}, gen);
-      const auto action = at::randn({1, d.info.action_size}, gen);
-      const auto out = (*d.step)({frame, action, d.state}).toTuple();
-      d.state = out->elements()[2];
-      std::memcpy(d.native->input(), frame.data_ptr<float>(), sizeof(float) * size_t(frame.numel()));
-      const torch::Tensor native =
-          torch::from_blob(const_cast<float*>(d.native->Step(action.data_ptr<float>())), {1, d.info.latent_size});
-      worst = std::max(worst, (native - out->elements()[0].toTensor()).abs().max().item<double>());
-    }
-    d.state = d.initial;
-    d.native->Reset();
-    if (worst <= 1e-4) {
-      d.info.backend = "native";
-      spdlog::debug("{}: native step (largest difference from libtorch {:.2g}), oneDNN kernels: {}", path, worst,
-                    d.native->kernels());
-    } else {
-      spdlog::warn("{}: the native backend's step differs from libtorch's by {:.3g}; running it through libtorch",
-                   path, worst);
-      d.native.reset();
-    }
+}
+
+bool PosteriorFilter::Impl::UseNative() {
+  try {
+    native = std::make_unique<NativePosterior>(ReadWeights(module, info));
+  } catch (const std::exception& e) {
+    spdlog::warn("{}: not the posterior the native backend implements ({}); running it through libtorch", info.path,
+                 FirstLine(e.what()));
+    return false;
   }
+  // Three steps on the same made-up frames and commands through both: the native backend runs
+  // only when it computes what the archive's own code does.
+  torch::NoGradGuard no_grad;
+  const auto gen = at::detail::createCPUGenerator(7);
+  double worst = 0;
+  c10::IValue s = initial;
+  for (int k = 0; k < 3; ++k) {
+    const auto frame = at::randn({1, 3, info.image_size, info.image_size}, gen);
+    const auto prev_action = at::randn({1, info.action_size}, gen);
+    const auto out = (*step)({frame, prev_action, s}).toTuple();
+    s = out->elements()[2];
+    std::memcpy(native->input(), frame.data_ptr<float>(), sizeof(float) * size_t(frame.numel()));
+    const torch::Tensor mine =
+        torch::from_blob(const_cast<float*>(native->Step(prev_action.data_ptr<float>())), {1, info.latent_size});
+    worst = std::max(worst, (mine - out->elements()[0].toTensor()).abs().max().item<double>());
+  }
+  native->Reset();
+  if (worst > 1e-4) {
+    spdlog::warn("{}: the native backend's step differs from libtorch's by {:.3g}; running it through libtorch",
+                 info.path, worst);
+    native.reset();
+    return false;
+  }
+  spdlog::debug("{}: native step (largest difference from libtorch {:.2g}), oneDNN kernels: {}", info.path, worst,
+                native->kernels());
+  return true;
 }
 
 PosteriorFilter::~PosteriorFilter() = default;
