@@ -17,8 +17,9 @@ class FixedProvider : public DescriptorProvider {
   explicit FixedProvider(int n) : d(size_t(n)) {}
   int size() const override { return int(d.size()); }
   const float* Encode(const FrameView&) override { return d.data(); }
+  const float* uncertainty() const override { return u.empty() ? nullptr : u.data(); }
   std::string name() const override { return "model.pt"; }
-  std::vector<float> d;
+  std::vector<float> d, u;
 };
 
 LatentViewCellOptions Options(double threshold) {
@@ -50,6 +51,40 @@ TEST(LatentViewCellsTest, CosineMatchingMakesAndReusesCells) {
   EXPECT_TRUE(cells.Observe({}).created);
   EXPECT_EQ(cells.size(), 3);
   EXPECT_FLOAT_EQ(cells.descriptor(1)[1], 1.0f);  // stored unit length
+}
+
+// A frame the posterior is unsure of (a blank wall) is no view: it matches nothing and makes no
+// cell, however close its descriptor is; the threshold is on the mean std over the dimensions.
+TEST(LatentViewCellsTest, AnUncertainFrameIsNoView) {
+  FixedProvider p(2);
+  LatentViewCellOptions o = Options(0.1);
+  o.max_uncertainty = 0.13;
+  LatentViewCells cells(o, p);
+  p.d = {1, 0};
+  p.u = {0.1f, 0.1f};
+  EXPECT_TRUE(cells.Observe({}).created);
+  p.u = {0.1f, 0.2f};  // mean 0.15: no view, although the descriptor is cell 0's
+  ViewCellMatch m = cells.Observe({});
+  EXPECT_EQ(m.cell, -1);
+  EXPECT_FALSE(m.created);
+  EXPECT_EQ(m.best_cell, -1);
+  p.d = {0, 1};
+  EXPECT_EQ(cells.Observe({}).cell, -1);
+  EXPECT_EQ(cells.size(), 1);
+  p.u = {0.12f, 0.12f};  // below the limit again: matched as usual
+  m = cells.Observe({});
+  EXPECT_EQ(m.cell, 1);
+  EXPECT_TRUE(m.created);
+  // Off (0), or a provider that does not know its uncertainty: every frame is a view.
+  p.u = {5, 5};
+  LatentViewCells off(Options(0.1), p);
+  EXPECT_EQ(off.Observe({}).cell, 0);
+  // The first frame of a run is a view however uncertain: the map needs a first experience.
+  LatentViewCells fresh(o, p);
+  EXPECT_EQ(fresh.Observe({}).cell, 0);
+  EXPECT_EQ(fresh.Observe({}).cell, -1);
+  p.u.clear();
+  EXPECT_EQ(cells.Observe({}).cell, 1);
 }
 
 // A model that outputs NaN or Inf would make every frame a new cell: refused, naming the model.

@@ -54,7 +54,7 @@ TEST(PosteriorFilterTest, TheNativeBackendAgreesWithLibtorch) {
   EXPECT_EQ(native.info().backend, "native");
   EXPECT_EQ(reference.info().backend, "libtorch");
   const auto sample = testing::MakeSampleFlight(200, 120, 160, false);
-  double worst = 0, largest = 0;
+  double worst = 0, largest = 0, worst_std = 0;
   for (int pass = 0; pass < 2; ++pass) {
     std::vector<float> prev(4, 0.0f);
     for (size_t n = 0; n < sample.size(); ++n) {
@@ -64,6 +64,8 @@ TEST(PosteriorFilterTest, TheNativeBackendAgreesWithLibtorch) {
       for (int k = 0; k < 32; ++k) {
         worst = std::max(worst, double(std::abs(d[k] - r[k])));
         largest = std::max(largest, double(std::abs(r[k])));
+        worst_std = std::max(worst_std, double(std::abs(native.uncertainty()[k] - reference.uncertainty()[k])));
+        EXPECT_GT(reference.uncertainty()[k], 0.0f);
       }
       for (int k = 0; k < 4; ++k) prev[size_t(k)] = sample.tracks.actions(long(n), k);
     }
@@ -73,6 +75,7 @@ TEST(PosteriorFilterTest, TheNativeBackendAgreesWithLibtorch) {
   ::testing::Test::RecordProperty("worst_difference", std::to_string(worst));
   ::testing::Test::RecordProperty("largest", std::to_string(largest));
   EXPECT_LE(worst, 1e-5);
+  EXPECT_LE(worst_std, 1e-5) << "the posterior std (uncertainty()) as well";
   EXPECT_GT(largest, 0.1) << "descriptors this small would make the comparison empty";
 }
 

@@ -24,6 +24,7 @@ struct PosteriorFilter::Impl {
   torch::Tensor input;      // [1, 3, S, S], reused every frame
   double pixel_mean = 0.5, pixel_std = 0.25;
   std::vector<float> mean;  // the last descriptor
+  std::vector<float> stddev;  // and its posterior std (libtorch path)
   std::vector<float> preprocessed;  // Preprocess's result, channel-major
   // Area resize: output row/column i averages input rows/columns [begin[i], end[i]), the windows
   // of adaptive_avg_pool2d, for the frame size they were made for.
@@ -131,6 +132,7 @@ PosteriorFilter::PosteriorFilter(const std::string& path, PosteriorBackend backe
   }
   d.state = d.initial;
   d.mean.resize(size_t(d.info.latent_size));
+  d.stddev.assign(size_t(d.info.latent_size), 0.0f);
   d.info.backend = "libtorch";
   if (backend == PosteriorBackend::kNative && d.UseNative()) {
     d.info.backend = "native";
@@ -281,7 +283,13 @@ const float* PosteriorFilter::Encode(const FrameView& f) {
   d.state = out->elements()[2];
   const auto mean = out->elements()[0].toTensor().contiguous();
   std::memcpy(d.mean.data(), mean.data_ptr<float>(), sizeof(float) * d.mean.size());
+  const auto stddev = out->elements()[1].toTensor().contiguous();
+  std::memcpy(d.stddev.data(), stddev.data_ptr<float>(), sizeof(float) * d.stddev.size());
   return d.mean.data();
+}
+
+const float* PosteriorFilter::uncertainty() const {
+  return impl_->native ? impl_->native->std() : impl_->stddev.data();
 }
 
 }  // namespace lslam::infer

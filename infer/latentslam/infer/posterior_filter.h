@@ -46,6 +46,7 @@ class PosteriorFilter : public DescriptorProvider {
 
   int size() const override;
   const float* Encode(const FrameView& frame) override;  // runs one filter step
+  const float* uncertainty() const override;             // the last step's posterior std
   std::string name() const override { return info().path; }
   // The model's input for a frame (what Encode feeds the model): 3 x S x S floats, channel-major,
   // valid until the next Preprocess or Encode. Does not step the filter.

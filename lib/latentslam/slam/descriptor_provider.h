@@ -15,6 +15,9 @@ class DescriptorProvider {
   // The frame's descriptor: size() floats, valid until the next call. Providers may keep state
   // from frame to frame (a filter).
   virtual const float* Encode(const FrameView& frame) = 0;
+  // How uncertain the last Encode's descriptor is, per dimension (size() floats; a posterior's
+  // std), or nullptr when the provider does not know.
+  virtual const float* uncertainty() const { return nullptr; }
   // What messages call it (the model file).
   virtual std::string name() const { return "the descriptor provider"; }
 };

@@ -27,7 +27,17 @@ void LatentViewCells::Restore(const float* descriptor) {
 }
 
 ViewCellMatch LatentViewCells::Observe(const FrameView& frame) {
-  return ObserveDescriptor(provider_.Encode(frame));
+  const float* descriptor = provider_.Encode(frame);
+  if (options_.max_uncertainty > 0 && viewed_) {
+    if (const float* u = provider_.uncertainty()) {
+      if (Eigen::Map<const Eigen::VectorXf>(u, dim_).mean() > options_.max_uncertainty) {
+        ++observed_;
+        return {};  // no view
+      }
+    }
+  }
+  viewed_ = true;
+  return ObserveDescriptor(descriptor);
 }
 
 ViewCellMatch LatentViewCells::ObserveDescriptor(const float* descriptor) {

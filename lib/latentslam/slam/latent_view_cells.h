@@ -19,6 +19,13 @@ struct LatentViewCellOptions {
   // Chosen for the shipped model by tools/experiments/tune.sh on the tuning flights (lab-test
   // seeds 100 and 200; docs/RESULTS.md), together with the experience map's odometry gate.
   double threshold = 0.04;
+  // A frame whose descriptor is this uncertain (the mean of the posterior's std over the
+  // dimensions) is no view: it neither matches nor makes a cell (ViewCellMatch::cell -1), so it
+  // injects no pose-cell energy and closes no loop. A blank wall is such a frame: the posterior
+  // learns little from it, and every blank wall looks alike (docs/RESULTS.md). The first frame
+  // of a run is always a view: the map starts there. 0: off (the default: docs/RESULTS.md has
+  // what 0.125 did on the tuning and the held-out flights).
+  double max_uncertainty = 0;
 };
 
 class LatentViewCells : public ViewCells {
@@ -44,6 +51,7 @@ class LatentViewCells : public ViewCells {
   int dim_;
   int count_ = 0;
   int64_t observed_ = 0;          // descriptors seen, for messages
+  bool viewed_ = false;           // a frame of this run has been a view
   std::vector<float> cells_;      // count_ x dim_, unit rows
   std::vector<float> query_;      // dim_
   std::vector<float> scores_;     // count_

@@ -39,6 +39,7 @@ void VisitFields(V& v, ViewCellConfig& o) {
   v("kind", o.kind, config::OneOf{{"latent", "template"}});
   v("posterior", o.posterior, config::OneOf{{"native", "libtorch"}});
   v("latent_threshold", o.latent.threshold, config::Between(0, 2));
+  v("latent_max_uncertainty", o.latent.max_uncertainty, config::Between(0, 1e6));
   v("template_threshold", o.templates.threshold, config::Between(0, 1));
   v("template_width", o.templates.width, config::Between(1, 1024));
   v("template_height", o.templates.height, config::Between(1, 1024));
