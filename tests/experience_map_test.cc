@@ -190,6 +190,7 @@ TEST(ExperienceMapTest, OdometryGateRefusesClosuresThatOdometryContradicts) {
     ExperienceMapOptions options;
     options.closure_gate_m = 1.0;
     options.closure_gate_per_m = per_m;
+    options.closure_sequence = 1;  // the wider gate alone
     ExperienceMap map(options, PoseCellGrid{});
     for (int i = 0; i < 40; ++i) map.Step(Drifted(sq.motion[i]), i, Cells(sq.truth[i]));
     const ExperienceStep s = map.Step(Drifted(sq.motion[40]), 0, Cells(sq.truth[40]));
@@ -256,6 +257,28 @@ TEST(ExperienceMapTest, SequenceOfClosuresMustAgreeWithOdometry) {
       EXPECT_EQ(lap[i].loop_closure, closes) << speed << " " << i;
       EXPECT_EQ(lap[i].refused_closure, !closes) << speed << " " << i;
     }
+  }
+}
+
+// Look-alike aisles agree with each other along their length; through the turn at their end they
+// part. With closure_sequence_turn_deg the agreeing candidates must span a turn: flying the second
+// lap of the drifted square, the three candidates along its first side (2 degrees of drift) close
+// nothing, and the first closure comes once they span its first corner.
+TEST(ExperienceMapTest, ASequenceMayHaveToSpanATurn) {
+  const Square sq;
+  for (const double turn_deg : {0.0, 45.0}) {
+    ExperienceMapOptions options;
+    options.closure_gate_m = 1.0;
+    options.closure_gate_per_m = 0.2;
+    options.closure_sequence = 3;
+    options.closure_sequence_turn_deg = turn_deg;
+    ExperienceMap map(options, PoseCellGrid{});
+    for (int i = 0; i < 40; ++i) map.Step(Drifted(sq.motion[i]), i, Cells(sq.truth[i]));
+    int first_closure = -1;
+    for (int i = 0; i <= 12 && first_closure < 0; ++i) {
+      if (map.Step(Drifted(sq.motion[i == 0 ? 40 : i]), i, Cells(sq.truth[i])).loop_closure) first_closure = i;
+    }
+    EXPECT_EQ(first_closure, turn_deg > 0 ? 10 : 2) << turn_deg;
   }
 }
 

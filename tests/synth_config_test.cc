@@ -26,18 +26,22 @@ SynthConfig WithRoute(std::vector<std::vector<double>> waypoints) {
 
 TEST(SynthConfigTest, EveryPresetIsValidAndTheTestRouteIsNotATrainingRoute) {
   const auto names = PresetNames();
-  for (const std::string want : {"lab-test", "tiny", "lab-train-1", "lab-train-7", "lab-eval-1", "lab-eval-drift"}) {
+  for (const std::string want : {"lab-test", "tiny", "lab-train-1", "lab-train-7", "lab-tune-1", "lab-tune-drift-2",
+                                 "lab-eval-1", "lab-eval-drift"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
   }
   std::set<std::vector<std::vector<double>>> routes;
+  std::set<unsigned long long> scenes;
   int lab_frames = 0;
   for (const auto& n : names) {
     const SynthConfig c = config::Load<SynthConfig>(PresetPath(n).string());
     EXPECT_EQ(CheckError(c), "") << n;
     EXPECT_TRUE(routes.insert(c.route.waypoints).second) << n << " repeats another preset's route";
-    // Presets share the lab, except the evaluation flight through the re-stocked lab.
-    if (n == "lab-eval-3") {
+    // Presets share the lab, except one evaluation and one tuning flight, each through shelves
+    // re-stocked its own way.
+    if (n == "lab-eval-3" || n == "lab-tune-2") {
       EXPECT_NE(c.scene_seed, SynthConfig{}.scene_seed) << n << ": flies through re-stocked shelves";
+      EXPECT_TRUE(scenes.insert(c.scene_seed).second) << n << " shares its re-stocked shelves";
     } else {
       EXPECT_EQ(c.scene_seed, SynthConfig{}.scene_seed) << n << ": presets share the lab";
     }

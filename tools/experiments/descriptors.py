@@ -9,7 +9,10 @@ recall is over the frames that have such an earlier pose. The area under the pre
 curve (trapezoids from recall 0, precision 1) and the highest recall at precision >= 0.98 are
 printed for the descriptors as they are and transformed with statistics of the training flights
 (centred; standardised per dimension; PCA-whitened), each matched frame by frame or as a
-sequence (the mean distance over a diagonal of L frames, as SeqSLAM does).
+sequence (the mean distance over a diagonal of L frames, as SeqSLAM does). A last column ranks
+the raw matches by a ratio test instead of their distance: the nearest earlier frame's distance
+over that of the nearest earlier frame taken more than --ratio-apart-s from it (another place,
+as far as a back end without ground truth can tell; Lowe's ratio test).
 
   tools/experiments/descriptors.py --model data/models/lab/model.pt \
       --train lab-train-{1..7}.h5 --flights tuning-flights/*.h5 [--sequence 1 5]
@@ -46,8 +49,9 @@ def transforms(train):
             "whitened": lambda d: (d - mu) @ v * scale}
 
 
-def score(d, pose, stamps, sequence, exclude_recent_s, radius_m=1.0, heading_deg=45.0):
-    """PR-AUC and the recall at precision >= 0.98 of nearest-earlier-frame matching."""
+def score(d, pose, stamps, sequence, exclude_recent_s, ratio_apart_s=0.0, radius_m=1.0, heading_deg=45.0):
+    """PR-AUC and the recall at precision >= 0.98 of nearest-earlier-frame matching, ranked by
+    distance, or with ratio_apart_s > 0 by the ratio test."""
     u = d / np.linalg.norm(d, axis=1, keepdims=True)
     dist = 1 - u @ u.T
     if sequence > 1:  # mean over the diagonal of `sequence` frames ending at (i, j)
@@ -66,7 +70,11 @@ def score(d, pose, stamps, sequence, exclude_recent_s, radius_m=1.0, heading_deg
         near &= np.abs((yaw[old] - yaw[i] + np.pi) % (2 * np.pi) - np.pi) <= np.radians(heading_deg)
         positives += bool(near.any())
         j = np.argmin(dist[i, old])
-        scored.append((dist[i, old[j]], bool(near[j])))
+        value = dist[i, old[j]]
+        if ratio_apart_s > 0:
+            other = old[np.abs(stamps[old] - stamps[old[j]]) > ratio_apart_s]
+            value = value / max(dist[i, other].min(), 1e-9) if len(other) else 0.0
+        scored.append((value, bool(near[j])))
     scored.sort(key=lambda s: s[0])
     tp = fp = 0
     auc, last_p, last_r, recall_98 = 0.0, 1.0, 0.0, 0.0
@@ -89,17 +97,19 @@ def main():
     ap.add_argument("--flights", nargs="+", required=True, help="flights to score (tuning flights)")
     ap.add_argument("--sequence", nargs="+", type=int, default=[1, 5])
     ap.add_argument("--exclude-recent-s", type=float, default=10.0)
+    ap.add_argument("--ratio-apart-s", type=float, default=5.0)
     args = ap.parse_args()
     torch.set_num_threads(1)
     model = torch.jit.load(args.model).eval()
     train = np.concatenate([descriptors(model, p)[0] for p in args.train])
     kinds = transforms(train)
     columns = [(k, s) for k in kinds for s in args.sequence]
-    print("| flight | " + " | ".join(f"{k}, sequence {s}" for k, s in columns) + " |")
-    print("|---" * (len(columns) + 1) + "|")
+    print("| flight | " + " | ".join(f"{k}, sequence {s}" for k, s in columns) + " | raw, ratio test |")
+    print("|---" * (len(columns) + 2) + "|")
     for path in args.flights:
         d, pose, stamps = descriptors(model, path)
         cells = [score(kinds[k](d), pose, stamps, s, args.exclude_recent_s) for k, s in columns]
+        cells.append(score(d, pose, stamps, 1, args.exclude_recent_s, args.ratio_apart_s))
         print(f"| {path.split('/')[-1]} | " + " | ".join(f"{a:.3f} ({r:.2f})" for a, r in cells) + " |", flush=True)
     print("\nPR-AUC (recall at precision >= 0.98) of nearest-earlier-frame matching.")
 

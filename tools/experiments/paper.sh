@@ -38,10 +38,11 @@ fi
 flights="lab-eval-1 lab-eval-2 lab-eval-3 lab-eval-drift"
 for f in $flights; do
   "$bin/lslam-synth" --log-level warn --preset "$f" --out "$out/flights/$f.h5" --preview "$out/$f/flight"
-  for kind in latent template; do
-    rm -rf "$out/$f/$kind"
-    "$bin/lslam-run" --log-level warn --view-cells $kind --model "$model" --flight "$out/flights/$f.h5" --out "$out/$f/$kind"
-  done
+  # Each kind with the back end tune.sh chose for it: latent the defaults, templates their config.
+  rm -rf "$out/$f/latent" "$out/$f/template"
+  "$bin/lslam-run" --log-level warn --view-cells latent --model "$model" --flight "$out/flights/$f.h5" --out "$out/$f/latent"
+  "$bin/lslam-run" --log-level warn --config "$root/configs/run/template.json" --flight "$out/flights/$f.h5" \
+    --out "$out/$f/template"
   rm -rf "$out/$f/report"
   "$bin/lslam-eval" --log-level warn --run "$out/$f/latent" --run "$out/$f/template" --flight "$out/flights/$f.h5" \
     --out "$out/$f/report"

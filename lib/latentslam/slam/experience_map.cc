@@ -123,6 +123,13 @@ bool ExperienceMap::Plausible(int to) {
 
 bool ExperienceMap::SequenceAgrees() const {
   if (static_cast<int>(candidates_.size()) < options_.closure_sequence) return false;
+  double turn_min = 0, turn_max = 0;  // headings relative to the first candidate's
+  for (const Candidate& c : candidates_) {
+    const double turn = WrapAngle(c.odometry.yaw - candidates_.front().odometry.yaw);
+    turn_min = std::min(turn_min, turn);
+    turn_max = std::max(turn_max, turn);
+  }
+  if (turn_max - turn_min < options_.closure_sequence_turn_deg * kPi / 180.0) return false;
   for (size_t i = 1; i < candidates_.size(); ++i) {
     const Candidate& a = candidates_[i - 1];
     const Candidate& b = candidates_[i];

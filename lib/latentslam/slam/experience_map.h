@@ -28,14 +28,17 @@ struct ExperienceMapOptions {
   // closure_gate_m + closure_gate_per_m x the distance flown since the last accepted closure
   // (drift grows with distance), it is accepted only when the last closure_sequence candidate
   // closures agree with odometry: each step from one matched experience to the next is the step
-  // odometry flew between the two frames, within closure_sequence_m (1 = one frame is enough).
+  // odometry flew between the two frames, within closure_sequence_m (1 = one frame is enough),
+  // and whose headings in odometry span at least closure_sequence_turn_deg (0: any): look-alike
+  // aisles agree with each other along their length, not through the turn at their ends.
   // A refused closure makes a new experience instead. 0 for closure_gate_m turns the gate off.
   // Closures onto experiences of a map restored with --load-map are not gated.
   double closure_gate_m = 1.0;
-  double closure_gate_per_m = 0.0;
+  double closure_gate_per_m = 0.1;
   double closure_gate_yaw_deg = 180.0;
-  int closure_sequence = 1;
+  int closure_sequence = 3;
   double closure_sequence_m = 0.5;
+  double closure_sequence_turn_deg = 0.0;
   // A closure onto an experience made less than this many metres of flight ago closes no loop
   // (hovering, turning on the spot, a view seen again a few frames later): its link would only
   // say that the last few frames of odometry did not happen, so it is refused. 0 turns it off.
@@ -54,6 +57,7 @@ void VisitFields(V& v, ExperienceMapOptions& o) {
   v("closure_gate_yaw_deg", o.closure_gate_yaw_deg, config::Between(0, 180));
   v("closure_sequence", o.closure_sequence, config::Between(1, 1000));
   v("closure_sequence_m", o.closure_sequence_m, config::Between(0, 1000));
+  v("closure_sequence_turn_deg", o.closure_sequence_turn_deg, config::Between(0, 180));
   v("closure_min_loop_m", o.closure_min_loop_m, config::Between(0, 1000));
 }
 
@@ -123,7 +127,8 @@ class ExperienceMap {
   // The odometry gate: may the platform, now at pose(), be at experience `to`? Records `to` as a
   // closure candidate.
   bool Plausible(int to);
-  // Do the last closure_sequence candidates step through the map as odometry stepped?
+  // Do the last closure_sequence candidates step through the map as odometry stepped, through a
+  // turn of closure_sequence_turn_deg?
   bool SequenceAgrees() const;
 
   ExperienceMapOptions options_;
