@@ -17,7 +17,7 @@ TEST(AlignmentTest, RecoversAShiftedRotatedScaledTrack) {
     a.emplace_back(std::cos(i * 0.3) * 4 + i * 0.1, std::sin(i * 0.2) * 3);
     b.push_back(scale * r * a.back() + Eigen::Vector2d(5, -2));
   }
-  const Similarity2 t = AlignSimilarity(a, b);
+  const Similarity2 t = Align(a, b, Alignment::kSimilarity);
   EXPECT_NEAR(t.scale, scale, 1e-9);
   EXPECT_NEAR(std::atan2(t.rotation(1, 0), t.rotation(0, 0)), angle, 1e-9);
   EXPECT_NEAR(t.translation.x(), 5, 1e-9);
@@ -25,9 +25,29 @@ TEST(AlignmentTest, RecoversAShiftedRotatedScaledTrack) {
   EXPECT_LT(e.rms, 1e-9);
   // One point off by 2 m: the max error sees it, the RMS spreads it.
   b[10] += Eigen::Vector2d(2, 0);
-  const AlignmentError e2 = ResidualError(AlignSimilarity(a, b), a, b);
+  const AlignmentError e2 = ResidualError(Align(a, b, Alignment::kSimilarity), a, b);
   EXPECT_GT(e2.max, 1.5);
   EXPECT_LT(e2.rms, 0.5);
+}
+
+// A rigid alignment keeps the scale: it recovers a shifted, rotated track exactly, and a map that
+// has lost its shape (here shrunk to a tenth) keeps its error, where the similarity hides it.
+TEST(AlignmentTest, RigidAlignmentKeepsTheScale) {
+  std::vector<Eigen::Vector2d> a, b, shrunk;
+  const Eigen::Matrix2d r = Eigen::Rotation2Dd(-0.4).toRotationMatrix();
+  for (int i = 0; i < 50; ++i) {
+    a.emplace_back(std::cos(i * 0.3) * 4 + i * 0.1, std::sin(i * 0.2) * 3);
+    b.push_back(r * a.back() + Eigen::Vector2d(-1, 3));
+    shrunk.push_back(0.1 * a.back());
+  }
+  const Similarity2 t = Align(a, b, Alignment::kRigid);
+  EXPECT_EQ(t.scale, 1.0);
+  EXPECT_NEAR(std::atan2(t.rotation(1, 0), t.rotation(0, 0)), -0.4, 1e-9);
+  EXPECT_LT(ResidualError(t, a, b).rms, 1e-9);
+  const double rigid = ResidualError(Align(shrunk, b, Alignment::kRigid), shrunk, b).rms;
+  const double similarity = ResidualError(Align(shrunk, b, Alignment::kSimilarity), shrunk, b).rms;
+  EXPECT_LT(similarity, 1e-9);
+  EXPECT_GT(rigid, 2.0);
 }
 
 }  // namespace

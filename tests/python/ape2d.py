@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """The absolute trajectory error of a TUM-format estimate against TUM-format ground truth, after
-the best 2-D similarity (Umeyama 1991) on x, y: what `lslam-eval` reports as the map error,
-computed here independently of it (numpy only). Prints "rms max".
+the best 2-D rigid motion (or with `similarity`, the best similarity; Umeyama 1991) on x, y: what
+`lslam-eval` reports as the map error, computed here independently of it (numpy only). Prints
+"rms max".
 
-    ape2d.py ESTIMATE.tum GROUNDTRUTH.tum
+    ape2d.py ESTIMATE.tum GROUNDTRUTH.tum [rigid|similarity]
 """
 import sys
 
@@ -23,6 +24,8 @@ E, G = e - me, g - mg
 U, S, Vt = np.linalg.svd(G.T @ E / len(e))
 D = np.diag([1, np.sign(np.linalg.det(U @ Vt))])
 R = U @ D @ Vt
-s = np.trace(np.diag(S) @ D) / (E ** 2).sum(1).mean()
+kind = sys.argv[3] if len(sys.argv) > 3 else "rigid"
+assert kind in ("rigid", "similarity"), kind
+s = np.trace(np.diag(S) @ D) / (E ** 2).sum(1).mean() if kind == "similarity" else 1.0
 r = np.linalg.norm(g - (s * (R @ e.T).T + (mg - s * R @ me)), axis=1)
 print(f"{np.sqrt((r ** 2).mean()):.9f} {r.max():.9f}")

@@ -1,6 +1,8 @@
 // The config of lslam-eval: when a view-cell match counts as a true loop closure.
 #pragma once
 
+#include <string>
+
 #include "latentslam/util/config.h"
 
 namespace lslam {
@@ -11,6 +13,9 @@ struct EvalOptions {
   double exclude_recent_s = 10.0;   // a revisit must be at least this long after the last visit
   double far_merge_m = 2.0;         // a false match between places farther apart than this is a
                                     // merge of different places (in the lab: another aisle)
+  // How maps and dead reckoning are put onto the ground truth before their error is taken
+  // (util/alignment.h): rigid, or similarity (also scaled; lets a shapeless map look fine).
+  std::string alignment = "rigid";
 };
 
 template <class V>
@@ -19,6 +24,7 @@ void VisitFields(V& v, EvalOptions& c) {
   v("match_heading_deg", c.match_heading_deg, config::Between(0, 180));
   v("exclude_recent_s", c.exclude_recent_s, config::Between(0, 1e6));
   v("far_merge_m", c.far_merge_m, config::Between(0, 1000));
+  v("alignment", c.alignment, config::OneOf{{"rigid", "similarity"}});
 }
 
 }  // namespace lslam

@@ -124,14 +124,15 @@ MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const
     r.groundtruth.emplace_back(frames[i].groundtruth.x, frames[i].groundtruth.y);
     odometry.emplace_back(t.odometry(rows[i], 0), t.odometry(rows[i], 1));
   }
-  const Similarity2 to_gt = AlignSimilarity(mapped, r.groundtruth);
+  const Alignment kind = config.alignment == "similarity" ? Alignment::kSimilarity : Alignment::kRigid;
+  const Similarity2 to_gt = Align(mapped, r.groundtruth, kind);
   const AlignmentError me = ResidualError(to_gt, mapped, r.groundtruth);
-  const AlignmentError oe = ResidualError(AlignSimilarity(odometry, r.groundtruth), odometry, r.groundtruth);
+  const AlignmentError oe = ResidualError(Align(odometry, r.groundtruth, kind), odometry, r.groundtruth);
   r.map_rms = me.rms, r.map_max = me.max, r.odometry_rms = oe.rms, r.odometry_max = oe.max;
   for (const auto& p : mapped) r.map_aligned.push_back(to_gt.Apply(p));
 
   const std::vector<Eigen::Vector2d> dr = DeadReckoningTrack(t, rows, made_with.odometry);
-  const Similarity2 dr_to_gt = AlignSimilarity(dr, r.groundtruth);
+  const Similarity2 dr_to_gt = Align(dr, r.groundtruth, kind);
   const AlignmentError de = ResidualError(dr_to_gt, dr, r.groundtruth);
   r.dead_reckoning_rms = de.rms, r.dead_reckoning_max = de.max;
   for (const auto& p : dr) r.dead_reckoning_aligned.push_back(dr_to_gt.Apply(p));

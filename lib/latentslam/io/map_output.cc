@@ -144,8 +144,8 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   summary["odometry_resets"] = resets_;
   summary["latency_ms"] = {{"view_cells", Percentiles(ms_view_)}, {"pose_cells", Percentiles(ms_pose_)},
                            {"experience_map", Percentiles(ms_map_)}, {"total", Percentiles(ms_total_)}};
-  // Map error after the best similarity alignment, when ground truth is known. The map's
-  // positions are the final (relaxed) poses of each frame's experience plus the odometry since it.
+  // Map error after the best rigid alignment (lslam-eval's default), when ground truth is known.
+  // The map's positions are the final (relaxed) poses of each frame's experience plus the odometry since it.
   const std::vector<Eigen::Vector2d> truth = Xy(gt_poses_), raw = Xy(odometry_poses_);
   std::vector<Eigen::Vector2d> final_map;
   std::vector<StampedPose> final_poses;
@@ -158,11 +158,11 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   Similarity2 to_gt;
   const bool aligned = truth.size() == final_map.size() && truth.size() >= 2;
   if (aligned) {
-    to_gt = AlignSimilarity(final_map, truth);
+    to_gt = Align(final_map, truth, Alignment::kRigid);
     const AlignmentError e = ResidualError(to_gt, final_map, truth);
     summary["map_error_m"] = {{"rms", e.rms}, {"max", e.max}};
     if (raw.size() == truth.size()) {
-      const AlignmentError o = ResidualError(AlignSimilarity(raw, truth), raw, truth);
+      const AlignmentError o = ResidualError(Align(raw, truth, Alignment::kRigid), raw, truth);
       summary["odometry_error_m"] = {{"rms", o.rms}, {"max", o.max}};
     }
   }

@@ -7,19 +7,19 @@
 
 namespace lslam {
 
-Similarity2 AlignSimilarity(const std::vector<Eigen::Vector2d>& from, const std::vector<Eigen::Vector2d>& to) {
+Similarity2 Align(const std::vector<Eigen::Vector2d>& from, const std::vector<Eigen::Vector2d>& to, Alignment kind) {
   if (from.size() != to.size() || from.size() < 2) {
-    throw std::invalid_argument("AlignSimilarity needs two tracks of the same length >= 2");
+    throw std::invalid_argument("Align needs two tracks of the same length >= 2");
   }
   Eigen::MatrixXd a(2, long(from.size())), b(2, long(to.size()));
   for (size_t i = 0; i < from.size(); ++i) {
     a.col(long(i)) = from[i];
     b.col(long(i)) = to[i];
   }
-  const Eigen::MatrixXd m = Eigen::umeyama(a, b, /*with_scaling=*/true);
+  const Eigen::MatrixXd m = Eigen::umeyama(a, b, /*with_scaling=*/kind == Alignment::kSimilarity);
   Similarity2 t;
   const Eigen::Matrix2d sr = m.topLeftCorner<2, 2>();
-  t.scale = std::sqrt(std::abs(sr.determinant()));
+  t.scale = kind == Alignment::kSimilarity ? std::sqrt(std::abs(sr.determinant())) : 1.0;
   t.rotation = t.scale > 0 ? Eigen::Matrix2d(sr / t.scale) : Eigen::Matrix2d::Identity();
   t.translation = m.topRightCorner<2, 1>();
   return t;

@@ -1,5 +1,9 @@
-// The best 2-D similarity (scale, rotation, translation) taking one track onto another
-// (Umeyama 1991, via Eigen), and the error left after it.
+// The best 2-D rigid motion (rotation, translation) or similarity (also a scale) taking one track
+// onto another (Umeyama 1991, via Eigen), and the error left after it.
+//
+// Maps are scored after the rigid one: their odometry is metric, and a similarity lets a map
+// whose shape is lost score like a point at the track's centroid (the best scale tends to 0),
+// no worse than the spread of the ground truth, however wrong the map is.
 #pragma once
 
 #include <vector>
@@ -20,8 +24,11 @@ struct AlignmentError {
   double max = 0;
 };
 
-// Least-squares similarity with from[i] -> to[i]; `from` and `to` have the same length >= 2.
-Similarity2 AlignSimilarity(const std::vector<Eigen::Vector2d>& from, const std::vector<Eigen::Vector2d>& to);
+enum class Alignment { kRigid, kSimilarity };
+
+// The least-squares transform of that kind (scale 1 when rigid) with from[i] -> to[i]; `from`
+// and `to` have the same length >= 2.
+Similarity2 Align(const std::vector<Eigen::Vector2d>& from, const std::vector<Eigen::Vector2d>& to, Alignment kind);
 
 // RMS and max distance between T(from[i]) and to[i].
 AlignmentError ResidualError(const Similarity2& t, const std::vector<Eigen::Vector2d>& from,
