@@ -33,10 +33,10 @@ struct ExperienceMapOptions {
   // aisles agree with each other along their length, not through the turn at their ends.
   // A refused closure makes a new experience instead. 0 for closure_gate_m turns the gate off.
   // Closures onto experiences of a map restored with --load-map are not gated.
-  double closure_gate_m = 1.0;
-  double closure_gate_per_m = 0.1;
+  double closure_gate_m = 2.0;
+  double closure_gate_per_m = 0.0;
   double closure_gate_yaw_deg = 180.0;
-  int closure_sequence = 3;
+  int closure_sequence = 1;
   double closure_sequence_m = 0.5;
   double closure_sequence_turn_deg = 0.0;
   // A closure onto an experience made less than this many metres of flight ago closes no loop
