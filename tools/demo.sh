@@ -12,11 +12,14 @@ mkdir -p "$out"
 echo
 echo "== lslam-synth --preset lab-test"
 "$build/apps/lslam-synth" --preset lab-test --out "$out/lab-test.h5" --preview "$out/flight"
+# Each kind with its tuned back end: latent the defaults (configs/run/default.json), templates
+# configs/run/template.json.
 for kind in latent template; do
+  config=$root/configs/run/$([ "$kind" = latent ] && echo default || echo template).json
   echo
-  echo "== lslam-run --view-cells $kind (model: data/models/lab/model.pt)"
+  echo "== lslam-run --config configs/run/$(basename "$config") (model: data/models/lab/model.pt)"
   rm -rf "$out/map-$kind"
-  "$build/apps/lslam-run" --view-cells "$kind" --flight "$out/lab-test.h5" --out "$out/map-$kind"
+  "$build/apps/lslam-run" --config "$config" --flight "$out/lab-test.h5" --out "$out/map-$kind"
 done
 echo
 echo "== lslam-eval (latent vs template against the ground truth)"
