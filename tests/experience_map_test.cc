@@ -233,6 +233,19 @@ TEST(ExperienceMapTest, ShortLoopsAreNoClosures) {
   }
 }
 
+// A map with a 1 m gate growing by 0.2 m per metre flown beyond it, needing 3 agreeing candidates
+// through a turn of `turn_deg`, that has flown the first lap of the square with drifted odometry.
+ExperienceMap AfterADriftedLap(const Square& sq, double turn_deg) {
+  ExperienceMapOptions options;
+  options.closure_gate_m = 1.0;
+  options.closure_gate_per_m = 0.2;
+  options.closure_sequence = 3;
+  options.closure_sequence_turn_deg = turn_deg;
+  ExperienceMap map(options, PoseCellGrid{});
+  for (int i = 0; i < 40; ++i) map.Step(Drifted(sq.motion[i]), i, Cells(sq.truth[i]));
+  return map;
+}
+
 // Beyond closure_gate_m (the drifted square ends > 5 m from its start) a closure inside the wider
 // gate needs closure_sequence candidates in a row that step through the map as odometry steps:
 // flying the second lap as the first, the third candidate closes; flying it at twice the speed
@@ -240,12 +253,7 @@ TEST(ExperienceMapTest, ShortLoopsAreNoClosures) {
 TEST(ExperienceMapTest, SequenceOfClosuresMustAgreeWithOdometry) {
   const Square sq;
   for (const double speed : {1.0, 2.0}) {
-    ExperienceMapOptions options;
-    options.closure_gate_m = 1.0;
-    options.closure_gate_per_m = 0.2;
-    options.closure_sequence = 3;
-    ExperienceMap map(options, PoseCellGrid{});
-    for (int i = 0; i < 40; ++i) map.Step(Drifted(sq.motion[i]), i, Cells(sq.truth[i]));
+    ExperienceMap map = AfterADriftedLap(sq, 0);
     std::vector<ExperienceStep> lap;
     for (int i = 0; i < 3; ++i) {
       Motion m = Drifted(sq.motion[i == 0 ? 40 : i]);
@@ -267,13 +275,7 @@ TEST(ExperienceMapTest, SequenceOfClosuresMustAgreeWithOdometry) {
 TEST(ExperienceMapTest, ASequenceMayHaveToSpanATurn) {
   const Square sq;
   for (const double turn_deg : {0.0, 45.0}) {
-    ExperienceMapOptions options;
-    options.closure_gate_m = 1.0;
-    options.closure_gate_per_m = 0.2;
-    options.closure_sequence = 3;
-    options.closure_sequence_turn_deg = turn_deg;
-    ExperienceMap map(options, PoseCellGrid{});
-    for (int i = 0; i < 40; ++i) map.Step(Drifted(sq.motion[i]), i, Cells(sq.truth[i]));
+    ExperienceMap map = AfterADriftedLap(sq, turn_deg);
     int first_closure = -1;
     for (int i = 0; i <= 12 && first_closure < 0; ++i) {
       if (map.Step(Drifted(sq.motion[i == 0 ? 40 : i]), i, Cells(sq.truth[i])).loop_closure) first_closure = i;
