@@ -37,9 +37,10 @@ TEST(SynthConfigTest, EveryPresetIsValidAndTheTestRouteIsNotATrainingRoute) {
     const SynthConfig c = config::Load<SynthConfig>(PresetPath(n).string());
     EXPECT_EQ(CheckError(c), "") << n;
     EXPECT_TRUE(routes.insert(c.route.waypoints).second) << n << " repeats another preset's route";
-    // Presets share the lab, except one evaluation and one tuning flight, each through shelves
-    // re-stocked its own way.
-    if (n == "lab-eval-3" || n == "lab-tune-2") {
+    // Presets share the lab, except evaluation and tuning flights through shelves re-stocked each
+    // its own way.
+    const bool restocked = n == "lab-eval-3" || n == "lab-eval-4" || n == "lab-tune-2";
+    if (restocked) {
       EXPECT_NE(c.scene_seed, SynthConfig{}.scene_seed) << n << ": flies through re-stocked shelves";
       EXPECT_TRUE(scenes.insert(c.scene_seed).second) << n << " shares its re-stocked shelves";
     } else {
