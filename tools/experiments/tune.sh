@@ -30,6 +30,7 @@ while [ $# -gt 0 ]; do
   shift
 done
 export out
+rm -rf "$out/rows"  # one row file per run of this sweep; runs of an earlier grid must not mix in
 mkdir -p "$out/flights" "$out/rows"
 flights="lab-test-100 lab-test-200 lab-test-drift-101 lab-test-drift-102 lab-test-drift-103
          lab-tune-1 lab-tune-2 lab-tune-drift-1 lab-tune-drift-2"

@@ -145,7 +145,8 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   summary["latency_ms"] = {{"view_cells", Percentiles(ms_view_)}, {"pose_cells", Percentiles(ms_pose_)},
                            {"experience_map", Percentiles(ms_map_)}, {"total", Percentiles(ms_total_)}};
   // Map error after the best rigid alignment (lslam-eval's default), when ground truth is known.
-  // The map's positions are the final (relaxed) poses of each frame's experience plus the odometry since it.
+  // The map's positions are the final (relaxed) poses of each frame's experience plus the
+  // odometry since it.
   const std::vector<Eigen::Vector2d> truth = Xy(gt_poses_), raw = Xy(odometry_poses_);
   std::vector<Eigen::Vector2d> final_map;
   std::vector<StampedPose> final_poses;

@@ -17,7 +17,7 @@ namespace lslam::synth {
 
 struct SynthConfig {
   unsigned long long seed = 1;         // the flight: height profile, sensor and odometry noise
-  unsigned long long scene_seed = 7;   // the lab's contents; presets share it but two re-stocked ones
+  unsigned long long scene_seed = 7;   // the lab's contents; shared but by the re-stocked presets
   int frames = 1000;
   double frame_rate_hz = 10.0;
   int compression_level = 4;
