@@ -191,6 +191,7 @@ TEST(ExperienceMapTest, OdometryGateRefusesClosuresThatOdometryContradicts) {
     options.closure_gate_m = 1.0;
     options.closure_gate_per_m = per_m;
     options.closure_sequence = 1;  // the wider gate alone
+    options.closure_sequence_turn_deg = 0;
     ExperienceMap map(options, PoseCellGrid{});
     for (int i = 0; i < 40; ++i) map.Step(Drifted(sq.motion[i]), i, Cells(sq.truth[i]));
     const ExperienceStep s = map.Step(Drifted(sq.motion[40]), 0, Cells(sq.truth[40]));

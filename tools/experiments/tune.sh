@@ -7,10 +7,11 @@
 # and the experience map's odometry gate (off; 1 m; 2 m; 1 m + 0.1 or 0.2 m per metre flown,
 # needing 3 agreeing candidates, which may have to span a turn; with and without a 45 degree
 # heading gate), with a 3 m minimum loop; maps every tuning flight and evaluates it. It picks the
-# setting with the fewest false loop closures over all flights, counted with a margin: at the
-# setting's threshold and at the neighbouring thresholds of the sweep, whichever has most (a
-# setting that is clean only at one threshold is on an edge); among those, the lowest mean map
-# RMS relative to dead reckoning.
+# setting with the fewest wrong loop closures over all flights: false (> 2 m off in ground truth)
+# or unclear (1-2 m off: not the place either, and relaxation pulls the map by it), counted with a
+# margin: at the setting's threshold and at the neighbouring thresholds of the sweep, whichever
+# has most (a setting that is clean only at one threshold is on an edge); among those, the lowest
+# mean map RMS relative to dead reckoning.
 #   tools/experiments/tune.sh [--model MODEL.pt] [--out DIR] [--jobs N]
 # Writes the table (DIR/tuning.tsv, one row per setting and flight) and the chosen settings
 # (DIR/chosen.txt), and prints both. Build first. N runs at a time (2).
@@ -67,7 +68,7 @@ one() {
 import json, sys
 r = json.load(open(sys.argv[1]))["runs"][0]
 c = r["accepted_closures"]
-print("\t".join(sys.argv[2:11] + [str(c["false"]), str(c["true"]), "%.3f" % r["map_error_m"]["rms"],
+print("\t".join(sys.argv[2:11] + [str(c["false"]), str(c["unclear"]), str(c["true"]), "%.3f" % r["map_error_m"]["rms"],
                  "%.3f" % r["dead_reckoning_error_m"]["rms"], "%.3f" % r["map_rms_vs_dead_reckoning"]]))
 PY
 }
@@ -89,7 +90,7 @@ export -f one
 } | xargs -P "$jobs" -L 1 bash -c 'one "$@"' _
 table=$out/tuning.tsv
 {
-  printf 'kind\tthreshold\tgate_m\tgate_per_m\tsequence\tturn_deg\tmax_uncertainty\tyaw_deg\tflight\tfalse_closures\ttrue_closures\tmap_rms\tdead_reckoning_rms\tratio\n'
+  printf 'kind\tthreshold\tgate_m\tgate_per_m\tsequence\tturn_deg\tmax_uncertainty\tyaw_deg\tflight\tfalse_closures\tunclear_closures\ttrue_closures\tmap_rms\tdead_reckoning_rms\tratio\n'
   sort "$out"/rows/*.tsv
 } > "$table"
 python3 - "$table" > "$out/chosen.txt" <<'PY'
@@ -99,19 +100,20 @@ keys = ("kind", "threshold", "gate_m", "gate_per_m", "sequence", "turn_deg", "ma
 groups = collections.defaultdict(list)
 for r in rows:
     groups[tuple(r[k] for k in keys)].append(r)
-false = {key: sum(int(r["false_closures"]) for r in rs) for key, rs in groups.items()}
+wrong = {key: sum(int(r["false_closures"]) + int(r["unclear_closures"]) for r in rs) for key, rs in groups.items()}
 for kind in sorted({k[0] for k in groups}):
     thresholds = sorted({float(k[1]) for k in groups if k[0] == kind})
-    def margin(key):  # the most false closures at this threshold and its neighbours in the sweep
+    def margin(key):  # the most wrong closures at this threshold and its neighbours in the sweep
         i = thresholds.index(float(key[1]))
         near = {f"{t:g}" for t in thresholds[max(i - 1, 0):i + 2]}
-        return max(f for k, f in false.items() if k[0] == kind and k[1] in near and k[2:] == key[2:])
-    cands = sorted((margin(key), false[key], sum(float(r["ratio"]) for r in rs) / len(rs), key)
+        return max(w for k, w in wrong.items() if k[0] == kind and k[1] in near and k[2:] == key[2:])
+    cands = sorted((margin(key), wrong[key], sum(float(r["ratio"]) for r in rs) / len(rs), key)
                    for key, rs in groups.items() if key[0] == kind)
-    worst, f, ratio, key = cands[0]
+    worst, w, ratio, key = cands[0]
+    f = sum(int(r["false_closures"]) for r in groups[key])
     print(f"{kind}: threshold {key[1]}, closure_gate_m {key[2]}, closure_gate_per_m {key[3]}, "
           f"closure_sequence {key[4]}, closure_sequence_turn_deg {key[5]}, latent_max_uncertainty {key[6]}, "
-          f"closure_gate_yaw_deg {key[7]} (closure_min_loop_m 3): {f} false closures on the "
+          f"closure_gate_yaw_deg {key[7]} (closure_min_loop_m 3): {w} wrong closures ({f} false) on the "
           f"{len(groups[key])} tuning flights ({worst} at the neighbouring thresholds), "
           f"map RMS {ratio:.2f} x dead reckoning on average")
 PY

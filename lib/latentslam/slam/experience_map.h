@@ -33,12 +33,12 @@ struct ExperienceMapOptions {
   // aisles agree with each other along their length, not through the turn at their ends.
   // A refused closure makes a new experience instead. 0 for closure_gate_m turns the gate off.
   // Closures onto experiences of a map restored with --load-map are not gated.
-  double closure_gate_m = 2.0;
-  double closure_gate_per_m = 0.0;
+  double closure_gate_m = 1.0;
+  double closure_gate_per_m = 0.1;
   double closure_gate_yaw_deg = 180.0;
-  int closure_sequence = 1;
+  int closure_sequence = 3;
   double closure_sequence_m = 0.5;
-  double closure_sequence_turn_deg = 0.0;
+  double closure_sequence_turn_deg = 90.0;
   // A closure onto an experience made less than this many metres of flight ago closes no loop
   // (hovering, turning on the spot, a view seen again a few frames later): its link would only
   // say that the last few frames of odometry did not happen, so it is refused. 0 turns it off.

@@ -18,13 +18,14 @@ struct LatentViewCellOptions {
   // A frame matches a cell when the cosine distance 1 - cos(descriptor, cell) is at most this.
   // Chosen for the shipped model by tools/experiments/tune.sh on the tuning flights
   // (docs/RESULTS.md), together with max_uncertainty and the experience map's odometry gate.
-  double threshold = 0.05;
+  double threshold = 0.04;
   // A frame whose descriptor is this uncertain (the mean of the posterior's std over the
   // dimensions) is no view: it neither matches nor makes a cell (ViewCellMatch::cell -1), so it
   // injects no pose-cell energy and closes no loop. A blank wall is such a frame: the posterior
   // learns little from it, and every blank wall looks alike (docs/RESULTS.md). The first frame
-  // of a run is always a view: the map starts there. 0: off.
-  double max_uncertainty = 0.125;
+  // of a run is always a view: the map starts there. 0: off (the default: tune.sh's rule did not
+  // pick it, docs/RESULTS.md).
+  double max_uncertainty = 0;
 };
 
 class LatentViewCells : public ViewCells {
