@@ -235,9 +235,11 @@ TEST(ExperienceMapTest, ShortLoopsAreNoClosures) {
 }
 
 // A map with a 1 m gate growing by 0.2 m per metre flown beyond it, needing 3 agreeing candidates
-// through a turn of `turn_deg`, that has flown the first lap of the square with drifted odometry.
-ExperienceMap AfterADriftedLap(const Square& sq, double turn_deg) {
+// through a turn of `turn_deg` (chained through the candidates of `window_m` metres of flight),
+// that has flown the first lap of the square with drifted odometry.
+ExperienceMap AfterADriftedLap(const Square& sq, double turn_deg, double window_m = 0) {
   ExperienceMapOptions options;
+  options.closure_sequence_window_m = window_m;
   options.closure_gate_m = 1.0;
   options.closure_gate_per_m = 0.2;
   options.closure_sequence = 3;
@@ -282,6 +284,25 @@ TEST(ExperienceMapTest, ASequenceMayHaveToSpanATurn) {
       if (map.Step(Drifted(sq.motion[i == 0 ? 40 : i]), i, Cells(sq.truth[i])).loop_closure) first_closure = i;
     }
     EXPECT_EQ(first_closure, turn_deg > 0 ? 10 : 2) << turn_deg;
+  }
+}
+
+// A look-alike seen on the way (at step 9 of the second lap, the view and pose cells of the far
+// side's experience 28) sits between the candidates that lead into the first corner. Three
+// candidates in a row then never agree before the second side, where they span no turn; a chain
+// through the candidates of the last 5 m passes over the look-alike and closes at the corner.
+TEST(ExperienceMapTest, AChainOfCandidatesPassesOverALookAlike) {
+  const Square sq;
+  for (const double window_m : {0.0, 5.0}) {
+    ExperienceMap map = AfterADriftedLap(sq, 45, window_m);
+    int first_closure = -1;
+    for (int i = 0; i <= 12 && first_closure < 0; ++i) {
+      const int place = i == 9 ? 28 : i;
+      const ExperienceStep s = map.Step(Drifted(sq.motion[i == 0 ? 40 : i]), place, Cells(sq.truth[place]));
+      if (i == 9) EXPECT_TRUE(s.refused_closure) << "the look-alike is a candidate, refused";
+      if (s.loop_closure) first_closure = i;
+    }
+    EXPECT_EQ(first_closure, window_m > 0 ? 10 : -1) << window_m;
   }
 }
 

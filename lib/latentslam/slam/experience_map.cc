@@ -111,8 +111,14 @@ bool ExperienceMap::Linked(int a, int b) const {
 
 bool ExperienceMap::Plausible(int to) {
   if (options_.closure_gate_m <= 0 || to < restored_) return true;
-  if (static_cast<int>(candidates_.size()) == options_.closure_sequence) candidates_.erase(candidates_.begin());
-  candidates_.push_back({to, odometry_});
+  candidates_.push_back({to, odometry_, flown_m_});
+  size_t drop = 0;
+  while (candidates_.size() - drop > static_cast<size_t>(options_.closure_sequence) &&
+         (candidates_.size() - drop > kMaxCandidates ||
+          flown_m_ - candidates_[drop].flown_m > options_.closure_sequence_window_m)) {
+    ++drop;
+  }
+  candidates_.erase(candidates_.begin(), candidates_.begin() + drop);
   const Pose2 here = pose();
   const Pose2& there = experiences_[to].pose;
   if (std::abs(WrapAngle(here.yaw - there.yaw)) > options_.closure_gate_yaw_deg * kPi / 180.0) return false;
@@ -123,24 +129,24 @@ bool ExperienceMap::Plausible(int to) {
 
 bool ExperienceMap::SequenceAgrees() const {
   if (static_cast<int>(candidates_.size()) < options_.closure_sequence) return false;
-  double turn_min = 0, turn_max = 0;  // headings relative to the first candidate's
-  for (const Candidate& c : candidates_) {
-    const double turn = WrapAngle(c.odometry.yaw - candidates_.front().odometry.yaw);
+  const Candidate* chain = &candidates_.back();  // the chain's oldest member so far
+  int length = 1;
+  double turn_min = 0, turn_max = 0;  // headings relative to the newest candidate's
+  for (auto c = candidates_.rbegin() + 1; c != candidates_.rend(); ++c) {
+    if (c->experience == chain->experience) continue;
+    const Motion mapped = Between(experiences_[c->experience].pose, experiences_[chain->experience].pose);
+    const Motion flown = Between(c->odometry, chain->odometry);
+    if (std::hypot(mapped.forward_m - flown.forward_m, mapped.left_m - flown.left_m) > options_.closure_sequence_m) {
+      continue;
+    }
+    const double turn = WrapAngle(c->odometry.yaw - candidates_.back().odometry.yaw);
     turn_min = std::min(turn_min, turn);
     turn_max = std::max(turn_max, turn);
+    ++length;
+    chain = &*c;
   }
-  if (turn_max - turn_min < options_.closure_sequence_turn_deg * kPi / 180.0) return false;
-  for (size_t i = 1; i < candidates_.size(); ++i) {
-    const Candidate& a = candidates_[i - 1];
-    const Candidate& b = candidates_[i];
-    if (a.experience == b.experience) return false;
-    const Motion mapped = Between(experiences_[a.experience].pose, experiences_[b.experience].pose);
-    const Motion flown = Between(a.odometry, b.odometry);
-    if (std::hypot(mapped.forward_m - flown.forward_m, mapped.left_m - flown.left_m) > options_.closure_sequence_m) {
-      return false;
-    }
-  }
-  return true;
+  return length >= options_.closure_sequence &&
+         turn_max - turn_min >= options_.closure_sequence_turn_deg * kPi / 180.0;
 }
 
 bool ExperienceMap::Link(int to) {

@@ -31,6 +31,11 @@ struct ExperienceMapOptions {
   // odometry flew between the two frames, within closure_sequence_m (1 = one frame is enough),
   // and whose headings in odometry span at least closure_sequence_turn_deg (0: any): look-alike
   // aisles agree with each other along their length, not through the turn at their ends.
+  // With closure_sequence_window_m, the sequence is a chain through the candidates of that many
+  // metres of flight (at least the last closure_sequence): from the newest back, a candidate joins
+  // when its step to the chain's oldest member agrees, and one that does not (a look-alike seen
+  // on the way, a candidate of the neighbouring aisle) is passed over instead of breaking the
+  // chain. A turn takes tens of frames, so three candidates in a row rarely span one.
   // A refused closure makes a new experience instead. 0 for closure_gate_m turns the gate off.
   // Closures onto experiences of a map restored with --load-map are not gated.
   double closure_gate_m = 1.0;
@@ -39,6 +44,7 @@ struct ExperienceMapOptions {
   int closure_sequence = 3;
   double closure_sequence_m = 0.5;
   double closure_sequence_turn_deg = 90.0;
+  double closure_sequence_window_m = 0.0;
   // A closure onto an experience made less than this many metres of flight ago closes no loop
   // (hovering, turning on the spot, a view seen again a few frames later): its link would only
   // say that the last few frames of odometry did not happen, so it is refused. 0 turns it off.
@@ -58,6 +64,7 @@ void VisitFields(V& v, ExperienceMapOptions& o) {
   v("closure_sequence", o.closure_sequence, config::Between(1, 1000));
   v("closure_sequence_m", o.closure_sequence_m, config::Between(0, 1000));
   v("closure_sequence_turn_deg", o.closure_sequence_turn_deg, config::Between(0, 180));
+  v("closure_sequence_window_m", o.closure_sequence_window_m, config::Between(0, 1000));
   v("closure_min_loop_m", o.closure_min_loop_m, config::Between(0, 1000));
 }
 
@@ -127,8 +134,8 @@ class ExperienceMap {
   // The odometry gate: may the platform, now at pose(), be at experience `to`? Records `to` as a
   // closure candidate.
   bool Plausible(int to);
-  // Do the last closure_sequence candidates step through the map as odometry stepped, through a
-  // turn of closure_sequence_turn_deg?
+  // Is there a chain of closure_sequence candidates, ending at the newest, that steps through the
+  // map as odometry stepped, through a turn of closure_sequence_turn_deg?
   bool SequenceAgrees() const;
 
   ExperienceMapOptions options_;
@@ -145,12 +152,15 @@ class ExperienceMap {
   double flown_since_closure_m_ = 0;
   std::vector<double> made_at_m_;     // per experience: flown_m_ when it was made
   Pose2 odometry_;                    // this session's odometry alone, never corrected
-  // Recent closure candidates (oldest first, at most closure_sequence): the experience matched and
-  // where odometry was then. Cleared by an accepted closure.
+  // Recent closure candidates (oldest first: the last closure_sequence, and those of the last
+  // closure_sequence_window_m metres, at most kMaxCandidates): the experience matched, where
+  // odometry was then and how far the platform had flown. Cleared by an accepted closure.
   struct Candidate {
     int experience;
     Pose2 odometry;
+    double flown_m;
   };
+  static constexpr size_t kMaxCandidates = 64;  // bounds the chain search while hovering
   std::vector<Candidate> candidates_;
   // Experiences restored from a saved map (ids below this): this session's odometry did not place
   // them, so closures onto them are not gated (relocalisation stays RatSLAM's).
