@@ -201,6 +201,26 @@ TEST(ExperienceMapTest, OdometryGateRefusesClosuresThatOdometryContradicts) {
   }
 }
 
+// The same closure with least-squares relaxation: the closing frame alone brings the loop to its
+// shape (RatSLAM's relaxation: 1.14 m after that frame, above), and no later frame moves it.
+TEST(ExperienceMapTest, LeastSquaresClosesTheSquareOnTheClosingFrame) {
+  const Square sq;
+  ExperienceMapOptions options;
+  options.closure_gate_m = 0;
+  options.least_squares_iterations = 10;
+  ExperienceMap map(options, PoseCellGrid{});
+  for (int i = 0; i < 40; ++i) map.Step(Drifted(sq.motion[i]), i, Cells(sq.truth[i]));
+  EXPECT_GT(ShapeError(map.experiences(), sq.truth, 1.05), 1.5);
+  ASSERT_TRUE(map.Step(Drifted(sq.motion[40]), 0, Cells(sq.truth[40])).loop_closure);
+  const double closed = ShapeError(map.experiences(), sq.truth, 1.05);
+  EXPECT_LT(closed, 0.05);
+  const Pose2 start = map.experiences()[0].pose;
+  EXPECT_EQ(start.x, 0);
+  EXPECT_EQ(start.y, 0);
+  map.Step(Drifted(sq.motion[1]), 1, Cells(sq.truth[1]));  // on round the known loop
+  EXPECT_EQ(ShapeError(map.experiences(), sq.truth, 1.05), closed);
+}
+
 // Back on an experience it is already linked to (no new link, no closure): the platform's map
 // pose must not jump to that experience; only the experience it is reckoned from changes.
 TEST(ExperienceMapTest, MovingOntoALinkedExperienceKeepsThePose) {
@@ -299,7 +319,9 @@ TEST(ExperienceMapTest, AChainOfCandidatesPassesOverALookAlike) {
     for (int i = 0; i <= 12 && first_closure < 0; ++i) {
       const int place = i == 9 ? 28 : i;
       const ExperienceStep s = map.Step(Drifted(sq.motion[i == 0 ? 40 : i]), place, Cells(sq.truth[place]));
-      if (i == 9) EXPECT_TRUE(s.refused_closure) << "the look-alike is a candidate, refused";
+      if (i == 9) {
+        EXPECT_TRUE(s.refused_closure) << "the look-alike is a candidate, refused";
+      }
       if (s.loop_closure) first_closure = i;
     }
     EXPECT_EQ(first_closure, window_m > 0 ? 10 : -1) << window_m;

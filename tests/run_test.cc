@@ -83,8 +83,12 @@ TEST_F(RunTest, TemplateViewCellsCloseTheLoops) {
 
 // Mapping the first 800 frames, then continuing from that map.json with the rest: the second run
 // finds its way back onto the saved experiences when it reaches places the first one mapped.
+// Every frame is a view here (no uncertainty limit, which the defaults have): the test is about
+// relocalising, and with the limit fewer frames match at all (99 frames of the second run on
+// saved experiences instead of 183, measured).
 TEST_F(RunTest, LoadMapRelocalisesInTheSavedMap) {
-  const std::string flight = " --log-level warn --flight " + (*dir_ / "lab-test.h5").string();
+  const std::string flight =
+      " --log-level warn --set view_cells.latent_max_uncertainty=0 --flight " + (*dir_ / "lab-test.h5").string();
   auto r = testing::RunCommand(App("run") + flight + " --max-frames 800 --out " + (*dir_ / "first").string());
   ASSERT_EQ(r.status, 0) << r.output;
   r = testing::RunCommand(App("run") + flight + " --first-frame 800 --load-map " + (*dir_ / "first/map.json").string() +

@@ -1,6 +1,6 @@
 // The SLAM core's per-frame costs against their sizes: one pose-cell step (attractor dynamics,
 // path integration, a view cell's injection) against the grid size, and one experience-map
-// relaxation iteration against the number of experiences.
+// relaxation iteration (RatSLAM's, and least squares) against the number of experiences.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -30,9 +30,8 @@ void BM_PoseCellsStep(benchmark::State& state) {
 }
 BENCHMARK(BM_PoseCellsStep)->Arg(11)->Arg(21)->Arg(31)->Arg(41)->Unit(benchmark::kMillisecond);
 
-// A chain of experiences 0.5 m apart with a loop link back every 100: one relaxation iteration.
-void BM_ExperienceMapRelax(benchmark::State& state) {
-  const int n = int(state.range(0));
+// A map of a chain of experiences 0.5 m apart with a loop link back every 100.
+ExperienceMap LoopedChain(int n, size_t* link_count) {
   std::vector<Experience> exps(static_cast<size_t>(n));
   std::vector<ExperienceLink> links;
   for (int i = 0; i < n; ++i) {
@@ -43,12 +42,34 @@ void BM_ExperienceMapRelax(benchmark::State& state) {
   }
   ExperienceMap map(ExperienceMapOptions{}, PoseCellGrid{});
   map.Restore(exps, links);
-  for (auto _ : state) map.Relax(1);
+  *link_count = links.size();
+  return map;
+}
+
+void Counters(benchmark::State& state, int n, size_t links) {
   state.counters["us_per_experience"] =
       benchmark::Counter(double(n) * 1e-6, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-  state.counters["links"] = double(links.size());
+  state.counters["links"] = double(links);
+}
+
+// One iteration of RatSLAM's relaxation (every frame runs relaxation_loops of them).
+void BM_ExperienceMapRelax(benchmark::State& state) {
+  size_t links = 0;
+  ExperienceMap map = LoopedChain(int(state.range(0)), &links);
+  for (auto _ : state) map.Relax(1);
+  Counters(state, int(state.range(0)), links);
 }
 BENCHMARK(BM_ExperienceMapRelax)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+
+// One Gauss-Newton iteration of the least-squares relaxation (a closing frame runs up to
+// least_squares_iterations of them; other frames none).
+void BM_ExperienceMapLeastSquares(benchmark::State& state) {
+  size_t links = 0;
+  ExperienceMap map = LoopedChain(int(state.range(0)), &links);
+  for (auto _ : state) map.SolveLeastSquares(1);
+  Counters(state, int(state.range(0)), links);
+}
+BENCHMARK(BM_ExperienceMapLeastSquares)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace lslam

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Chooses the back end's thresholds on the tuning flights only (docs/RESULTS.md, "Flights"):
 #   - lab-test, seeds 100 and 200, and seeds 101-103 with lab-eval-drift's large-drift odometry;
-#   - lab-tune-1 and lab-tune-2 (other routes, heights and speeds; lab-tune-2 through re-stocked
-#     shelves) and lab-tune-drift-1 and -2 (other routes with the large-drift odometry).
+#   - lab-tune-1 ... -5 (other routes, heights and speeds; lab-tune-2 and -4 through re-stocked
+#     shelves) and lab-tune-drift-1 ... -3 (other routes with the large-drift odometry).
 # For each kind of view cells it sweeps the match threshold, the latent cells' uncertainty limit
 # and the experience map's odometry gate (off; 1 m; 2 m; 1 m + 0.1 or 0.2 m per metre flown,
-# needing 3 agreeing candidates, which may have to span a turn; with and without a 45 degree
-# heading gate), with a 3 m minimum loop; maps every tuning flight and evaluates it. It picks the
+# needing 3 agreeing candidates, which may have to span a turn, in a row or chained through the
+# candidates of the last 10 m; with and without a 45 degree heading gate) and relaxation
+# (RatSLAM's, or least squares), with a 3 m minimum loop; maps every tuning flight and evaluates it. It picks the
 # setting with the fewest wrong loop closures over all flights: false (> 2 m off in ground truth)
 # or unclear (1-2 m off: not the place either, and relaxation pulls the map by it), counted with a
 # margin: at the setting's threshold and at the neighbouring thresholds of the sweep, whichever
@@ -34,7 +35,7 @@ export out
 rm -rf "$out/rows"  # one row file per run of this sweep; runs of an earlier grid must not mix in
 mkdir -p "$out/flights" "$out/rows"
 flights="lab-test-100 lab-test-200 lab-test-drift-101 lab-test-drift-102 lab-test-drift-103
-         lab-tune-1 lab-tune-2 lab-tune-drift-1 lab-tune-drift-2"
+         lab-tune-1 lab-tune-2 lab-tune-3 lab-tune-4 lab-tune-5 lab-tune-drift-1 lab-tune-drift-2 lab-tune-drift-3"
 # lab-test's drift flights take lab-eval-drift's odometry (its route and seed stay held out).
 drift=$(python3 -c 'import json, sys
 print(" ".join(f"--set odometry.{k}={v}" for k, v in json.load(open(sys.argv[1]))["odometry"].items()))' \
@@ -49,12 +50,12 @@ for f in $flights; do
   # shellcheck disable=SC2086
   "$bin/lslam-synth" --log-level warn $args --out "$out/flights/$f.h5.tmp" && mv "$out/flights/$f.h5.tmp" "$out/flights/$f.h5"
 done
-# One setting on one flight: kind threshold gate_m gate_per_m sequence turn_deg max_uncertainty
-# yaw_deg flight.
+# One setting on one flight: kind threshold gate_m gate_per_m sequence turn_deg window_m
+# least_squares max_uncertainty yaw_deg flight.
 one() {
-  local kind=$1 t=$2 gate=$3 per=$4 seq=$5 turn=$6 u=$7 yaw=$8 f=$9 key name run
+  local kind=$1 t=$2 gate=$3 per=$4 seq=$5 turn=$6 window=$7 ls=$8 u=$9 yaw=${10} f=${11} key name run
   key=$([ "$kind" = latent ] && echo latent_threshold || echo template_threshold)
-  name=$kind-$t-$gate-$per-$seq-$turn-$u-$yaw-$f
+  name=$kind-$t-$gate-$per-$seq-$turn-$window-$ls-$u-$yaw-$f
   run=$out/runs/$name
   rm -rf "$run" "$run-eval"
   "$bin/lslam-run" --log-level warn --view-cells "$kind" --model "$model" --flight "$out/flights/$f.h5" \
@@ -62,41 +63,49 @@ one() {
     --set experience_map.closure_min_loop_m=3 --set experience_map.closure_gate_m="$gate" \
     --set experience_map.closure_gate_per_m="$per" --set experience_map.closure_sequence="$seq" \
     --set experience_map.closure_sequence_turn_deg="$turn" \
+    --set experience_map.closure_sequence_window_m="$window" \
+    --set experience_map.least_squares_iterations="$ls" \
     --set experience_map.closure_gate_yaw_deg="$yaw" --out "$run"
   "$bin/lslam-eval" --log-level warn --run "$run" --flight "$out/flights/$f.h5" --out "$run-eval"
   python3 - "$run-eval/report.json" "$@" > "$out/rows/$name.tsv" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))["runs"][0]
 c = r["accepted_closures"]
-print("\t".join(sys.argv[2:11] + [str(c["false"]), str(c["unclear"]), str(c["true"]), "%.3f" % r["map_error_m"]["rms"],
+print("\t".join(sys.argv[2:13] + [str(c["false"]), str(c["unclear"]), str(c["true"]), "%.3f" % r["map_error_m"]["rms"],
                  "%.3f" % r["dead_reckoning_error_m"]["rms"], "%.3f" % r["map_rms_vs_dead_reckoning"]]))
 PY
 }
 export -f one
 {
-  # Gates (gate_m, per_m, sequence, turn_deg, yaw_deg): off; 1 m; 2 m; 1 m growing by 0.1 or
-  # 0.2 m per metre flown, needing 3 agreeing candidates, through a turn of 0, 45 or 90 degrees.
-  # The heading gate (45 degrees, or 180: off) only acts where the gate is on.
-  for g in 0,0,1,0,180 1,0,1,0,180 1,0,1,0,45 2,0,1,0,180 2,0,1,0,45 1,0.1,3,0,180 1,0.1,3,0,45 \
-           1,0.1,3,45,180 1,0.1,3,90,180 1,0.2,3,45,180 1,0.2,3,90,180; do
-    IFS=, read -r gate per seq turn yaw <<< "$g"
-    for f in $flights; do
-      for t in 0.04 0.05; do
-        for u in 0 0.125; do echo latent $t $gate $per $seq $turn $u $yaw $f; done
+  # Gates (gate_m, per_m, sequence, turn_deg, window_m, yaw_deg): off; 1 m; 2 m; 1 m growing by
+  # 0.1 or 0.2 m per metre flown, needing 3 agreeing candidates, through a turn of 0, 45 or 90
+  # degrees, in a row (window 0) or chained through the last 10 m. The heading gate (45 degrees,
+  # or 180: off) only acts where the gate is on. Each with RatSLAM's relaxation (least squares 0)
+  # and with 10 least-squares iterations.
+  for g in 0,0,1,0,0,180 1,0,1,0,0,180 1,0,1,0,0,45 2,0,1,0,0,180 2,0,1,0,0,45 1,0.1,3,0,0,180 \
+           1,0.1,3,45,0,180 1,0.1,3,90,0,180 1,0.2,3,45,0,180 1,0.2,3,90,0,180 \
+           1,0.1,3,45,10,180 1,0.1,3,90,10,180 1,0.2,3,45,10,180 1,0.2,3,90,10,180; do
+    IFS=, read -r gate per seq turn window yaw <<< "$g"
+    for ls in 0 10; do
+      for f in $flights; do
+        for t in 0.04 0.05; do
+          for u in 0 0.125; do echo latent $t $gate $per $seq $turn $window $ls $u $yaw $f; done
+        done
+        echo template 0.01 $gate $per $seq $turn $window $ls 0 $yaw $f
       done
-      echo template 0.01 $gate $per $seq $turn 0 $yaw $f
     done
   done
 } | xargs -P "$jobs" -L 1 bash -c 'one "$@"' _
 table=$out/tuning.tsv
 {
-  printf 'kind\tthreshold\tgate_m\tgate_per_m\tsequence\tturn_deg\tmax_uncertainty\tyaw_deg\tflight\tfalse_closures\tunclear_closures\ttrue_closures\tmap_rms\tdead_reckoning_rms\tratio\n'
+  printf 'kind\tthreshold\tgate_m\tgate_per_m\tsequence\tturn_deg\twindow_m\tleast_squares\tmax_uncertainty\tyaw_deg\tflight\tfalse_closures\tunclear_closures\ttrue_closures\tmap_rms\tdead_reckoning_rms\tratio\n'
   sort "$out"/rows/*.tsv
 } > "$table"
 python3 - "$table" > "$out/chosen.txt" <<'PY'
 import csv, sys, collections
 rows = list(csv.DictReader(open(sys.argv[1]), delimiter="\t"))
-keys = ("kind", "threshold", "gate_m", "gate_per_m", "sequence", "turn_deg", "max_uncertainty", "yaw_deg")
+keys = ("kind", "threshold", "gate_m", "gate_per_m", "sequence", "turn_deg", "window_m", "least_squares",
+        "max_uncertainty", "yaw_deg")
 groups = collections.defaultdict(list)
 for r in rows:
     groups[tuple(r[k] for k in keys)].append(r)
@@ -112,8 +121,9 @@ for kind in sorted({k[0] for k in groups}):
     worst, w, ratio, key = cands[0]
     f = sum(int(r["false_closures"]) for r in groups[key])
     print(f"{kind}: threshold {key[1]}, closure_gate_m {key[2]}, closure_gate_per_m {key[3]}, "
-          f"closure_sequence {key[4]}, closure_sequence_turn_deg {key[5]}, latent_max_uncertainty {key[6]}, "
-          f"closure_gate_yaw_deg {key[7]} (closure_min_loop_m 3): {w} wrong closures ({f} false) on the "
+          f"closure_sequence {key[4]}, closure_sequence_turn_deg {key[5]}, closure_sequence_window_m {key[6]}, "
+          f"least_squares_iterations {key[7]}, latent_max_uncertainty {key[8]}, "
+          f"closure_gate_yaw_deg {key[9]} (closure_min_loop_m 3): {w} wrong closures ({f} false) on the "
           f"{len(groups[key])} tuning flights ({worst} at the neighbouring thresholds), "
           f"map RMS {ratio:.2f} x dead reckoning on average")
 PY

@@ -7,6 +7,7 @@ lslam_layer(slam
   latent_view_cells.cc
   odometry_filter.cc
   pose_cells.cc
+  pose_graph.cc
   slam_runtime.cc
   stamp_sync.cc
   template_view_cells.cc

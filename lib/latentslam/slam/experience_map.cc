@@ -76,7 +76,9 @@ ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell,
     }
   }
   last_view_ = view_cell;
-  if (step.loop_closure || (options_.relax_every_frame && has_loop_)) {
+  if (options_.least_squares_iterations > 0) {
+    if (step.loop_closure) SolveLeastSquares(options_.least_squares_iterations);
+  } else if (step.loop_closure || (options_.relax_every_frame && has_loop_)) {
     Relax(options_.relaxation_loops);
   }
   step.experience = current_;
@@ -225,6 +227,18 @@ void ExperienceMap::Relax(int loops) {
       b.yaw = WrapAngle(b.yaw - eyaw * c);
     }
   }
+}
+
+void ExperienceMap::SolveLeastSquares(int iterations) {
+  poses_.clear();
+  graph_.clear();
+  for (const Experience& e : experiences_) poses_.push_back(e.pose);
+  for (const ExperienceLink& l : links_) {
+    graph_.push_back({l.from, l.to,
+                      {l.distance_m * std::cos(l.heading_rad), l.distance_m * std::sin(l.heading_rad), l.facing_rad}});
+  }
+  OptimisePoseGraph(poses_, graph_, iterations);
+  for (size_t i = 0; i < experiences_.size(); ++i) experiences_[i].pose = poses_[i];
 }
 
 }  // namespace lslam

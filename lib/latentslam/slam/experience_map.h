@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "latentslam/slam/motion.h"
+#include "latentslam/slam/pose_graph.h"
 #include "latentslam/slam/pose_cell_position.h"
 #include "latentslam/util/config.h"
 
@@ -19,9 +20,13 @@ struct ExperienceMapOptions {
   double delta_pc_threshold = 2.0;
   double correction = 0.5;
   int relaxation_loops = 10;
-  // OpenRatSLAM relaxes every frame (once the graph has a loop); false relaxes only on the
-  // frames that close a loop.
+  // RatSLAM's relaxation (with least_squares_iterations 0): OpenRatSLAM relaxes every frame
+  // (once the graph has a loop); false relaxes only on the frames that close a loop.
   bool relax_every_frame = true;
+  // Above 0, a frame that closes a loop solves the whole graph by least squares instead (up to
+  // this many Gauss-Newton iterations, pose_graph.h), and no other frame relaxes: a new
+  // experience made from odometry agrees with its link already.
+  int least_squares_iterations = 10;
   // Odometry gate on loop closures (not in OpenRatSLAM). A closure to an experience the current
   // one is not yet linked to is accepted when that experience's map pose lies within
   // closure_gate_m of the pose odometry gives and faces within closure_gate_yaw_deg of it. Up to
@@ -43,7 +48,7 @@ struct ExperienceMapOptions {
   double closure_gate_yaw_deg = 180.0;
   int closure_sequence = 3;
   double closure_sequence_m = 0.5;
-  double closure_sequence_turn_deg = 90.0;
+  double closure_sequence_turn_deg = 45.0;
   double closure_sequence_window_m = 0.0;
   // A closure onto an experience made less than this many metres of flight ago closes no loop
   // (hovering, turning on the spot, a view seen again a few frames later): its link would only
@@ -58,6 +63,7 @@ void VisitFields(V& v, ExperienceMapOptions& o) {
   v("correction", o.correction, config::Between(0, 1));
   v("relaxation_loops", o.relaxation_loops, config::Between(0, 10000));
   v("relax_every_frame", o.relax_every_frame);
+  v("least_squares_iterations", o.least_squares_iterations, config::Between(0, 1000));
   v("closure_gate_m", o.closure_gate_m, config::Between(0, 1000));
   v("closure_gate_per_m", o.closure_gate_per_m, config::Between(0, 10));
   v("closure_gate_yaw_deg", o.closure_gate_yaw_deg, config::Between(0, 180));
@@ -111,6 +117,9 @@ class ExperienceMap {
 
   // `loops` passes of relaxation over every link (OpenRatSLAM's iterate).
   void Relax(int loops);
+  // The least-squares fit of every experience's pose to the links (the first stays put), up to
+  // `iterations` Gauss-Newton steps.
+  void SolveLeastSquares(int iterations);
 
   // Continues from a saved map (--load-map): its experiences (pose, view cell, pose-cell
   // position) and links (from, to, distance, heading, facing). There is no current experience
@@ -162,6 +171,9 @@ class ExperienceMap {
   };
   static constexpr size_t kMaxCandidates = 64;  // bounds the chain search while hovering
   std::vector<Candidate> candidates_;
+  // SolveLeastSquares's copies of the graph, kept to reuse their memory.
+  std::vector<Pose2> poses_;
+  std::vector<PoseGraphLink> graph_;
   // Experiences restored from a saved map (ids below this): this session's odometry did not place
   // them, so closures onto them are not gated (relocalisation stays RatSLAM's).
   int restored_ = 0;

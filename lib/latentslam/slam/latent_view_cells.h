@@ -23,9 +23,8 @@ struct LatentViewCellOptions {
   // dimensions) is no view: it neither matches nor makes a cell (ViewCellMatch::cell -1), so it
   // injects no pose-cell energy and closes no loop. A blank wall is such a frame: the posterior
   // learns little from it, and every blank wall looks alike (docs/RESULTS.md). The first frame
-  // of a run is always a view: the map starts there. 0: off (the default: tune.sh's rule did not
-  // pick it, docs/RESULTS.md).
-  double max_uncertainty = 0;
+  // of a run is always a view: the map starts there. 0: off.
+  double max_uncertainty = 0.125;
 };
 
 class LatentViewCells : public ViewCells {
