@@ -6,13 +6,13 @@
 # For each kind of view cells it sweeps the match threshold, the latent cells' uncertainty limit
 # and the experience map's odometry gate (off; 1 m; 2 m; 1 m + 0.1 or 0.2 m per metre flown,
 # needing 3 agreeing candidates, which may have to span a turn, in a row or chained through the
-# candidates of the last 10 m; with and without a 45 degree heading gate) and relaxation
-# (RatSLAM's, or least squares), with a 3 m minimum loop; maps every tuning flight and evaluates it. It picks the
-# setting with the fewest wrong loop closures over all flights: false (> 2 m off in ground truth)
-# or unclear (1-2 m off: not the place either, and relaxation pulls the map by it), counted with a
-# margin: at the setting's threshold and at the neighbouring thresholds of the sweep, whichever
-# has most (a setting that is clean only at one threshold is on an edge); among those, the lowest
-# mean map RMS relative to dead reckoning.
+# candidates of the last 10 m; the fixed gates with and without a 45 degree heading gate) and the
+# relaxation (RatSLAM's, or least squares), with a 3 m minimum loop; maps every tuning flight and
+# evaluates it. It picks the setting with the fewest wrong loop closures over all flights: false
+# (> 2 m off in ground truth) or unclear (1-2 m off: not the place either, and relaxation pulls
+# the map by it), counted with a margin: at the setting's threshold and at the neighbouring
+# thresholds of the sweep, whichever has most (a setting that is clean only at one threshold is on
+# an edge); among those, the lowest mean map RMS relative to dead reckoning (29.5 min on 2 cores).
 #   tools/experiments/tune.sh [--model MODEL.pt] [--out DIR] [--jobs N]
 # Writes the table (DIR/tuning.tsv, one row per setting and flight) and the chosen settings
 # (DIR/chosen.txt), and prints both. Build first. N runs at a time (2).

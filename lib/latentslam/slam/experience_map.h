@@ -4,7 +4,8 @@
 // relaxes the graph so the map poses agree with the links (OpenRatSLAM, Ball et al. 2013).
 //
 // Experiences and links live in two contiguous vectors; the per-experience and per-view-cell
-// lists are threaded through them by index, so a frame allocates nothing beyond their growth.
+// lists are threaded through them by index, so a frame allocates nothing beyond their growth
+// (but for a closing frame's least-squares solve, which builds its sparse system).
 #pragma once
 
 #include <vector>
