@@ -30,8 +30,11 @@ void BM_PoseCellsStep(benchmark::State& state) {
 }
 BENCHMARK(BM_PoseCellsStep)->Arg(11)->Arg(21)->Arg(31)->Arg(41)->Unit(benchmark::kMillisecond);
 
-// A map of a chain of experiences 0.5 m apart with a loop link back every 100.
-ExperienceMap LoopedChain(int n, size_t* link_count) {
+// `iterate` (one relaxation iteration) timed on a map of a chain of state.range(0) experiences
+// 0.5 m apart with a loop link back every 100.
+template <class Iterate>
+void OnALoopedChain(benchmark::State& state, Iterate iterate) {
+  const int n = int(state.range(0));
   std::vector<Experience> exps(static_cast<size_t>(n));
   std::vector<ExperienceLink> links;
   for (int i = 0; i < n; ++i) {
@@ -42,32 +45,22 @@ ExperienceMap LoopedChain(int n, size_t* link_count) {
   }
   ExperienceMap map(ExperienceMapOptions{}, PoseCellGrid{});
   map.Restore(exps, links);
-  *link_count = links.size();
-  return map;
-}
-
-void Counters(benchmark::State& state, int n, size_t links) {
+  for (auto _ : state) iterate(map);
   state.counters["us_per_experience"] =
       benchmark::Counter(double(n) * 1e-6, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-  state.counters["links"] = double(links);
+  state.counters["links"] = double(links.size());
 }
 
 // One iteration of RatSLAM's relaxation (every frame runs relaxation_loops of them).
 void BM_ExperienceMapRelax(benchmark::State& state) {
-  size_t links = 0;
-  ExperienceMap map = LoopedChain(int(state.range(0)), &links);
-  for (auto _ : state) map.Relax(1);
-  Counters(state, int(state.range(0)), links);
+  OnALoopedChain(state, [](ExperienceMap& map) { map.Relax(1); });
 }
 BENCHMARK(BM_ExperienceMapRelax)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 
 // One Gauss-Newton iteration of the least-squares relaxation (a closing frame runs up to
 // least_squares_iterations of them; other frames none).
 void BM_ExperienceMapLeastSquares(benchmark::State& state) {
-  size_t links = 0;
-  ExperienceMap map = LoopedChain(int(state.range(0)), &links);
-  for (auto _ : state) map.SolveLeastSquares(1);
-  Counters(state, int(state.range(0)), links);
+  OnALoopedChain(state, [](ExperienceMap& map) { map.SolveLeastSquares(1); });
 }
 BENCHMARK(BM_ExperienceMapLeastSquares)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 

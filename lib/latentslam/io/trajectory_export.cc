@@ -34,8 +34,9 @@ void WriteG2o(const std::filesystem::path& path, const ExperienceMap& map) {
     text += fmt::format("VERTEX_SE2 {} {:.6f} {:.6f} {:.6f}\n", i, exps[i].pose.x, exps[i].pose.y, exps[i].pose.yaw);
   }
   for (const auto& l : map.links()) {
-    text += fmt::format("EDGE_SE2 {} {} {:.6f} {:.6f} {:.6f} 1 0 0 1 0 1\n", l.from, l.to,
-                        l.distance_m * std::cos(l.heading_rad), l.distance_m * std::sin(l.heading_rad), l.facing_rad);
+    const Motion step = LinkStep(l);
+    text += fmt::format("EDGE_SE2 {} {} {:.6f} {:.6f} {:.6f} 1 0 0 1 0 1\n", l.from, l.to, step.forward_m, step.left_m,
+                        step.yaw_rad);
   }
   WriteFileAtomically(path, text);
 }

@@ -233,10 +233,7 @@ void ExperienceMap::SolveLeastSquares(int iterations) {
   poses_.clear();
   graph_.clear();
   for (const Experience& e : experiences_) poses_.push_back(e.pose);
-  for (const ExperienceLink& l : links_) {
-    graph_.push_back({l.from, l.to,
-                      {l.distance_m * std::cos(l.heading_rad), l.distance_m * std::sin(l.heading_rad), l.facing_rad}});
-  }
+  for (const ExperienceLink& l : links_) graph_.push_back({l.from, l.to, LinkStep(l)});
   OptimisePoseGraph(poses_, graph_, iterations);
   for (size_t i = 0; i < experiences_.size(); ++i) experiences_[i].pose = poses_[i];
 }

@@ -8,6 +8,7 @@
 // (but for a closing frame's least-squares solve, which builds its sparse system).
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include "latentslam/slam/motion.h"
@@ -97,6 +98,11 @@ struct ExperienceLink {
   int next_out = -1;   // next link out of `from`
   int next_in = -1;    // next link into `to`
 };
+
+// The link's odometry as a motion in the frame of `from` (forward, left, turn).
+inline Motion LinkStep(const ExperienceLink& l) {
+  return {l.distance_m * std::cos(l.heading_rad), l.distance_m * std::sin(l.heading_rad), l.facing_rad};
+}
 
 // What one frame did to the map.
 struct ExperienceStep {
