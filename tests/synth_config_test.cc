@@ -39,7 +39,8 @@ TEST(SynthConfigTest, EveryPresetIsValidAndTheTestRouteIsNotATrainingRoute) {
     EXPECT_TRUE(routes.insert(c.route.waypoints).second) << n << " repeats another preset's route";
     // Presets share the lab, except evaluation and tuning flights through shelves re-stocked each
     // its own way.
-    const bool restocked = n == "lab-eval-3" || n == "lab-eval-4" || n == "lab-eval-6" || n == "lab-tune-2" ||
+    const bool restocked = n == "lab-eval-3" || n == "lab-eval-4" || n == "lab-eval-6" || n == "lab-eval-8" ||
+                           n == "lab-tune-2" ||
                            n == "lab-tune-4";
     if (restocked) {
       EXPECT_NE(c.scene_seed, SynthConfig{}.scene_seed) << n << ": flies through re-stocked shelves";

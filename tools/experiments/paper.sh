@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The held-out experiment in one command (docs/RESULTS.md): generate the ten evaluation flights
-# (lab-eval-1 ... -7, -drift, -drift-2 and -drift-3: routes, directions, heights, speeds,
+# The held-out experiment in one command (docs/RESULTS.md): generate the thirteen evaluation
+# flights (lab-eval-1 ... -9, -drift ... -drift-4: routes, directions, heights, speeds,
 # re-stocked labs and a large-drift odometry that no training or tuning flight has), map each with
 # latent and with template view cells, evaluate both against ground truth beside the
 # dead-reckoning baseline, and collect one table (heldout.md) with the per-flight reports, PR curves and maps.
@@ -36,7 +36,7 @@ if [ "$train" = 1 ]; then
   model=$out/train/model.pt
 fi
 flights="lab-eval-1 lab-eval-2 lab-eval-3 lab-eval-drift lab-eval-4 lab-eval-5 lab-eval-drift-2 lab-eval-6 lab-eval-7
-         lab-eval-drift-3"
+         lab-eval-drift-3 lab-eval-8 lab-eval-9 lab-eval-drift-4"
 for f in $flights; do
   "$bin/lslam-synth" --log-level warn --preset "$f" --out "$out/flights/$f.h5" --preview "$out/$f/flight"
   # Each kind with the back end tune.sh chose for it: latent the defaults, templates their config.
