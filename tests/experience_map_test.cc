@@ -214,11 +214,32 @@ TEST(ExperienceMapTest, LeastSquaresClosesTheSquareOnTheClosingFrame) {
   ASSERT_TRUE(map.Step(Drifted(sq.motion[40]), 0, Cells(sq.truth[40])).loop_closure);
   const double closed = ShapeError(map.experiences(), sq.truth, 1.05);
   EXPECT_LT(closed, 0.05);
+  ASSERT_EQ(map.links().size(), 40u);
+  for (size_t l = 0; l < 39; ++l) EXPECT_FALSE(map.links()[l].loop_closure) << l;
+  EXPECT_TRUE(map.links().back().loop_closure) << "the closing link is marked as one";
   const Pose2 start = map.experiences()[0].pose;
   EXPECT_EQ(start.x, 0);
   EXPECT_EQ(start.y, 0);
   map.Step(Drifted(sq.motion[1]), 1, Cells(sq.truth[1]));  // on round the known loop
   EXPECT_EQ(ShapeError(map.experiences(), sq.truth, 1.05), closed);
+}
+
+// Least-squares weights: an odometry link by 1 / its length (at most 1 / 5 cm), a closure as a
+// link of least_squares_closure_m; 0 weighs every link alike.
+TEST(ExperienceMapTest, LinksWeighByHowFarTheyCanBeTrusted) {
+  for (const double closure_m : {0.0, 0.1}) {
+    ExperienceMapOptions options;
+    options.least_squares_closure_m = closure_m;
+    const ExperienceMap map(options, PoseCellGrid{});
+    ExperienceLink odometry, hover, closure;
+    odometry.distance_m = 0.5;
+    hover.distance_m = 0.001;
+    closure.distance_m = 0.5;
+    closure.loop_closure = true;
+    EXPECT_DOUBLE_EQ(map.LinkWeight(odometry), closure_m > 0 ? 2.0 : 1.0);
+    EXPECT_DOUBLE_EQ(map.LinkWeight(hover), closure_m > 0 ? 20.0 : 1.0);
+    EXPECT_DOUBLE_EQ(map.LinkWeight(closure), closure_m > 0 ? 10.0 : 1.0);
+  }
 }
 
 // Back on an experience it is already linked to (no new link, no closure): the platform's map

@@ -23,7 +23,9 @@ MapSnapshot TwoCellMap() {
   m.experiences = {a, b};
   ExperienceLink l;
   l.from = 0, l.to = 1, l.distance_m = 2.5, l.heading_rad = -0.9, l.facing_rad = 0.25;
-  m.links = {l};
+  ExperienceLink back = l;
+  back.from = 1, back.to = 0, back.loop_closure = true;
+  m.links = {l, back};
   return m;
 }
 
@@ -39,8 +41,10 @@ TEST(MapFileTest, RoundTripsEverything) {
   ASSERT_EQ(m.experiences.size(), 2u);
   EXPECT_DOUBLE_EQ(m.experiences[1].pose.y, -2);
   EXPECT_EQ(m.experiences[1].view_cell, 1);
-  ASSERT_EQ(m.links.size(), 1u);
+  ASSERT_EQ(m.links.size(), 2u);
   EXPECT_DOUBLE_EQ(m.links[0].heading_rad, -0.9);
+  EXPECT_FALSE(m.links[0].loop_closure);
+  EXPECT_TRUE(m.links[1].loop_closure);
   EXPECT_DOUBLE_EQ(ReadMapParameters(p.string())["view_cells"]["latent_threshold"].get<double>(), 0.05);
 }
 
@@ -74,6 +78,17 @@ TEST(MapFileTest, BadMapsNameTheFileAndTheField) {
   std::ofstream(dir / "float.json") << j.dump();
   EXPECT_EQ(testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "float.json").string()); }),
             (dir / "float.json").string() + ": links[0]: expected an integer, got 4.1e+97");
+  // A map saved before links said whether they close a loop reads as all odometry; a value of
+  // another type is an error naming the link.
+  j["links"][0]["to"] = 1;
+  j["links"][1].erase("loop_closure");
+  std::ofstream(dir / "old.json") << j.dump();
+  EXPECT_FALSE(ReadMapFile((dir / "old.json").string()).links[1].loop_closure);
+  j["links"][1]["loop_closure"] = "yes";
+  std::ofstream(dir / "closure.json") << j.dump();
+  msg = testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "closure.json").string()); });
+  EXPECT_NE(msg.find((dir / "closure.json").string() + ": links[1]: "), std::string::npos) << msg;
+  j["links"][1]["loop_closure"] = true;
   j["version"] = "1";
   std::ofstream(dir / "version.json") << j.dump();
   EXPECT_EQ(testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "version.json").string()); }),

@@ -66,6 +66,28 @@ TEST(PoseGraphTest, AClosureSpreadsTheErrorRoundTheLoop) {
   }
 }
 
+// The same loop with the closing link weighted down: the loop keeps more of its odometry and the
+// closing link is left with part of the 0.1 m (measured: 0.048 m at weight 0.01; the odometry
+// links take the rest mostly as small turns, which cost little), where at weight 1 it keeps none.
+TEST(PoseGraphTest, AWeakClosureBendsTheLoopLess) {
+  for (const double w : {1.0, 0.01}) {
+    Square sq;
+    for (size_t l = 0; l + 1 < sq.links.size(); ++l) sq.links[l].step.forward_m *= 1.1;
+    sq.links.back().weight = w;
+    std::vector<Pose2> poses{Pose2{}};
+    for (size_t l = 0; l + 1 < sq.links.size(); ++l) poses.push_back(Apply(poses.back(), sq.links[l].step));
+    OptimisePoseGraph(poses, sq.links, 20);
+    const PoseGraphLink& closing = sq.links.back();
+    const Motion m = Between(poses[closing.from], poses[closing.to]);
+    const double left = std::hypot(m.forward_m - closing.step.forward_m, m.left_m - closing.step.left_m);
+    if (w == 1.0) {
+      EXPECT_LT(left, 0.01);
+    } else {
+      EXPECT_GT(left, 0.04);
+    }
+  }
+}
+
 TEST(PoseGraphTest, FixedPosesAndUnlinkedPosesStay) {
   const Square sq;
   std::vector<Pose2> poses = sq.truth;

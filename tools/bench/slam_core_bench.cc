@@ -40,8 +40,8 @@ void OnALoopedChain(benchmark::State& state, Iterate iterate) {
   for (int i = 0; i < n; ++i) {
     exps[size_t(i)].view_cell = i;
     exps[size_t(i)].pose = {0.5 * i + 0.01 * (i % 7), 0.02 * (i % 5), 0.0};
-    if (i > 0) links.push_back({i - 1, i, 0.5, 0.0, 0.0, -1, -1});
-    if (i >= 100 && i % 100 == 0) links.push_back({i, i - 100, 50.0, 3.14159, 0.0, -1, -1});
+    if (i > 0) links.push_back({i - 1, i, 0.5, 0.0, 0.0, false});
+    if (i >= 100 && i % 100 == 0) links.push_back({i, i - 100, 50.0, 3.14159, 0.0, true});
   }
   ExperienceMap map(ExperienceMapOptions{}, PoseCellGrid{});
   map.Restore(exps, links);

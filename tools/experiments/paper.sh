@@ -57,7 +57,9 @@ print("|---|---|---|---|---|---|---|---|")
 for f in flights:
     runs = json.load(open(f"{out}/{f}/report/report.json"))["runs"]
     dr = runs[0]["dead_reckoning_error_m"]
-    print(f"| {f} | dead reckoning | {dr['rms']:.2f} / {dr['max']:.2f} | 1 | | | | |")
+    # Frames with an earlier view of the same place and heading: where a loop can close at all.
+    revisits = 100 * runs[0]["revisits"] / runs[0]["frames"]
+    print(f"| {f} | dead reckoning (revisits {revisits:.0f} %) | {dr['rms']:.2f} / {dr['max']:.2f} | 1 | | | | |")
     for r in runs:
         c = r["accepted_closures"]
         flag = " **(false loop closure)**" if c["false"] else ""

@@ -6,13 +6,15 @@
 # For each kind of view cells it sweeps the match threshold, the latent cells' uncertainty limit
 # and the experience map's odometry gate (off; 1 m; 2 m; 1 m + 0.1 or 0.2 m per metre flown,
 # needing 3 agreeing candidates, which may have to span a turn, in a row or chained through the
-# candidates of the last 10 m; the fixed gates with and without a 45 degree heading gate) and the
-# relaxation (RatSLAM's, or least squares), with a 3 m minimum loop; maps every tuning flight and
-# evaluates it. It picks the setting with the fewest wrong loop closures over all flights: false
-# (> 2 m off in ground truth) or unclear (1-2 m off: not the place either, and relaxation pulls
-# the map by it), counted with a margin: at the setting's threshold and at the neighbouring
+# candidates of the last 10 m; the chain with no bound on the distance; the fixed gates with and
+# without a 45 degree heading gate) and the relaxation (RatSLAM's, or least squares with its
+# links weighed by length, closures as 0.1 m), with a 3 m minimum loop; maps every tuning flight
+# and evaluates it. It picks the setting with the fewest wrong loop closures over all flights:
+# false (> 2 m off in ground truth) or unclear (1-2 m off: not the place either, and relaxation
+# pulls the map by it), counted with a margin: at the setting's threshold and at the neighbouring
 # thresholds of the sweep, whichever has most (a setting that is clean only at one threshold is on
-# an edge); among those, the lowest mean map RMS relative to dead reckoning (29.5 min on 2 cores).
+# an edge); among those, the lowest mean map RMS relative to dead reckoning (2,080 runs, 32 min on
+# 2 cores).
 #   tools/experiments/tune.sh [--model MODEL.pt] [--out DIR] [--jobs N]
 # Writes the table (DIR/tuning.tsv, one row per setting and flight) and the chosen settings
 # (DIR/chosen.txt), and prints both. Build first. N runs at a time (2).
@@ -79,12 +81,14 @@ export -f one
 {
   # Gates (gate_m, per_m, sequence, turn_deg, window_m, yaw_deg): off; 1 m; 2 m; 1 m growing by
   # 0.1 or 0.2 m per metre flown, needing 3 agreeing candidates, through a turn of 0, 45 or 90
-  # degrees, in a row (window 0) or chained through the last 10 m. The heading gate (45 degrees,
-  # or 180: off) only acts where the gate is on. Each with RatSLAM's relaxation (least squares 0)
-  # and with 10 least-squares iterations.
+  # degrees, in a row (window 0) or chained through the last 10 m; and 10 m per metre, chained
+  # (no bound: the chain alone decides, however far odometry has drifted). The heading gate (45
+  # degrees, or 180: off) only acts where the gate is on. Each with RatSLAM's relaxation (least
+  # squares 0) and with 10 least-squares iterations.
   for g in 0,0,1,0,0,180 1,0,1,0,0,180 1,0,1,0,0,45 2,0,1,0,0,180 2,0,1,0,0,45 1,0.1,3,0,0,180 \
            1,0.1,3,45,0,180 1,0.1,3,90,0,180 1,0.2,3,45,0,180 1,0.2,3,90,0,180 \
-           1,0.1,3,45,10,180 1,0.1,3,90,10,180 1,0.2,3,45,10,180 1,0.2,3,90,10,180; do
+           1,0.1,3,45,10,180 1,0.1,3,90,10,180 1,0.2,3,45,10,180 1,0.2,3,90,10,180 \
+           1,10,3,45,10,180 1,10,3,90,10,180; do
     IFS=, read -r gate per seq turn window yaw <<< "$g"
     for ls in 0 10; do
       for f in $flights; do

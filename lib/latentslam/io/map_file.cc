@@ -53,7 +53,7 @@ void WriteMapFile(const std::filesystem::path& path, const MapSnapshot& m, const
   }
   for (const ExperienceLink& l : m.links) {
     links.push_back({{"from", l.from}, {"to", l.to}, {"distance_m", l.distance_m}, {"heading_rad", l.heading_rad},
-                     {"facing_rad", l.facing_rad}});
+                     {"facing_rad", l.facing_rad}, {"loop_closure", l.loop_closure}});
   }
   for (int id = 0; id < m.view_cells(); ++id) {
     const float* d = m.descriptors.data() + size_t(id) * size_t(m.descriptor_size);
@@ -112,6 +112,7 @@ MapSnapshot ReadMapFile(const std::string& path) {
       l.distance_m = links[i].at("distance_m").get<double>();
       l.heading_rad = links[i].at("heading_rad").get<double>();
       l.facing_rad = links[i].at("facing_rad").get<double>();
+      l.loop_closure = links[i].value("loop_closure", false);  // absent in maps saved before it
       const int n = int(m.experiences.size());
       if (l.from < 0 || l.from >= n || l.to < 0 || l.to >= n) throw std::runtime_error("refers to no experience");
       m.links.push_back(l);

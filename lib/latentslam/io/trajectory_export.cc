@@ -35,8 +35,9 @@ void WriteG2o(const std::filesystem::path& path, const ExperienceMap& map) {
   }
   for (const auto& l : map.links()) {
     const Motion step = LinkStep(l);
-    text += fmt::format("EDGE_SE2 {} {} {:.6f} {:.6f} {:.6f} 1 0 0 1 0 1\n", l.from, l.to, step.forward_m, step.left_m,
-                        step.yaw_rad);
+    const double w = map.LinkWeight(l);
+    text += fmt::format("EDGE_SE2 {} {} {:.6f} {:.6f} {:.6f} {:g} 0 0 {:g} 0 {:g}\n", l.from, l.to, step.forward_m,
+                        step.left_m, step.yaw_rad, w, w, w);
   }
   WriteFileAtomically(path, text);
 }

@@ -21,9 +21,9 @@ void WriteTum(const std::filesystem::path& path, const std::vector<StampedPose>&
 void WriteKitti(const std::filesystem::path& path, const std::vector<StampedPose>& poses);
 
 // The experience map as a pose graph: a VERTEX_SE2 (id x y theta) per experience, its index as
-// the id; an EDGE_SE2 (from to dx dy dtheta, then the upper triangle of the information matrix,
-// identity: the map's relaxation weighs every link alike) per link, the link's odometry in the
-// frame of `from`.
+// the id; an EDGE_SE2 (from to dx dy dtheta, then the upper triangle of the information matrix:
+// the link's least-squares weight on the diagonal, ExperienceMap::LinkWeight) per link, the
+// link's odometry in the frame of `from`.
 void WriteG2o(const std::filesystem::path& path, const ExperienceMap& map);
 
 }  // namespace lslam

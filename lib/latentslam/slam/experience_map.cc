@@ -1,5 +1,6 @@
 #include "latentslam/slam/experience_map.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -60,6 +61,7 @@ ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell,
         step.loop_closure = Link(best);
         has_loop_ = has_loop_ || step.loop_closure;
         if (step.loop_closure) {
+          links_.back().loop_closure = true;
           flown_since_closure_m_ = 0;
           candidates_.clear();
         }
@@ -233,9 +235,15 @@ void ExperienceMap::SolveLeastSquares(int iterations) {
   poses_.clear();
   graph_.clear();
   for (const Experience& e : experiences_) poses_.push_back(e.pose);
-  for (const ExperienceLink& l : links_) graph_.push_back({l.from, l.to, LinkStep(l)});
+  for (const ExperienceLink& l : links_) graph_.push_back({l.from, l.to, LinkStep(l), LinkWeight(l)});
   OptimisePoseGraph(poses_, graph_, iterations);
   for (size_t i = 0; i < experiences_.size(); ++i) experiences_[i].pose = poses_[i];
+}
+
+double ExperienceMap::LinkWeight(const ExperienceLink& link) const {
+  if (options_.least_squares_closure_m <= 0) return 1.0;
+  if (link.loop_closure) return 1.0 / options_.least_squares_closure_m;
+  return 1.0 / std::max(link.distance_m, ExperienceMapOptions::kShortestLink);
 }
 
 }  // namespace lslam

@@ -29,6 +29,14 @@ struct ExperienceMapOptions {
   // this many Gauss-Newton iterations, pose_graph.h), and no other frame relaxes: a new
   // experience made from odometry agrees with its link already.
   int least_squares_iterations = 10;
+  // The links' weights in that fit. Odometry drifts with the distance flown, so an odometry link
+  // weighs 1 / its length in metres (at most 1 / kShortestLink): a correction goes into the long
+  // stretches of flight, not into the many short links a turn makes. A closure says the platform
+  // is at the old experience, which a view tells to about a tenth of a metre (accepted closures
+  // on the tuning flights: a median 0.11 m off): it weighs as an odometry link of
+  // least_squares_closure_m. 0 weighs every link alike.
+  double least_squares_closure_m = 0.1;
+  static constexpr double kShortestLink = 0.05;
   // Odometry gate on loop closures (not in OpenRatSLAM). A closure to an experience the current
   // one is not yet linked to is accepted when that experience's map pose lies within
   // closure_gate_m of the pose odometry gives and faces within closure_gate_yaw_deg of it. Up to
@@ -43,15 +51,18 @@ struct ExperienceMapOptions {
   // when its step to the chain's oldest member agrees, and one that does not (a look-alike seen
   // on the way, a candidate of the neighbouring aisle) is passed over instead of breaking the
   // chain. A turn takes tens of frames, so three candidates in a row rarely span one.
+  // The default's 10 m per metre bounds nothing past the first few centimetres flown: the chain
+  // alone decides, however far odometry has drifted (true candidates on the drift tuning flights
+  // lay up to 19 m from where odometry put the platform).
   // A refused closure makes a new experience instead. 0 for closure_gate_m turns the gate off.
   // Closures onto experiences of a map restored with --load-map are not gated.
   double closure_gate_m = 1.0;
-  double closure_gate_per_m = 0.1;
+  double closure_gate_per_m = 10.0;
   double closure_gate_yaw_deg = 180.0;
   int closure_sequence = 3;
   double closure_sequence_m = 0.5;
-  double closure_sequence_turn_deg = 45.0;
-  double closure_sequence_window_m = 0.0;
+  double closure_sequence_turn_deg = 90.0;
+  double closure_sequence_window_m = 10.0;
   // A closure onto an experience made less than this many metres of flight ago closes no loop
   // (hovering, turning on the spot, a view seen again a few frames later): its link would only
   // say that the last few frames of odometry did not happen, so it is refused. 0 turns it off.
@@ -66,6 +77,7 @@ void VisitFields(V& v, ExperienceMapOptions& o) {
   v("relaxation_loops", o.relaxation_loops, config::Between(0, 10000));
   v("relax_every_frame", o.relax_every_frame);
   v("least_squares_iterations", o.least_squares_iterations, config::Between(0, 1000));
+  v("least_squares_closure_m", o.least_squares_closure_m, config::Between(0, 100));
   v("closure_gate_m", o.closure_gate_m, config::Between(0, 1000));
   v("closure_gate_per_m", o.closure_gate_per_m, config::Between(0, 10));
   v("closure_gate_yaw_deg", o.closure_gate_yaw_deg, config::Between(0, 180));
@@ -95,6 +107,7 @@ struct ExperienceLink {
   double distance_m = 0;
   double heading_rad = 0;
   double facing_rad = 0;
+  bool loop_closure = false;  // made by a loop closure, not by flying from `from` to `to`
   int next_out = -1;   // next link out of `from`
   int next_in = -1;    // next link into `to`
 };
@@ -127,6 +140,8 @@ class ExperienceMap {
   // The least-squares fit of every experience's pose to the links (the first stays put), up to
   // `iterations` Gauss-Newton steps.
   void SolveLeastSquares(int iterations);
+  // The weight of `link` in that fit (least_squares_closure_m).
+  double LinkWeight(const ExperienceLink& link) const;
 
   // Continues from a saved map (--load-map): its experiences (pose, view cell, pose-cell
   // position) and links (from, to, distance, heading, facing). There is no current experience

@@ -40,7 +40,7 @@ int OptimisePoseGraph(std::vector<Pose2>& poses, const std::vector<PoseGraphLink
       jb << c, s, 0,  //
           -s, c, 0,   //
           0, 0, 1;
-      const Eigen::Vector3d w(1, 1, w_yaw);
+      const Eigen::Vector3d w = l.weight * Eigen::Vector3d(1, 1, w_yaw);
       const int ends[2] = {l.from, l.to};
       const Eigen::Matrix3d* jacobians[2] = {&ja, &jb};
       for (int i = 0; i < 2; ++i) {

@@ -12,11 +12,13 @@
 
 namespace lslam {
 
-// A link of the graph: `to` seen from `from` lies at `step` (in `from`'s frame).
+// A link of the graph: `to` seen from `from` lies at `step` (in `from`'s frame); its squared
+// disagreement counts `weight` times.
 struct PoseGraphLink {
   int from = -1;
   int to = -1;
   Motion step;
+  double weight = 1.0;
 };
 
 // Moves `poses` to the least-squares fit of `links`, up to `iterations` Gauss-Newton steps (it
