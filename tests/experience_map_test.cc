@@ -242,6 +242,30 @@ TEST(ExperienceMapTest, LinksWeighByHowFarTheyCanBeTrusted) {
   }
 }
 
+// On the drifted square the closing link, weighed as a 0.1 m link against 1 m odometry links,
+// keeps much less of the loop's misfit than when every link weighs alike (its share of the 1 rad
+// of drift: measured 0.026 rad alike, 0.0027 rad weighed).
+TEST(ExperienceMapTest, AClosureWeighedAsPreciseKeepsLessOfTheMisfit) {
+  double left[2] = {0, 0};
+  for (const int weighed : {0, 1}) {
+    const Square sq;
+    ExperienceMapOptions options;
+    options.closure_gate_m = 0;
+    options.least_squares_iterations = 10;
+    options.least_squares_closure_m = weighed ? 0.1 : 0.0;
+    ExperienceMap map(options, PoseCellGrid{});
+    for (int i = 0; i <= 40; ++i) map.Step(Drifted(sq.motion[i]), i % 40, Cells(sq.truth[i]));
+    const ExperienceLink& closing = map.links().back();
+    ASSERT_TRUE(closing.loop_closure);
+    const Motion now = Between(map.experiences()[closing.from].pose, map.experiences()[closing.to].pose);
+    const Motion said = LinkStep(closing);
+    // The drift is a turn per step, so the misfit left on a link is in its heading.
+    left[weighed] = std::abs(WrapAngle(now.yaw_rad - said.yaw_rad));
+  }
+  EXPECT_GT(left[0], 0.01);
+  EXPECT_LT(left[1], 0.5 * left[0]) << "weighed alike: " << left[0] << " rad; as 0.1 m: " << left[1] << " rad";
+}
+
 // Back on an experience it is already linked to (no new link, no closure): the platform's map
 // pose must not jump to that experience; only the experience it is reckoned from changes.
 TEST(ExperienceMapTest, MovingOntoALinkedExperienceKeepsThePose) {
