@@ -1,6 +1,6 @@
 // Least-squares relaxation of the experience map: Gauss-Newton over every experience's map pose,
-// minimising the squared disagreement of each link with the odometry it carries (the SE(2) pose
-// graph of Grisetti et al. 2010, "A tutorial on graph-based SLAM"). RatSLAM's own relaxation
+// minimising the weighted squared disagreement of each link with the motion it carries (the
+// SE(2) pose graph of Grisetti et al. 2010, "A tutorial on graph-based SLAM"). RatSLAM's own relaxation
 // (ExperienceMap::Relax) nudges the two ends of one link at a time, so a correction travels one
 // link per pass: round a loop of hundreds of experiences it needs thousands of passes. Solving
 // the whole graph at once spreads a closure's correction round the loop in a few iterations.
