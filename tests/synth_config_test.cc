@@ -40,8 +40,7 @@ TEST(SynthConfigTest, EveryPresetIsValidAndTheTestRouteIsNotATrainingRoute) {
     // Presets share the lab, except evaluation and tuning flights through shelves re-stocked each
     // its own way.
     const bool restocked = n == "lab-eval-3" || n == "lab-eval-4" || n == "lab-eval-6" || n == "lab-eval-8" ||
-                           n == "lab-tune-2" ||
-                           n == "lab-tune-4";
+                           n == "lab-tune-2" || n == "lab-tune-4";
     if (restocked) {
       EXPECT_NE(c.scene_seed, SynthConfig{}.scene_seed) << n << ": flies through re-stocked shelves";
       EXPECT_TRUE(scenes.insert(c.scene_seed).second) << n << " shares its re-stocked shelves";
