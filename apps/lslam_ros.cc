@@ -1,7 +1,8 @@
 // lslam-ros: the onboard runtime as a ROS 1 node (docs/ros.md). Wiring only: the library under
 // lslam-run (view cells, frame loop, runtime, outputs) fed by a camera and an odometry topic,
-// paired by stamp (slam/stamp_sync.h); it publishes the experience map as rviz markers, the pose
-// in the map frame with the map -> odom transform, the active view cell and the per-frame latency.
+// received on a thread of their own and paired by stamp (ros/frame_intake.h); it publishes the
+// experience map as rviz markers, the pose in the map frame with the map -> odom transform, the
+// active view cell and the per-frame latency.
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <spdlog/spdlog.h>
@@ -17,11 +18,11 @@
 #include "latentslam/io/map_file.h"
 #include "latentslam/io/map_output.h"
 #include "latentslam/ros/conversions.h"
+#include "latentslam/ros/frame_intake.h"
 #include "latentslam/ros/map_markers.h"
 #include "latentslam/ros/parameters.h"
 #include "latentslam/slam/frame_loop.h"
 #include "latentslam/slam/slam_runtime.h"
-#include "latentslam/slam/stamp_sync.h"
 #include "latentslam/util/errors.h"
 #include "latentslam/util/progress.h"
 #include "latentslam/util/stop_signal.h"
@@ -58,15 +59,16 @@ int main(int argc, char** argv) {
     std::optional<MapOutput> output;
     if (!p.out.empty()) output.emplace(p.out, resolved);
     FrameLoop loop(runtime, config.visual_odometry);
-    StampSync sync({p.sync_tolerance_s, 0.5});
+    ros1::FrameIntake intake({p.queue_s, p.sync_tolerance_s,
+                              cells.posterior ? size_t(cells.posterior->info().action_size) : 0, p.image_topic,
+                              p.commands_topic});
 
     auto markers = pnh.advertise<visualization_msgs::MarkerArray>("map_markers", 1, true);
     auto pose = pnh.advertise<geometry_msgs::PoseStamped>("pose", 10);
     auto view_cell = pnh.advertise<std_msgs::Int32>("view_cell", 10);
     auto latency = pnh.advertise<std_msgs::Float32>("latency_ms", 10);
     auto tf = nh.advertise<tf2_msgs::TFMessage>("/tf", 10);
-    int64_t frames = 0, bad_images = 0, bad_commands = 0;
-    std::vector<float> command;
+    int64_t frames = 0;
     double last_markers = -1e300;
     const auto publish_markers = [&](const ::ros::Time& stamp) {
       markers.publish(ros1::MapMarkers(runtime.experience_map(), p.map_frame, stamp));
@@ -98,48 +100,19 @@ int main(int argc, char** argv) {
         }
       }
     };
-    const auto on_image = [&](const std_msgs::Header& header, const std::function<cv::Mat()>& decode) {
-      Frame f;
-      f.timestamp = header.stamp.toSec();
-      try {
-        f.rgb = decode();
-      } catch (const DataError& e) {
-        ++bad_images;
-        spdlog::warn("dropped an image: {}", e.what());
-        return;
-      }
-      f.action = command;
-      if (!sync.AddImage(std::move(f))) spdlog::debug("dropped a stale image stamped {:.3f}", header.stamp.toSec());
-      map(sync.Ready());
-    };
-    ::ros::Subscriber image;
-    if (p.compressed) {
-      image = nh.subscribe<sensor_msgs::CompressedImage>(p.image_topic, 100, [&](const sensor_msgs::CompressedImageConstPtr& m) {
-        on_image(m->header, [&] { return ros1::CompressedToRgb(*m, p.image_topic); });
-      });
-    } else {
-      image = nh.subscribe<sensor_msgs::Image>(p.image_topic, 100, [&](const sensor_msgs::ImageConstPtr& m) {
-        on_image(m->header, [&] { return ros1::ImageToRgb(*m, p.image_topic); });
-      });
-    }
-    auto odometry = nh.subscribe<nav_msgs::Odometry>(p.odom_topic, 100, [&](const nav_msgs::OdometryConstPtr& m) {
-      if (!sync.AddOdometry(m->header.stamp.toSec(), ros1::OdometryPose(*m))) {
-        spdlog::debug("dropped stale odometry stamped {:.3f}", m->header.stamp.toSec());
-      }
-      map(sync.Ready());
-    });
+    // The subscriptions on a queue and thread of their own, which only queue (ros1::FrameIntake);
+    // the mapping and the save service stay on this thread.
+    ::ros::CallbackQueue receive_queue;
+    ::ros::NodeHandle receiver;
+    receiver.setCallbackQueue(&receive_queue);
+    const uint32_t image_queue = ros1::FrameIntake::QueueLength(p.queue_s, p.image_rate_hz);
+    ::ros::Subscriber image =
+        p.compressed ? receiver.subscribe(p.image_topic, image_queue, &ros1::FrameIntake::OnCompressedImage, &intake)
+                     : receiver.subscribe(p.image_topic, image_queue, &ros1::FrameIntake::OnImage, &intake);
+    auto odometry = receiver.subscribe(p.odom_topic, ros1::FrameIntake::QueueLength(p.queue_s, p.odom_rate_hz),
+                                       &ros1::FrameIntake::OnOdometry, &intake);
     ::ros::Subscriber commands;
-    if (!p.commands_topic.empty()) {
-      const size_t wanted = cells.posterior ? size_t(cells.posterior->info().action_size) : 0;
-      commands = nh.subscribe<std_msgs::Float32MultiArray>(p.commands_topic, 10, [&, wanted](const std_msgs::Float32MultiArrayConstPtr& m) {
-        if (wanted > 0 && m->data.size() != wanted) {
-          ++bad_commands;
-          spdlog::warn("dropped a command of {} values on {}: the model takes {}", m->data.size(), p.commands_topic, wanted);
-          return;
-        }
-        command.assign(m->data.begin(), m->data.end());
-      });
-    }
+    if (!p.commands_topic.empty()) commands = receiver.subscribe(p.commands_topic, 10, &ros1::FrameIntake::OnCommand, &intake);
     auto save = pnh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
         "save_map", [&](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
           if (!output) {
@@ -154,20 +127,29 @@ int main(int argc, char** argv) {
         });
     spdlog::info("listening: images on {}{}, odometry on {}; publishing {}/map_markers, {}/pose", p.image_topic,
                  p.compressed ? " (compressed)" : "", p.odom_topic, pnh.getNamespace(), pnh.getNamespace());
-    while (::ros::ok() && !StopRequested()) ::ros::getGlobalCallbackQueue()->callAvailable(::ros::WallDuration(0.05));
-
-    map(sync.Flush());
+    ::ros::AsyncSpinner spinner(1, &receive_queue);
+    spinner.start();
+    while (::ros::ok() && !StopRequested()) {
+      ::ros::getGlobalCallbackQueue()->callAvailable();
+      map(intake.Take(0.05));
+    }
+    spinner.stop();
+    map(intake.Flush());
     publish_markers(::ros::Time::now());
-    const StampSyncStats& s = sync.stats();
-    spdlog::info("{} frames mapped; {} images, {} stale, {} without odometry within {} s, {} undecodable; {} stale odometry",
-                 frames, s.images, s.stale_images, s.unpaired, p.sync_tolerance_s, bad_images, s.stale_odometry);
+    const ros1::FrameIntakeStats s = intake.stats();
+    spdlog::info("{} frames mapped; {} images, {} missed upstream, {} dropped behind, {} stale, {} without odometry "
+                 "within {} s, {} undecodable; {} stale odometry",
+                 frames, s.sync.images, s.missed, s.dropped_behind, s.sync.stale_images, s.sync.unpaired,
+                 p.sync_tolerance_s, s.undecodable, s.sync.stale_odometry);
     if (output) {
-      const nlohmann::json extra = {{"source", "ROS " + p.image_topic + " + " + p.odom_topic},
-                                    {"view_cells_kind", config.view_cells.kind},
-                                    {"interrupted", StopRequested()},
-                                    {"sync", {{"images", s.images}, {"stale_images", s.stale_images},
-                                              {"unpaired_images", s.unpaired}, {"undecodable_images", bad_images},
-                                              {"stale_odometry", s.stale_odometry}, {"dropped_commands", bad_commands}}}};
+      const nlohmann::json extra = {
+          {"source", "ROS " + p.image_topic + " + " + p.odom_topic},
+          {"view_cells_kind", config.view_cells.kind},
+          {"interrupted", StopRequested()},
+          {"sync", {{"images", s.sync.images}, {"missed_images", s.missed}, {"dropped_behind", s.dropped_behind},
+                    {"stale_images", s.sync.stale_images}, {"unpaired_images", s.sync.unpaired},
+                    {"undecodable_images", s.undecodable}, {"stale_odometry", s.sync.stale_odometry},
+                    {"dropped_commands", s.dropped_commands}}}};
       output->Finish(runtime, extra);
       spdlog::info("outputs in {}", p.out);
     }

@@ -106,6 +106,7 @@ target_link_libraries(preview_test PRIVATE opencv_imgcodecs)
 # The ROS 1 node against a real roscore and a real bag (where ROS is installed).
 if(LSLAM_HAVE_ROS)
   lslam_test(ros_conversions_test latentslam_ros opencv_imgcodecs)
+  lslam_test(frame_intake_test latentslam_ros)
   lslam_test(ros_node_test lslam_lab_fixture latentslam_ros nlohmann_json::nlohmann_json)
   add_dependencies(ros_node_test lslam-ros lslam-run)
   lslam_test(bag_recording_test latentslam_ros opencv_imgcodecs opencv_imgproc spdlog::spdlog)

@@ -1,8 +1,10 @@
 // lslam-ros against a real roscore (on loopback, its own port) and a real bag (the tiny lab
-// flight's frames and odometry, written by python3-rosbag through tools/ros/flight_to_bag.py and
-// played by `rosbag play`); a real subscriber in this process checks what the node publishes,
-// and the node's map must be the map lslam-run makes of the same frames. Everything started is
-// stopped.
+// flight's frames and odometry at 400 Hz, written by python3-rosbag through
+// tools/ros/flight_to_bag.py and played by `rosbag play` ten times faster than real time: 100
+// images and 4,000 odometry messages a second); a real subscriber in this process checks what the
+// node publishes, and the node must map every frame, as lslam-run maps the same frames. Everything
+// started is stopped. A real recording (TUM RGB-D, 320x240 frames through lslam-import) played
+// thirty times faster than real time is mapped whole too, and as lslam-run maps it.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <signal.h>
@@ -68,7 +70,7 @@ TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
   const fs::path flight = testing::TinyLabFlight();
   const FlightReader f(flight);
   const auto bag = testing::RunCommand(testing::PythonWithH5py() + " " + LSLAM_SOURCE_DIR + "/tools/ros/flight_to_bag.py " +
-                                       flight.string() + " " + (dir / "tiny.bag").string());
+                                       flight.string() + " " + (dir / "tiny.bag").string() + " --odometry-rate 400");
   ASSERT_EQ(bag.status, 0) << bag.output;
 
   ::ros::NodeHandle nh;
@@ -97,7 +99,7 @@ TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
   };
   // --wait-for-subscribers: publishing starts once the node is connected to both topics (on a
   // loaded machine the first image was otherwise sent before the connection was up).
-  const auto play = testing::RunCommand("timeout 120 rosbag play -q --wait-for-subscribers -r 4 " + (dir / "tiny.bag").string());
+  const auto play = testing::RunCommand("timeout 120 rosbag play -q --wait-for-subscribers -r 10 " + (dir / "tiny.bag").string());
   EXPECT_EQ(play.status, 0) << play.output;
   spin_until([&] { return poses >= int(f.size()); }, 30);
   std_srvs::Trigger save;
@@ -109,6 +111,11 @@ TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
   const size_t saved = std::stoul(save.response.message.substr(colon + 2));
   spin_until([&] { return marked == saved; }, 10);
   EXPECT_TRUE(Stop(node, SIGINT, 20)) << Read(dir / "node.log");
+  // A queue that holds nothing is refused in one line naming the parameter.
+  const auto bad = testing::RunCommand("timeout 60 " + App("ros") + " __name:=lslam_bad _queue:=0 2>&1");
+  EXPECT_NE(bad.status, 0);
+  ASSERT_FALSE(bad.output.empty());
+  testing::ExpectOneLineWith(bad.output.substr(0, bad.output.size() - 1), {"ROS parameter /lslam_bad/queue", "must be a positive number"});
   ::ros::shutdown();
   EXPECT_TRUE(Stop(core, SIGINT, 20));
 
@@ -120,11 +127,54 @@ TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
   EXPECT_EQ(by_node["frames"], f.size()) << Read(dir / "node.log");
   // The private parameter reached the config, as --set does.
   EXPECT_EQ(Json::parse(Read(dir / "node/config.json"))["experience_map"]["closure_gate_m"], 2.5);
-  EXPECT_EQ(by_node["sync"]["unpaired_images"], 0);
-  EXPECT_EQ(by_node["sync"]["stale_images"], 0);
+  for (const char* k : {"missed_images", "dropped_behind", "unpaired_images", "stale_images", "stale_odometry"}) {
+    EXPECT_EQ(by_node["sync"][k], 0) << k << "\n" << Read(dir / "node.log");
+  }
+  EXPECT_EQ(by_node["sync"]["images"], f.size());
   for (const char* k : {"view_cells", "experiences", "links", "loop_closures"}) EXPECT_EQ(by_node[k], by_run[k]) << k;
   EXPECT_EQ(poses, int(f.size())) << "a pose per frame";
   EXPECT_EQ(marked, by_node["experiences"].get<size_t>()) << "the last markers show every experience";
+}
+
+// 241 real frames at 30 Hz and odometry at 100 Hz, played at 30x (900 images and 3,000
+// odometry messages a second of wall time): the receive thread keeps the odometry flowing while
+// the mapper works, and images wait for odometry over two seconds of stamps (67 ms of wall time
+// here; with the earlier node's 0.5 s of stamps and one thread, 66 of the 241 found no odometry).
+TEST(RosNodeTest, MapsARealRecordingPlayedThirtyTimesFasterThanRealTime) {
+  const std::string tum = testing::RealDataDir() + "/tum-fr1-rpy";
+  LSLAM_SKIP_UNLESS_EXISTS(tum);
+  if (testing::PythonWithH5py().empty()) GTEST_SKIP() << "Debian's python3 with h5py is not installed";
+  const fs::path dir = testing::TestDir("ros-node-real");
+  const std::string port = std::to_string(testing::FreeTcpPort());
+  const std::string env = "ROS_MASTER_URI=http://127.0.0.1:" + port + " ROS_IP=127.0.0.1 ROS_HOME=" + dir.string() +
+                          " ROS_LOG_DIR=" + (dir / "log").string() + " ";
+  const auto import = testing::RunCommand(App("import") + " --log-level warn tum --root " + tum + " --out " +
+                                          (dir / "tum.h5").string());
+  ASSERT_EQ(import.status, 0) << import.output;
+  const auto bag = testing::RunCommand(testing::PythonWithH5py() + " " + LSLAM_SOURCE_DIR + "/tools/ros/flight_to_bag.py " +
+                                       (dir / "tum.h5").string() + " " + (dir / "tum.bag").string() + " --odometry-rate 100");
+  ASSERT_EQ(bag.status, 0) << bag.output;
+  const pid_t core = Spawn(env + "exec roscore -p " + port, dir / "roscore.log");
+  const auto up = testing::RunCommand(env + "timeout 60 bash -c 'until rosparam list > /dev/null 2>&1; do sleep 0.2; done'");
+  ASSERT_EQ(up.status, 0) << Read(dir / "roscore.log");
+  const pid_t node = Spawn(env + "exec " + App("ros") + " _image_topic:=/camera/image_raw _odom_topic:=/odom _out:=" +
+                           (dir / "node").string(), dir / "node.log");
+  const auto play = testing::RunCommand(env + "timeout 120 rosbag play -q --wait-for-subscribers -r 30 " + (dir / "tum.bag").string());
+  EXPECT_EQ(play.status, 0) << play.output;
+  // The last images wait for odometry at or after them, or for queue seconds of later images:
+  // at the end of a bag, for the stop, which maps what is left.
+  EXPECT_TRUE(Stop(node, SIGINT, 60)) << Read(dir / "node.log");
+  EXPECT_TRUE(Stop(core, SIGINT, 20));
+
+  const auto run = testing::RunCommand(App("run") + " --log-level warn --flight " + (dir / "tum.h5").string() + " --out " +
+                                       (dir / "run").string());
+  ASSERT_EQ(run.status, 0) << run.output;
+  const Json by_node = Json::parse(Read(dir / "node/summary.json")), by_run = Json::parse(Read(dir / "run/summary.json"));
+  EXPECT_EQ(by_node["frames"], by_run["frames"]) << Read(dir / "node.log");
+  for (const char* k : {"missed_images", "dropped_behind", "unpaired_images", "stale_images", "stale_odometry"}) {
+    EXPECT_EQ(by_node["sync"][k], 0) << k;
+  }
+  for (const char* k : {"view_cells", "experiences", "links", "loop_closures"}) EXPECT_EQ(by_node[k], by_run[k]) << k;
 }
 
 }  // namespace

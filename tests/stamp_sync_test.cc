@@ -63,5 +63,18 @@ TEST(StampSyncTest, DropsImagesWithNoOdometryNearEnough) {
   EXPECT_EQ(sync.stats().unpaired, 3);
 }
 
+// Odometry with no images to pair is not kept for ever: history_s of it behind the newest.
+TEST(StampSyncTest, KeepsOnlyItsHistoryOfOdometry) {
+  StampSync sync({0.05, 0.5, 1.0});
+  for (int i = 0; i <= 400; ++i) sync.AddOdometry(i * 0.01, Pose(float(i)));  // 0 ... 4 s
+  sync.AddImage(At(2.9));  // needs the odometry of 2.9, 1.1 s behind: forgotten
+  sync.AddImage(At(3.5));
+  const auto ready = sync.Ready();
+  ASSERT_EQ(ready.size(), 1u);
+  EXPECT_DOUBLE_EQ(ready[0].timestamp, 3.5);
+  EXPECT_FLOAT_EQ((*ready[0].odometry)[0], 350);
+  EXPECT_EQ(sync.stats().unpaired, 1);
+}
+
 }  // namespace
 }  // namespace lslam

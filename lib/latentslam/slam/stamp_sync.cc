@@ -14,6 +14,7 @@ bool StampSync::AddOdometry(double stamp_s, const Eigen::Vector4f& pose) {
   }
   last_odometry_ = stamp_s;
   odometry_.emplace_back(stamp_s, pose);
+  while (odometry_.size() > 1 && odometry_.front().first < stamp_s - options_.history_s) odometry_.pop_front();
   return true;
 }
 

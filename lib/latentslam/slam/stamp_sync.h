@@ -20,6 +20,7 @@ namespace lslam {
 struct StampSyncOptions {
   double tolerance_s = 0.05;  // the farthest odometry an image may be paired with
   double max_wait_s = 0.5;    // an image older than the newest by this is decided with what there is
+  double history_s = 10.0;    // odometry older than the newest by more is forgotten (memory bound)
 };
 
 struct StampSyncStats {

@@ -1,5 +1,6 @@
 #include "latentslam/ros/parameters.h"
 
+#include <cmath>
 #include <map>
 #include <sstream>
 
@@ -32,8 +33,9 @@ NodeParameters ReadNodeParameters(const ::ros::NodeHandle& pnh) {
       {"image_topic", &p.image_topic},
       {"odom_topic", &p.odom_topic},   {"commands_topic", &p.commands_topic},
       {"map_frame", &p.map_frame},     {"odom_frame", &p.odom_frame}};
-  const std::map<std::string, double*> numbers = {{"sync_tolerance", &p.sync_tolerance_s},
-                                                  {"markers_period", &p.markers_period_s}};
+  const std::map<std::string, double*> numbers = {
+      {"sync_tolerance", &p.sync_tolerance_s}, {"markers_period", &p.markers_period_s}, {"queue", &p.queue_s},
+      {"image_rate", &p.image_rate_hz},        {"odom_rate", &p.odom_rate_hz}};
   const std::string prefix = pnh.getNamespace() + "/";
   std::vector<std::string> names;
   pnh.getParamNames(names);
@@ -58,6 +60,15 @@ NodeParameters ReadNodeParameters(const ::ros::NodeHandle& pnh) {
       for (char& c : key) c = c == '/' ? '.' : c;
       p.overrides.push_back(key + "=" + Text(v, full));
     }
+  }
+  // Rates and spans a queue is sized by must be positive; a tolerance may be 0 (exact stamps).
+  const std::pair<const char*, double> positive[] = {
+      {"queue", p.queue_s}, {"image_rate", p.image_rate_hz}, {"odom_rate", p.odom_rate_hz}};
+  for (const auto& [name, v] : positive) {
+    if (!(std::isfinite(v) && v > 0)) throw ConfigError("ROS parameter " + prefix + name + ": must be a positive number");
+  }
+  if (!(std::isfinite(p.sync_tolerance_s) && p.sync_tolerance_s >= 0)) {
+    throw ConfigError("ROS parameter " + prefix + "sync_tolerance: must be a number >= 0");
   }
   return p;
 }

@@ -25,6 +25,9 @@ struct NodeParameters {
   std::string map_frame = "map";
   std::string odom_frame = "odom";
   double sync_tolerance_s = 0.05;     // the farthest odometry a frame is paired with
+  double queue_s = 2.0;               // ~queue: seconds of images held while the mapper is busy
+  double image_rate_hz = 60;          // ~image_rate, ~odom_rate: the highest rates expected, which
+  double odom_rate_hz = 500;          //   size the subscriber queues to hold ~queue seconds
   double markers_period_s = 1.0;      // how often the map markers are published
   std::vector<std::string> overrides; // "key.path=value" from the other private parameters
 };
