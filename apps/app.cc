@@ -11,8 +11,9 @@
 
 namespace lslam::app {
 
-void AddCommonFlags(CLI::App& app, CommonFlags& flags, int default_threads) {
-  flags.threads = default_threads;
+namespace {
+
+void AddFlagOptions(CLI::App& app, CommonFlags& flags, int default_threads) {
   app.add_option("--config", flags.config, "JSON config file (defaults apply to missing keys)")
       ->check(CLI::ExistingFile);
   app.add_option("--set", flags.sets, "override a config value: key.path=value (repeatable)")
@@ -28,6 +29,19 @@ void AddCommonFlags(CLI::App& app, CommonFlags& flags, int default_threads) {
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   app.add_flag("--check", flags.check,
                "validate the config and every input, print the resolved config, write nothing");
+}
+
+}  // namespace
+
+void AddCommonFlags(CLI::App& app, CommonFlags& flags, int default_threads) {
+  flags.threads = default_threads;
+  AddFlagOptions(app, flags, default_threads);
+}
+
+CLI::App* AddSubcommand(CLI::App& app, CommonFlags& flags, const std::string& name, const std::string& description) {
+  CLI::App* sub = app.add_subcommand(name, description);
+  AddFlagOptions(*sub, flags, flags.threads);
+  return sub;
 }
 
 int Main(CLI::App& app, int argc, char** argv, const CommonFlags& flags,

@@ -25,6 +25,10 @@ struct CommonFlags {
 // Adds --config, --set, --threads, --log-level and --check. `default_threads` is shown in the
 // help (0 means every core).
 void AddCommonFlags(CLI::App& app, CommonFlags& flags, int default_threads);
+// A subcommand that takes the common flags too, into the same `flags`, so that they work before
+// and after it (`lslam-import --check tum ...` and `lslam-import tum ... --check`). After
+// AddCommonFlags.
+CLI::App* AddSubcommand(CLI::App& app, CommonFlags& flags, const std::string& name, const std::string& description);
 
 // Parses the command line, sets up logging, runs `body` and maps what it throws to an exit code:
 // 0 ok, 2 usage or config error, 3 bad input data, 1 anything else. Messages go to stderr as one

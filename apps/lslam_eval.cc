@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
   app.add_option("--flight", flight_path, "the flight the runs mapped (with ground truth)")
       ->check(CLI::ExistingFile);
   app.add_option("--out", out, "report folder: report.json, report.md, pr_curves.png, maps/<run>.png");
-  auto* pr = app.add_subcommand("place-recognition", "score query-vs-reference matching (e.g. the corridor pair)");
+  auto* pr = lslam::app::AddSubcommand(
+      app, flags, "place-recognition", "score query-vs-reference matching (e.g. the corridor pair)");
   std::string ref_run, query_run, truth, pr_out;
   pr->add_option("--reference-run", ref_run, "lslam-run over the reference frames, threshold 0")->required()->check(CLI::ExistingDirectory);
   pr->add_option("--query-run", query_run, "lslam-run over the queries with --load-map of the reference, every frame matched")

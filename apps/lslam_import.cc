@@ -23,7 +23,8 @@ int main(int argc, char** argv) {
   lslam::app::AddCommonFlags(app, flags, 1);
   app.require_subcommand(1);
 
-  auto* px4 = app.add_subcommand("px4", "a PX4 ULog (.ulg) plus the camera: a video, an image folder or a bag topic");
+  auto* px4 = lslam::app::AddSubcommand(
+      app, flags, "px4", "a PX4 ULog (.ulg) plus the camera: a video, an image folder or a bag topic");
   std::string ulog, video, crop, images, out, actions = "auto";
   double offset = 0, fps = 10;
   bool list = false;
@@ -46,18 +47,21 @@ int main(int argc, char** argv) {
   px4->add_option("--out", out, "flight file to write (atomically)");
 
   std::string root, camera = "cam0";
-  auto* euroc = app.add_subcommand("euroc", "an EuRoC MAV sequence (ASL layout: mav0/cam0, state_groundtruth_estimate0)");
+  auto* euroc = lslam::app::AddSubcommand(
+      app, flags, "euroc", "an EuRoC MAV sequence (ASL layout: mav0/cam0, state_groundtruth_estimate0)");
   euroc->add_option("--root", root, "the sequence folder (holding mav0/)")->required()->check(CLI::ExistingDirectory);
   euroc->add_option("--camera", camera, "the camera folder under mav0")->capture_default_str();
   euroc->add_option("--out", out, "flight file to write (atomically)")->required();
-  auto* tum = app.add_subcommand("tum", "a TUM RGB-D sequence (rgb.txt, groundtruth.txt)");
+  auto* tum = lslam::app::AddSubcommand(
+      app, flags, "tum", "a TUM RGB-D sequence (rgb.txt, groundtruth.txt)");
   tum->add_option("--root", root, "the sequence folder")->required()->check(CLI::ExistingDirectory);
   tum->add_option("--out", out, "flight file to write (atomically)")->required();
 
 #ifdef LSLAM_HAVE_ROS
   std::string bag;
   lslam::ros1::BagTopics topics;
-  auto* bag_cmd = app.add_subcommand("bag", "a ROS 1 bag: sensor_msgs/Image or CompressedImage, nav_msgs/Odometry or "
+  auto* bag_cmd = lslam::app::AddSubcommand(
+      app, flags, "bag", "a ROS 1 bag: sensor_msgs/Image or CompressedImage, nav_msgs/Odometry or "
                                             "geometry_msgs/PoseStamped (topics are listed when not given)");
   bag_cmd->add_option("--bag", bag, "the bag (format 2.0)")->required()->check(CLI::ExistingFile);
   bag_cmd->add_option("--image-topic", topics.image, "the camera");

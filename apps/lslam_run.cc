@@ -33,13 +33,18 @@ int main(int argc, char** argv) {
   auto* src = app.add_option_group("source", "where the frames come from (one of)");
   src->add_option("--flight", flight_path, "flight file (HDF5, format v1)")->check(CLI::ExistingFile);
   src->add_option("--video", video, "video file (no odometry: visual odometry is used)")->check(CLI::ExistingFile);
-  src->add_option("--images", images, "folder of .png/.jpg frames")->check(CLI::ExistingDirectory);
+  auto* images_opt = src->add_option("--images", images, "folder of .png/.jpg frames")->check(CLI::ExistingDirectory);
   src->add_option("--camera", camera, "live camera (OpenCV device index)")->check(CLI::NonNegativeNumber);
   src->require_option(1);
   auto* crop_opt = app.add_option("--crop", crop, "x,y,w,h: use this rectangle of each video or camera frame");
   app.add_option("--odometry", odometry_csv, "odometry CSV for --images: columns x, y, yaw (absolute) or vx, vy, vyaw "
                  "(body-frame velocity), optional z, timestamp")
       ->check(CLI::ExistingFile);
+  double fps = 10;
+  app.add_option("--fps", fps, "frame rate of --images when --odometry gives no timestamps")
+      ->check(CLI::Range(0.01, 10000.0))
+      ->needs(images_opt)
+      ->capture_default_str();
   app.add_option("--out", out, "output folder: map.json, trajectory.csv, frames.jsonl, summary.json, map.png");
   app.add_option("--view-cells", view_cells, "view-cell kind (overrides view_cells.kind)")
       ->check(CLI::IsMember({"latent", "template"}));
@@ -57,6 +62,11 @@ int main(int argc, char** argv) {
                  "not the model's); none: it gets zero commands instead, as for a video")
       ->check(CLI::IsMember({"source", "none"}))
       ->capture_default_str();
+  std::string motion = "source";
+  app.add_option("--motion", motion, "source: the source's odometry or velocities (visual odometry where it has "
+                 "none); visual: visual odometry of the images, the source's odometry not used")
+      ->check(CLI::IsMember({"source", "visual"}))
+      ->capture_default_str();
 
   return lslam::app::Main(app, argc, argv, flags, [&] {
     std::vector<std::string> sets = flags.sets;
@@ -70,7 +80,7 @@ int main(int argc, char** argv) {
     std::unique_ptr<lslam::FrameSource> source =
         !flight_path.empty() ? lslam::OpenFlightSource(flight_path)
         : !video.empty()     ? lslam::OpenVideoSource(video, crop_rect)
-        : !images.empty()    ? lslam::OpenImageFolderSource(images, odometry_csv)
+        : !images.empty()    ? lslam::OpenImageFolderSource(images, odometry_csv, fps)
                              : lslam::OpenCameraSource(camera, crop_rect);
     spdlog::info("source: {}", source->label());
     if (source->frame_count() > 0 && first_frame >= source->frame_count()) {  // would map nothing
@@ -82,6 +92,7 @@ int main(int argc, char** argv) {
                    fmt::join(source->action_names(), ", "));
       source = lslam::WithoutCommands(std::move(source));
     }
+    if (motion == "visual") source = lslam::WithoutMotion(std::move(source));
     // The flight's identity for summary.json: its tracks' checksum (io/run_manifest.h). The source
     // has checked the file already, so it is read again without the probe (tracks only).
     const nlohmann::json flight = flight_path.empty() ? nlohmann::json() : lslam::FlightIdentity(flight_path,
@@ -149,9 +160,11 @@ int main(int argc, char** argv) {
                                    l["p50"].get<double>(), l["p95"].get<double>(), l["max"].get<double>());
     }
     if (s.contains("map_error_m")) {
-      spdlog::info("map error after alignment: rms {:.2f} m, max {:.2f} m (raw odometry: rms {:.2f} m)",
-                   s["map_error_m"]["rms"].get<double>(), s["map_error_m"]["max"].get<double>(),
-                   s.contains("odometry_error_m") ? s["odometry_error_m"]["rms"].get<double>() : -1.0);
+      const std::string raw = s.contains("odometry_error_m")
+                                  ? fmt::format(" (raw odometry: rms {:.2f} m)", s["odometry_error_m"]["rms"].get<double>())
+                                  : std::string();
+      spdlog::info("map error after alignment: rms {:.2f} m, max {:.2f} m{}", s["map_error_m"]["rms"].get<double>(),
+                   s["map_error_m"]["max"].get<double>(), raw);
     }
     if (realtime) spdlog::info("--realtime: {} frames over their {:.1f} ms budget", stats.overruns, stats.budget_ms);
     spdlog::info("outputs in {}", out);

@@ -28,7 +28,8 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory)
       ->excludes(app.get_option("--out"))
       ->excludes(app.get_option("--config"));
-  auto* export_cmd = app.add_subcommand("export", "export a checkpoint as model.pt");
+  auto* export_cmd = lslam::app::AddSubcommand(
+      app, flags, "export", "export a checkpoint as model.pt");
   std::string checkpoint, export_out;
   export_cmd->add_option("--checkpoint", checkpoint, "run folder or checkpoint file (or a model.pt of an older export, to stamp its weights checksum)")->required()->check(CLI::ExistingPath);
   export_cmd->add_option("--out", export_out, "model file to write")->required();

@@ -302,6 +302,61 @@ TEST(RunAppTest, TemplateCellsOverTheirBudgetExit2NamingTheKeys) {
   EXPECT_EQ(r.status, 0) << r.output;
 }
 
+// Issue 26: an image folder came out at 10 frames/s whatever its camera's rate.
+TEST(RunAppTest, AnImageFolderTakesItsFrameRate) {
+  const fs::path dir = testing::TestDir("run-images-fps");
+  fs::create_directories(dir / "png");
+  for (int i = 0; i < 4; ++i) {
+    WritePngAtomically(dir / "png" / ("f" + std::to_string(i) + ".png"), cv::Mat(48, 64, CV_8UC3, cv::Scalar(40 * i, 90, 200)));
+  }
+  const std::string run = App("run") + " --log-level warn --view-cells template --images " + (dir / "png").string();
+  auto r = testing::RunCommand(run + " --fps 30 --out " + (dir / "out").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream csv(dir / "out" / "trajectory.csv");
+  std::string line;
+  std::getline(csv, line);  // header
+  for (int i = 0; std::getline(csv, line); ++i) {
+    const size_t comma = line.find(',');
+    EXPECT_NEAR(std::stod(line.substr(comma + 1)), i / 30.0, 1e-6) << line;  // printed to 1 us
+  }
+  r = testing::RunCommand(run + " --fps 0 --out " + (dir / "zero").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--fps"), std::string::npos) << r.output;
+  testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(4, 4, 4, false));
+  r = testing::RunCommand(App("run") + " --fps 30 --flight " + (dir / "f.h5").string() + " --out " + (dir / "flight").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--fps requires --images"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "zero"));
+  EXPECT_FALSE(fs::exists(dir / "flight"));
+}
+
+// Issue 26: visual odometry could not be run on a flight (to test drift correction on a public
+// dataset whose odometry is its ground truth). --motion visual drops the flight's odometry.
+TEST(RunAppTest, VisualOdometryRunsOnAFlightWhenAskedFor) {
+  const fs::path dir = testing::TestDir("run-motion-visual");
+  testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(12, 48, 64, true));
+  const std::string run = App("run") + " --log-level warn --view-cells template --flight " + (dir / "f.h5").string();
+  ASSERT_EQ(testing::RunCommand(run + " --out " + (dir / "source").string()).status, 0);
+  const auto r = testing::RunCommand(run + " --motion visual --out " + (dir / "visual").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto summary = nlohmann::json::parse(std::ifstream(dir / "visual" / "summary.json"));
+  EXPECT_NE(summary["source"].get<std::string>().find("its odometry not used (visual odometry)"), std::string::npos)
+      << summary["source"];
+  // trajectory.csv: frame, timestamp, map x, y, yaw, then odometry x, y, z, yaw: empty without it.
+  const auto row = [&](const char* run_name, int frame) {
+    std::ifstream csv(dir / run_name / "trajectory.csv");
+    std::string line;
+    for (int i = 0; i <= frame + 1; ++i) std::getline(csv, line);
+    return line;
+  };
+  EXPECT_NE(row("visual", 5).find(",,,,"), std::string::npos) << row("visual", 5);
+  EXPECT_EQ(row("source", 5).find(",,,,"), std::string::npos) << row("source", 5);
+  const auto bad = testing::RunCommand(run + " --motion inertial --out " + (dir / "bad").string());
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--motion"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
+}
+
 TEST(RunAppTest, AnEmptyCropIsAUsageError) {
   const fs::path dir = testing::TestDir("run-empty-crop");
   const auto r = testing::RunCommand(App("run") + " --images " + dir.string() + " --crop '' --out " + (dir / "out").string());

@@ -110,6 +110,14 @@ TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
   ASSERT_NE(colon, std::string::npos) << save.response.message;
   const size_t saved = std::stoul(save.response.message.substr(colon + 2));
   spin_until([&] { return marked == saved; }, 10);
+  // ROS's own command-line tools know the node's types (their Python message packages are
+  // installed by tools/install-deps.sh; issue 26: "Unable to load type [std_srvs/Trigger]").
+  const auto service = testing::RunCommand("timeout 60 rosservice call /lslam/save_map 2>&1");
+  EXPECT_EQ(service.status, 0) << service.output;
+  EXPECT_NE(service.output.find("success: True"), std::string::npos) << service.output;
+  const auto echo = testing::RunCommand("timeout 60 rostopic echo -n 1 /lslam/map_markers/markers[0]/ns 2>&1");
+  EXPECT_EQ(echo.status, 0) << echo.output;
+  EXPECT_NE(echo.output.find("experiences"), std::string::npos) << echo.output;
   EXPECT_TRUE(Stop(node, SIGINT, 20)) << Read(dir / "node.log");
   // A queue that holds nothing is refused in one line naming the parameter.
   const auto bad = testing::RunCommand("timeout 60 " + App("ros") + " __name:=lslam_bad _queue:=0 2>&1");

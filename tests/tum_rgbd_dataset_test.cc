@@ -91,7 +91,12 @@ TEST(TumRgbdDatasetTest, ReadsTheSequenceAndImportsItAtTheFrameTimes) {
     EXPECT_NEAR(t.groundtruth(i, 5), 0, 1e-6);
   }
   const fs::path app_out = root.parent_path() / "app.h5";
-  auto r = testing::RunCommand(App("import") + " tum --root " + root.string() + " --out " + app_out.string());
+  // The common flags after the subcommand as before it (issue 26: --check was "not expected").
+  auto r = testing::RunCommand(App("import") + " tum --root " + root.string() + " --out " + app_out.string() +
+                               " --check --log-level warn");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(fs::exists(app_out)) << "--check writes nothing";
+  r = testing::RunCommand(App("import") + " tum --root " + root.string() + " --out " + app_out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   r = testing::RunCommand(App("run") + " --log-level warn --flight " + app_out.string() + " --out " +
                           (root.parent_path() / "map").string());

@@ -23,6 +23,8 @@ PACKAGES=(
   ros-core libroscpp-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
   libvisualization-msgs-dev libtf2-msgs-dev libstd-srvs-dev libstd-msgs-dev
   python3-rosbag python3-rospy python3-sensor-msgs python3-nav-msgs python3-std-msgs
+  # the node's own message types for rosservice and rostopic (docs/ros.md)
+  python3-std-srvs python3-visualization-msgs python3-geometry-msgs python3-tf2-msgs
 )
 
 missing=()

@@ -32,26 +32,43 @@ FrameResult FrameLoop::Process(const Frame& frame) {
 
 namespace {
 
-class WithoutCommandsSource : public FrameSource {
+// `source` with its commands, or its motion (odometry and velocities), taken out of each frame.
+class MaskedSource : public FrameSource {
  public:
-  explicit WithoutCommandsSource(std::unique_ptr<FrameSource> source) : source_(std::move(source)) {}
+  MaskedSource(std::unique_ptr<FrameSource> source, bool commands, bool motion)
+      : source_(std::move(source)), commands_(commands), motion_(motion) {}
   bool Next(Frame& frame) override {
     const bool more = source_->Next(frame);
-    frame.action.clear();
+    if (commands_) frame.action.clear();
+    if (motion_) {
+      frame.odometry.reset();
+      frame.velocity.reset();
+    }
     return more;
   }
   double frame_rate_hz() const override { return source_->frame_rate_hz(); }
   int64_t frame_count() const override { return source_->frame_count(); }
-  std::string label() const override { return source_->label() + ", its commands not used"; }
+  std::vector<std::string> action_names() const override {
+    return commands_ ? std::vector<std::string>() : source_->action_names();
+  }
+  std::string label() const override {
+    return source_->label() + (commands_ ? ", its commands not used" : "") +
+           (motion_ ? ", its odometry not used (visual odometry)" : "");
+  }
 
  private:
   std::unique_ptr<FrameSource> source_;
+  bool commands_, motion_;
 };
 
 }  // namespace
 
 std::unique_ptr<FrameSource> WithoutCommands(std::unique_ptr<FrameSource> source) {
-  return std::make_unique<WithoutCommandsSource>(std::move(source));
+  return std::make_unique<MaskedSource>(std::move(source), true, false);
+}
+
+std::unique_ptr<FrameSource> WithoutMotion(std::unique_ptr<FrameSource> source) {
+  return std::make_unique<MaskedSource>(std::move(source), false, true);
 }
 
 FrameLoopStats RunFrameLoop(FrameSource& source, FrameLoop& loop, const FrameLoopOptions& options,

@@ -57,6 +57,10 @@ struct FrameLoopStats {
 // gets zero commands, as from a video (lslam-run --actions none: a model trained on other
 // commands than the source gives). Its label says so.
 std::unique_ptr<FrameSource> WithoutCommands(std::unique_ptr<FrameSource> source);
+// `source` without its odometry and velocities, so that the frame loop runs visual odometry on its
+// images (lslam-run --motion visual: drift correction on a dataset whose odometry is its ground
+// truth). Ground truth stays. Its label says so.
+std::unique_ptr<FrameSource> WithoutMotion(std::unique_ptr<FrameSource> source);
 
 // Maps every frame of `source`; `on_frame` sees each frame and its result.
 FrameLoopStats RunFrameLoop(FrameSource& source, FrameLoop& loop, const FrameLoopOptions& options,
