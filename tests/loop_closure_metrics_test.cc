@@ -46,6 +46,24 @@ TEST(LoopClosureMetricsTest, PerfectRecognitionHasPrecisionAndRecallOne) {
   EXPECT_EQ(m.local_matches, 0);
 }
 
+// A query window scores only its frames: the second lap's places 10-19 (t 110-119 s), one of
+// them (15) matched falsely; the places of the first lap still count as revisited.
+TEST(LoopClosureMetricsTest, AQueryWindowScoresOnlyItsFrames) {
+  EvalOptions o;
+  o.queries_from_s = 110;
+  o.queries_to_s = 119.5;
+  const auto m = EvaluateLoopClosures(TwoLaps([](int k) { return k == 15 ? 3 : k; }), 0.1, o);
+  EXPECT_EQ(m.revisits, 10);
+  EXPECT_EQ(m.matches, 10);
+  EXPECT_EQ(m.true_matches, 9);
+  EXPECT_EQ(m.false_matches, 1);
+  o.queries_from_s = 0;
+  o.queries_to_s = 110;  // the first lap and places 0-9 of the second: 15 is not a query
+  const auto before = EvaluateLoopClosures(TwoLaps([](int k) { return k == 15 ? 3 : k; }), 0.1, o);
+  EXPECT_EQ(before.revisits, 10);
+  EXPECT_EQ(before.false_matches, 0);
+}
+
 TEST(LoopClosureMetricsTest, OneFalseMergeLowersPrecisionAndIsAFarMerge) {
   // Place 15 of the second lap is taken for place 3: 12 m away.
   const auto m = EvaluateLoopClosures(TwoLaps([](int k) { return k == 15 ? 3 : k; }), 0.1, EvalOptions{});

@@ -369,3 +369,24 @@ TEST(MapEvaluationTest, FlagsAPlantedFalseLoopClosure) {
 
 }  // namespace
 }  // namespace lslam
+
+namespace lslam {
+namespace {
+
+// Issue 27: on TUM's import (odometry = ground truth) the report said the map was 3.6e17 times
+// dead reckoning. With dead reckoning on the ground truth there is no ratio, in JSON or table.
+TEST(MapEvaluationTest, NoRatioToADeadReckoningThatIsTheGroundTruth) {
+  MapEvaluation e;
+  e.map_rms = 0.5;
+  e.dead_reckoning_rms = 3.4e-17;
+  e.summary = nlohmann::json::object();  // a run summary.json, empty
+  EXPECT_FALSE(e.RatioToDeadReckoning());
+  EXPECT_TRUE(e.ToJson()["map_rms_vs_dead_reckoning"].is_null());
+  e.dead_reckoning_rms = 2.0;
+  ASSERT_TRUE(e.RatioToDeadReckoning());
+  EXPECT_DOUBLE_EQ(*e.RatioToDeadReckoning(), 0.25);
+  EXPECT_DOUBLE_EQ(e.ToJson()["map_rms_vs_dead_reckoning"].get<double>(), 0.25);
+}
+
+}  // namespace
+}  // namespace lslam

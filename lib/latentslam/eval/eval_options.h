@@ -16,6 +16,11 @@ struct EvalOptions {
   // How maps and dead reckoning are put onto the ground truth before their error is taken
   // (util/alignment.h): rigid, or similarity (also scaled; lets a shapeless map look fine).
   std::string alignment = "rigid";
+  // Only frames stamped in [queries_from_s, queries_to_s) are scored as queries (revisits and
+  // matches); the others are still places a query can revisit. Splits one recording into a
+  // tuning and an evaluation part (tools/experiments/real.sh).
+  double queries_from_s = 0;
+  double queries_to_s = 1e9;
 };
 
 template <class V>
@@ -25,6 +30,8 @@ void VisitFields(V& v, EvalOptions& c) {
   v("exclude_recent_s", c.exclude_recent_s, config::Between(0, 1e6));
   v("far_merge_m", c.far_merge_m, config::Between(0, 1000));
   v("alignment", c.alignment, config::OneOf{{"rigid", "similarity"}});
+  v("queries_from_s", c.queries_from_s, config::Between(0, 1e9));
+  v("queries_to_s", c.queries_to_s, config::Between(0, 1e9));
 }
 
 }  // namespace lslam

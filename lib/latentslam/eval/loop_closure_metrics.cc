@@ -52,6 +52,7 @@ LoopClosureMetrics EvaluateLoopClosures(const std::vector<FrameObservation>& f, 
   size_t oldest = 0;  // frames before this index are older than exclude_recent_s
   for (size_t i = 0; i < f.size(); ++i) {
     while (oldest < i && f[i].timestamp - f[oldest].timestamp >= c.exclude_recent_s) ++oldest;
+    if (!(f[i].timestamp >= c.queries_from_s && f[i].timestamp < c.queries_to_s)) continue;  // not a query
     // Revisit: an older pose at the same place (frames [0, oldest) are old enough).
     for (size_t j = 0; j < oldest; ++j) {
       if (SamePlace(f[i].groundtruth, f[j].groundtruth, c)) {

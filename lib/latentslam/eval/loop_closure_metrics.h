@@ -8,7 +8,8 @@
 // more than far_merge_m apart). A frame is a revisit when an earlier pose, older than
 // exclude_recent_s, is within the same radius and heading: a place the run could have
 // recognised. Precision = true / matches; recall = true / revisits. Sweeping t over the logged
-// distances gives the whole precision-recall curve from one run.
+// distances gives the whole precision-recall curve from one run. Only frames stamped within the
+// config's query window are scored (revisits, matches); all are places to revisit.
 #pragma once
 
 #include <utility>

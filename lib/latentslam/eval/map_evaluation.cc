@@ -172,6 +172,11 @@ MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const
   return r;
 }
 
+std::optional<double> MapEvaluation::RatioToDeadReckoning() const {
+  if (!(dead_reckoning_rms > 1e-6)) return std::nullopt;
+  return map_rms / dead_reckoning_rms;
+}
+
 Json MapEvaluation::ToJson() const {
   Json curve = Json::array();
   for (const auto& p : loops.curve) curve.push_back({p.threshold, p.precision, p.recall});
@@ -199,7 +204,7 @@ Json MapEvaluation::ToJson() const {
           {"map_error_m", {{"rms", map_rms}, {"max", map_max}}},
           {"odometry_error_m", {{"rms", odometry_rms}, {"max", odometry_max}}},
           {"dead_reckoning_error_m", {{"rms", dead_reckoning_rms}, {"max", dead_reckoning_max}}},
-          {"map_rms_vs_dead_reckoning", dead_reckoning_rms > 0 ? map_rms / dead_reckoning_rms : 0.0},
+          {"map_rms_vs_dead_reckoning", RatioToDeadReckoning() ? Json(*RatioToDeadReckoning()) : Json()},
           {"accepted_closures", {{"true", true_closures}, {"false", false_closures}, {"unclear", unclear_closures},
                                  {"list", closure_list}}},
           {"counts", {{"view_cells", summary.value("view_cells", Json(0))}, {"experiences", summary.value("experiences", Json(0))},

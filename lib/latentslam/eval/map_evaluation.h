@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,10 @@ struct MapEvaluation {
   // Dead reckoning: the run's own odometry handling (resets bridged) over the same frames,
   // with no loop closures; the baseline a map must beat.
   double dead_reckoning_rms = 0, dead_reckoning_max = 0;
+  // map_rms / dead_reckoning_rms; none when dead reckoning is within 1 um of the ground truth
+  // (a dataset whose odometry is its ground truth, as TUM's and EuRoC's imports: the ratio would
+  // divide by rounding).
+  std::optional<double> RatioToDeadReckoning() const;
   std::vector<ClosureCheck> closures;
   int true_closures = 0, false_closures = 0, unclear_closures = 0;
   std::vector<Eigen::Vector2d> groundtruth, map_aligned, dead_reckoning_aligned;  // per frame, for the overlay

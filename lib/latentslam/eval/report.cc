@@ -92,7 +92,7 @@ void WriteReport(const fs::path& out, const std::vector<MapEvaluation>& evaluate
        << r.threshold << " | " << r.loops.precision << " | " << r.loops.recall << " | " << r.loops.pr_auc << " | "
        << r.loops.true_matches << " / " << r.loops.false_matches << " / " << r.loops.far_merges << " | "
        << r.loops.revisits << " | " << r.map_rms << " / " << r.map_max << " | "
-       << (r.dead_reckoning_rms > 0 ? r.map_rms / r.dead_reckoning_rms : 0.0) << " | " << r.true_closures << " / "
+       << (r.RatioToDeadReckoning() ? Fixed(*r.RatioToDeadReckoning(), 3) : "-") << " | " << r.true_closures << " / "
        << r.false_closures << " / " << r.unclear_closures << " | " << r.summary.value("view_cells", Json(0)) << " | "
        << r.frames_without_view << " of " << r.loops.frames << " ("
        << Fixed(r.loops.frames > 0 ? 100.0 * r.frames_without_view / r.loops.frames : 0.0, 1) << " %) | "
