@@ -41,10 +41,10 @@ int main(int argc, char** argv) {
     sets.insert(sets.end(), p.overrides.begin(), p.overrides.end());
     if (!p.view_cells.empty()) sets.push_back("view_cells.kind=" + p.view_cells);
     const auto doc = config::LoadDocument(p.config.empty() ? flags.config : p.config, sets);
-    const auto config = config::Parse<SlamConfig>(doc);
+    auto config = config::Parse<SlamConfig>(doc);  // the model's calibration may set view cells
     infer::SetTorchThreads(flags.threads);
     const std::vector<std::string> actions;  // commands come as a bare array: not checked by name
-    app::ViewCellsSetup cells = app::MakeViewCells(config, p.model, actions, "ROS topic " + p.image_topic);
+    app::ViewCellsSetup cells = app::MakeViewCells(config, doc, p.model, actions, "ROS topic " + p.image_topic);
     const PoseCellGrid grid{config.pose_cells.dim_xy, config.pose_cells.dim_th};
     const auto saved = p.load_map.empty() ? std::optional<MapSnapshot>() : ReadMapFile(p.load_map, &grid);
     SaveSchedule save_schedule = SaveSchedule::Parse(p.save_every);

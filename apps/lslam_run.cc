@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> sets = flags.sets;
     if (!view_cells.empty()) sets.push_back("view_cells.kind=" + view_cells);
     const auto doc = lslam::config::LoadDocument(flags.config, sets);
-    const auto config = lslam::config::Parse<lslam::SlamConfig>(doc);
+    auto config = lslam::config::Parse<lslam::SlamConfig>(doc);  // the model's calibration may set view cells
     lslam::infer::SetTorchThreads(flags.threads);
 
     // Every input is opened and checked before anything is written.
@@ -100,8 +100,8 @@ int main(int argc, char** argv) {
     // The frames the run may see (0: not known), for the progress line and the template budget.
     int64_t total = std::max<int64_t>(0, source->frame_count() - first_frame);
     if (max_frames > 0) total = total > 0 ? std::min<int64_t>(total, max_frames) : max_frames;
-    lslam::app::ViewCellsSetup cells = lslam::app::MakeViewCells(config, model, source->action_names(), source->label(),
-                                                                 total, doc.origin);
+    lslam::app::ViewCellsSetup cells = lslam::app::MakeViewCells(config, doc, model, source->action_names(), source->label(),
+                                                                 total);
     const lslam::PoseCellGrid grid{config.pose_cells.dim_xy, config.pose_cells.dim_th};
     const auto saved = load_map.empty() ? std::optional<lslam::MapSnapshot>() : lslam::ReadMapFile(load_map, &grid);
     lslam::SaveSchedule save_schedule = lslam::SaveSchedule::Parse(save_every);

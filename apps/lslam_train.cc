@@ -9,6 +9,7 @@
 #include "latentslam/io/flight.h"
 #include "latentslam/infer/torch_threads.h"
 #include "latentslam/train/distributed.h"
+#include "latentslam/train/calibration.h"
 #include "latentslam/train/export.h"
 #include "latentslam/train/train_config.h"
 #include "latentslam/train/trainer.h"
@@ -33,6 +34,23 @@ int main(int argc, char** argv) {
   std::string checkpoint, export_out;
   export_cmd->add_option("--checkpoint", checkpoint, "run folder or checkpoint file (or a model.pt of an older export, to stamp its weights checksum)")->required()->check(CLI::ExistingPath);
   export_cmd->add_option("--out", export_out, "model file to write")->required();
+  auto* calibrate_cmd = lslam::app::AddSubcommand(
+      app, flags, "calibrate", "choose a model's view-cell threshold and uncertainty limit on tuning flights");
+  std::string calibrate_model, calibrate_out;
+  std::vector<std::string> tuning;
+  lslam::CalibrationRule rule;
+  calibrate_cmd->add_option("--model", calibrate_model, "exported model.pt")->required()->check(CLI::ExistingFile);
+  calibrate_cmd->add_option("--flights", tuning, "tuning flights (HDF5; those with ground truth choose the threshold)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  calibrate_cmd->add_option("--out", calibrate_out, "model file to write, with the calibration in its metadata")->required();
+  calibrate_cmd->add_option("--refused", rule.refused_fraction, "fraction of the tuning frames refused as no view")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.5));
+  calibrate_cmd->add_option("--precision", rule.min_precision, "the least precision of the threshold on the tuning "
+                            "flights (it maximises F1 above it)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   int dist_timeout_s = 300;
   app.add_option("--dist-timeout", dist_timeout_s,
                  "distributed runs (under torchrun): seconds a rank waits for the others before it stops "
@@ -44,7 +62,7 @@ int main(int argc, char** argv) {
     try {
       // Under torchrun (RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT): one rank of a data-parallel
       // run. Its ranks on one machine share the cores, and only rank 0 logs below warn.
-      const auto world = *export_cmd ? lslam::train::World{} : lslam::train::WorldFromEnvironment();
+      const auto world = *export_cmd || *calibrate_cmd ? lslam::train::World{} : lslam::train::WorldFromEnvironment();
       int threads = flags.threads;
       if (threads == 0 && world.distributed()) {
         threads = std::max(1, int(std::thread::hardware_concurrency()) / world.local_size);
@@ -54,6 +72,13 @@ int main(int argc, char** argv) {
       if (*export_cmd) {
         lslam::train::ExportCheckpoint(checkpoint, export_out);
         spdlog::info("exported {} -> {}", checkpoint, export_out);
+        return lslam::kExitOk;
+      }
+      if (*calibrate_cmd) {
+        const auto c = lslam::train::CalibrateModel(calibrate_model, tuning, rule, lslam::EvalOptions{}, calibrate_out);
+        spdlog::info("calibrated on {} frames: latent_threshold {:.4f} (precision {:.3f}, recall {:.3f} of {} revisits), "
+                     "latent_max_uncertainty {:.4f} -> {}", c.frames, c.latent_threshold, c.precision, c.recall,
+                     c.revisits, c.latent_max_uncertainty, calibrate_out);
         return lslam::kExitOk;
       }
       std::vector<std::string> sets = flags.sets;

@@ -23,9 +23,11 @@ struct ViewCellsSetup {
 // `action_names` and `source` are the source's (empty names: it gives no commands). `frames` is
 // how many frames the run may see (0: not known, a live source): template cells are held to
 // their budget over that many (CheckTemplateBudget; a ConfigError naming where the template
-// size came from in `origin`).
-ViewCellsSetup MakeViewCells(const SlamConfig& config, const std::string& model,
+// size came from in `doc`). A model with a calibration in its metadata sets
+// view_cells.latent_threshold and latent_max_uncertainty in `config` where `doc` (the config file
+// and the --set overrides) does not.
+ViewCellsSetup MakeViewCells(SlamConfig& config, const config::Document& doc, const std::string& model,
                              const std::vector<std::string>& action_names, const std::string& source,
-                             int64_t frames = 0, const config::Origin& origin = {});
+                             int64_t frames = 0);
 
 }  // namespace lslam::app

@@ -91,6 +91,28 @@ TEST(ModelMetadataTest, AMissingOrWrongFieldIsNamed) {
       << ErrorOf(j);
 }
 
+// The view cells' calibration (lslam-train calibrate) round-trips and is range-checked: a
+// threshold is a cosine distance, a limit a positive std.
+TEST(ModelMetadataTest, ACalibrationRoundTripsAndIsChecked) {
+  ModelMetadata m = Sample();
+  m.calibration = ModelCalibration{0.07, 0.15, {{"flights", {"t.h5"}}}};
+  const ModelMetadata back = ModelMetadata::FromJson(ToJson(m), "model.pt");
+  ASSERT_TRUE(back.calibration);
+  EXPECT_DOUBLE_EQ(back.calibration->latent_threshold, 0.07);
+  EXPECT_DOUBLE_EQ(back.calibration->latent_max_uncertainty, 0.15);
+  EXPECT_EQ(back.calibration->evidence["flights"][0], "t.h5");
+  EXPECT_FALSE(ModelMetadata::FromJson(ToJson(Sample()), "model.pt").calibration);
+  Json j = ToJson(m);
+  j["calibration"]["latent_threshold"] = 2.5;
+  EXPECT_EQ(ErrorOf(j), "dir/model.pt: metadata.json: calibration.latent_threshold: must be in [0, 2] (a cosine distance)");
+  j = ToJson(m);
+  j["calibration"]["latent_max_uncertainty"] = 0;
+  EXPECT_EQ(ErrorOf(j), "dir/model.pt: metadata.json: calibration.latent_max_uncertainty: must be in (0, 1e6]");
+  j = ToJson(m);
+  j["calibration"].erase("evidence");
+  EXPECT_EQ(ErrorOf(j), "dir/model.pt: metadata.json: calibration.evidence: missing");
+}
+
 // Values that would make the filter allocate absurd sizes or read frames another way than the
 // contract are refused before the model runs.
 TEST(ModelMetadataTest, SizesVersionAndContractAreChecked) {

@@ -1,5 +1,6 @@
 # latentslam::train: the generative model, free-energy training and TorchScript export.
 add_library(latentslam_train SHARED
+  latentslam/train/calibration.cc
   latentslam/train/checkpoint.cc
   latentslam/train/compute_format.cc
   latentslam/train/distributed.cc
@@ -18,7 +19,7 @@ set_target_properties(latentslam_train PROPERTIES EXPORT_NAME train
 target_include_directories(latentslam_train PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(latentslam_train PUBLIC latentslam_core latentslam_infer ${TORCH_LIBRARIES}
+target_link_libraries(latentslam_train PUBLIC latentslam_core latentslam_eval latentslam_infer ${TORCH_LIBRARIES}
                       PRIVATE spdlog::spdlog opencv_imgproc opencv_imgcodecs)
 # c10d's Gloo process group (ProcessGroupGloo.hpp is compiled only with USE_C10D_GLOO; its
 # symbols are in libtorch_cpu, Gloo's headers in libgloo-dev).

@@ -4,6 +4,7 @@ lslam_layer(eval
   map_evaluation.cc
   place_recognition.cc
   report.cc
+  view_cell_calibration.cc
 )
 target_link_libraries(latentslam_eval PUBLIC latentslam_io latentslam_slam latentslam_util
                       PRIVATE opencv_imgproc)

@@ -5,14 +5,11 @@
 #include <stdexcept>
 
 namespace lslam {
-namespace {
 
 bool SamePlace(const Pose2& a, const Pose2& b, const EvalOptions& c) {
   return std::hypot(a.x - b.x, a.y - b.y) <= c.match_radius_m &&
          std::abs(WrapAngle(a.yaw - b.yaw)) <= c.match_heading_deg * kPi / 180.0;
 }
-
-}  // namespace
 
 double PrecisionRecallCurve(std::vector<std::pair<double, bool>> scored, int positives, std::vector<PrPoint>& curve) {
   std::sort(scored.begin(), scored.end());

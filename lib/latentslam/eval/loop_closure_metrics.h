@@ -44,6 +44,9 @@ struct LoopClosureMetrics {
   double pr_auc = 0;                 // area under precision(recall), trapezoids from recall 0
 };
 
+// Whether two ground-truth poses are one place: within match_radius_m and match_heading_deg.
+bool SamePlace(const Pose2& a, const Pose2& b, const EvalOptions& config);
+
 // The precision-recall curve of scored decisions (distance, correct), accepting those with
 // distance <= t for every t among the distances, recall over `positives`; returns the area under
 // it (trapezoids from recall 0, precision 1). Ties are accepted together.

@@ -61,20 +61,26 @@ class Reader {
 
 Json ToJson(const ModelMetadata& m) {
   const ImageNormalisation& n = m.normalisation;
-  return Json{{"format", m.format},
-              {"version", m.version},
-              {"image_size", m.image_size},
-              {"latent_size", m.latent_size},
-              {"action_size", m.action_size},
-              {"recurrent_size", m.recurrent_size},
-              {"action_names", m.action_names},
-              {"normalisation",
-               {{"scale", n.scale}, {"mean", n.mean}, {"std", n.std}, {"resize", n.resize},
-                {"channels", n.channels}, {"layout", n.layout}}},
-              {"config", m.config},
-              {"flights", m.flights},
-              {"step", m.step},
-              {"weights_checksum", m.weights_checksum}};
+  Json j{{"format", m.format},
+         {"version", m.version},
+         {"image_size", m.image_size},
+         {"latent_size", m.latent_size},
+         {"action_size", m.action_size},
+         {"recurrent_size", m.recurrent_size},
+         {"action_names", m.action_names},
+         {"normalisation",
+          {{"scale", n.scale}, {"mean", n.mean}, {"std", n.std}, {"resize", n.resize},
+           {"channels", n.channels}, {"layout", n.layout}}},
+         {"config", m.config},
+         {"flights", m.flights},
+         {"step", m.step},
+         {"weights_checksum", m.weights_checksum}};
+  if (m.calibration) {
+    j["calibration"] = {{"latent_threshold", m.calibration->latent_threshold},
+                        {"latent_max_uncertainty", m.calibration->latent_max_uncertainty},
+                        {"evidence", m.calibration->evidence}};
+  }
+  return j;
 }
 
 ModelMetadata ModelMetadata::FromJson(const Json& j, const std::string& file) {
@@ -113,6 +119,19 @@ ModelMetadata ModelMetadata::FromJson(const Json& j, const std::string& file) {
                               "--out NEW.pt stamps one)");
   }
   m.weights_checksum = r.Get<std::string>(j, "weights_checksum");
+  if (j.contains("calibration")) {
+    const Json& c = j["calibration"];
+    const std::string in = "calibration.";
+    ModelCalibration cal;
+    cal.latent_threshold = r.Number(c, "latent_threshold", in);
+    if (!(cal.latent_threshold >= 0 && cal.latent_threshold <= 2)) r.Bad(in + "latent_threshold", "must be in [0, 2] (a cosine distance)");
+    cal.latent_max_uncertainty = r.Number(c, "latent_max_uncertainty", in);
+    if (!(cal.latent_max_uncertainty > 0 && cal.latent_max_uncertainty <= 1e6)) {
+      r.Bad(in + "latent_max_uncertainty", "must be in (0, 1e6]");
+    }
+    cal.evidence = r.At(c, "evidence", in + "evidence");
+    m.calibration = cal;
+  }
   return m;
 }
 

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,15 @@ struct ImageNormalisation {
   std::string layout = "NCHW";
 };
 
+// The latent view cells' match threshold and uncertainty limit chosen for this model on tuning
+// recordings (lslam-train calibrate; the rule: lib/latentslam/eval/view_cell_calibration.h).
+// lslam-run and lslam-ros use them where the config does not set its own.
+struct ModelCalibration {
+  double latent_threshold = 0;        // view_cells.latent_threshold, in [0, 2]
+  double latent_max_uncertainty = 0;  // view_cells.latent_max_uncertainty, > 0
+  nlohmann::json evidence = nlohmann::json::object();  // the rule, the recordings, what it measured
+};
+
 struct ModelMetadata {
   std::string format = kModelFormatName;
   int version = kModelFormatVersion;
@@ -55,6 +65,7 @@ struct ModelMetadata {
   // (infer/latentslam/infer/weights_checksum.h), as 16 hex digits: the filter recomputes it on
   // load, so that a damaged archive (weights or metadata) is refused.
   std::string weights_checksum;
+  std::optional<ModelCalibration> calibration;  // "calibration", absent in uncalibrated models
 
   // Throws DataError "<file>: metadata.json: <field>: <problem>" when a field is missing, of
   // the wrong type or out of its range, the format is not "lslam-posterior", the version is not

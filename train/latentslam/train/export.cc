@@ -119,6 +119,22 @@ ModelMetadata ExportMetadata(const TrainConfig& c, int64_t step) {
   return meta;
 }
 
+void ExportWithCalibration(const fs::path& model, const ModelCalibration& calibration, const fs::path& out) {
+  torch::jit::ExtraFilesMap extra{{"metadata.json", ""}};
+  std::optional<torch::jit::Module> module;
+  try {
+    module = torch::jit::load(model.string(), c10::nullopt, extra);
+  } catch (const std::exception& e) {
+    throw DataError(model.string() + ": not a TorchScript model");
+  }
+  const auto j = nlohmann::json::parse(extra["metadata.json"], nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) throw DataError(model.string() + ": metadata.json: not a JSON object");
+  infer::VerifyModelChecksum(*module, j, model.string());
+  ModelMetadata m = ModelMetadata::FromJson(j, model.string());
+  m.calibration = calibration;
+  SaveModel(*module, std::move(m), out);
+}
+
 void ExportCheckpoint(const fs::path& source, const fs::path& out) {
   if (!fs::is_directory(source)) {  // an exported model.pt: its module as it is, with today's checksum
     torch::jit::ExtraFilesMap extra{{"metadata.json", ""}};

@@ -37,6 +37,11 @@ ModelMetadata ExportMetadata(const TrainConfig& config, int64_t step);
 // (exported before checksums) is stamped as it is: only for files known to be good.
 void ExportCheckpoint(const std::filesystem::path& checkpoint_or_run, const std::filesystem::path& out);
 
+// Writes the exported model at `model` to `out` with `calibration` in its metadata (replacing
+// any it had) and today's checksum, after verifying its own; a damaged model is refused.
+void ExportWithCalibration(const std::filesystem::path& model, const ModelCalibration& calibration,
+                           const std::filesystem::path& out);
+
 // The TorchScript source of the exported methods, for the given shapes.
 std::string PosteriorScriptSource(const ModelOptions& m);
 
