@@ -70,7 +70,7 @@ lslam_test(model_metadata_test)
 lslam_test(configs_test latentslam_train latentslam_synth)
 lslam_test(torch_threads_test latentslam_infer)
 lslam_test(apps_test nlohmann_json::nlohmann_json)
-foreach(t preview_test box_bvh_test scene_test renderer_test flight_model_test odometry_model_test synth_config_test
+foreach(t preview_test box_bvh_test scene_test renderer_test flight_model_test odometry_model_test synth_config_test camera_effects_test
           flight_generator_test)
   lslam_test(${t} latentslam_synth)
 endforeach()

@@ -36,6 +36,14 @@ TEST(SynthConfigTest, EveryPresetIsValidAndTheTestRouteIsNotATrainingRoute) {
   for (const auto& n : names) {
     const SynthConfig c = config::Load<SynthConfig>(PresetPath(n).string());
     EXPECT_EQ(CheckError(c), "") << n;
+    EXPECT_EQ(c.camera_effects.enabled, n.rfind("lab-train-dr-", 0) == 0) << n << ": randomised only in the -dr- presets";
+    if (n.rfind("lab-train-dr-", 0) == 0) {
+      // lab-train-dr-N is lab-train-N with its camera randomised, nothing else.
+      SynthConfig base = config::Load<SynthConfig>(PresetPath("lab-train-" + n.substr(13)).string());
+      base.camera_effects.enabled = true;
+      EXPECT_EQ(config::ToJson(c), config::ToJson(base)) << n;
+      continue;
+    }
     EXPECT_TRUE(routes.insert(c.route.waypoints).second) << n << " repeats another preset's route";
     // Presets share the lab, except evaluation and tuning flights through shelves re-stocked each
     // its own way.
@@ -97,6 +105,20 @@ TEST(SynthConfigTest, ZeroFramesAndUnknownPreset) {
     EXPECT_NE(std::string(e.what()).find("--preset lab-tset: unknown preset (known: lab-eval-1, lab-eval-2, "), std::string::npos)
         << e.what();
   }
+}
+
+}  // namespace
+}  // namespace lslam::synth
+
+namespace lslam::synth {
+namespace {
+
+TEST(SynthConfigTest, ACameraEffectsRangeMustNotBeUpsideDown) {
+  SynthConfig c = config::Load<SynthConfig>(PresetPath("lab-train-dr-1").string());
+  c.camera_effects.gain_min = 2, c.camera_effects.gain_max = 1;
+  EXPECT_EQ(CheckError(c), "cfg.json: camera_effects.gain_min: must be at most its _max");
+  c.camera_effects.gain_min = 1, c.camera_effects.hfov_min_deg = 100;
+  EXPECT_EQ(CheckError(c), "cfg.json: camera_effects.hfov_min_deg: must be at most its _max");
 }
 
 }  // namespace

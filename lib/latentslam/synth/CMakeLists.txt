@@ -2,6 +2,7 @@
 # behind lslam-synth. Not installed.
 add_library(latentslam_synth STATIC
   box_bvh.cc
+  camera_effects.cc
   flight_generator.cc
   flight_model.cc
   odometry_model.cc

@@ -1,8 +1,10 @@
 #include "latentslam/synth/flight_generator.h"
 
 #include <chrono>
+#include <random>
 
 #include "latentslam/io/flight.h"
+#include "latentslam/synth/camera_effects.h"
 #include "latentslam/synth/flight_model.h"
 #include "latentslam/synth/odometry_model.h"
 #include "latentslam/synth/preview.h"
@@ -16,7 +18,14 @@ FlightStats GenerateFlight(const SynthConfig& c, const Scene& scene, const std::
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   FlightStats stats;
-  const Renderer renderer(scene, c.camera);
+  // Domain randomisation: the flight's camera drawn from its seed, the field of view included.
+  const CameraEffects effects = DrawCameraEffects(c.camera_effects, c.seed);
+  CameraOptions camera = c.camera;
+  if (c.camera_effects.enabled) camera.hfov_deg = effects.hfov_deg;
+  const Renderer renderer(scene, camera);
+  std::mt19937_64 drift_rng(c.seed * 7919ull + 1);
+  std::normal_distribution<double> drift_step(0, c.camera_effects.exposure_drift);
+  double log_gain_drift = 0;
   FlightModel drone(c.route, c.seed);
   OdometryModel odometry(c.odometry, drone.state(), c.seed);
 
@@ -43,6 +52,12 @@ FlightStats GenerateFlight(const SynthConfig& c, const Scene& scene, const std::
     const CameraPose pose{s.position, s.yaw, s.pitch, s.roll};
     const auto r0 = Clock::now();
     renderer.Render(pose, c.seed * 1000003ull + uint64_t(n), rgb.data());
+    if (c.camera_effects.enabled) {
+      // Auto exposure: a random walk pulled back towards the flight's gain.
+      log_gain_drift = 0.95 * log_gain_drift + drift_step(drift_rng);
+      cv::Mat frame(c.camera.height, c.camera.width, CV_8UC3, rgb.data());
+      ApplyCameraEffects(effects, log_gain_drift, c.seed * 1000003ull + uint64_t(n), frame);
+    }
     render_s += std::chrono::duration<double>(Clock::now() - r0).count();
 
     const float action[4] = {cmd.yaw, cmd.pitch, cmd.roll, cmd.thrust};

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <sstream>
+#include <tuple>
 
 #include "latentslam/util/errors.h"
 
@@ -42,6 +43,12 @@ void CheckSynthConfig(const SynthConfig& c, const Scene& scene, const std::strin
   const auto fail = [&](const std::string& key, const std::string& problem) {
     throw ConfigError(origin + ": " + key + ": " + problem);
   };
+  const CameraEffectsOptions& e = c.camera_effects;
+  for (const auto& [low, high, name] : {std::tuple{e.gain_min, e.gain_max, "gain"}, std::tuple{e.gamma_min, e.gamma_max, "gamma"},
+                                        std::tuple{e.hfov_min_deg, e.hfov_max_deg, "hfov"}}) {
+    const std::string key = std::string("camera_effects.") + name + (name[0] == 'h' ? "_min_deg" : "_min");
+    if (low > high) fail(key, "must be at most its _max");
+  }
   const RouteOptions& r = c.route;
   if (r.waypoints.size() < 2) fail("route.waypoints", "needs at least two [x, y] waypoints");
   // Each leg is checked against every box: bounded as the scene is (20,000 waypoints took 12 s).

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "latentslam/util/config.h"
+#include "latentslam/synth/camera_effects.h"
 #include "latentslam/synth/flight_model.h"
 #include "latentslam/synth/odometry_model.h"
 #include "latentslam/synth/renderer.h"
@@ -22,6 +23,7 @@ struct SynthConfig {
   double frame_rate_hz = 10.0;
   int compression_level = 4;
   CameraOptions camera;
+  CameraEffectsOptions camera_effects;  // domain randomisation, off by default
   LayoutOptions scene;
   RouteOptions route;
   OdometryModelOptions odometry;
@@ -35,6 +37,7 @@ void VisitFields(V& v, SynthConfig& c) {
   v("frame_rate_hz", c.frame_rate_hz, config::Between(0.5, 200));
   v("compression_level", c.compression_level, config::Between(0, 9));
   v("camera", c.camera);
+  v("camera_effects", c.camera_effects);
   v("scene", c.scene);
   v("route", c.route);
   v("odometry", c.odometry);
