@@ -52,16 +52,15 @@ int main(int argc, char** argv) {
   euroc->add_option("--root", root, "the sequence folder (holding mav0/)")->required()->check(CLI::ExistingDirectory);
   euroc->add_option("--camera", camera, "the camera folder under mav0")->capture_default_str();
   euroc->add_option("--out", out, "flight file to write (atomically)")->required();
-  auto* tum = lslam::app::AddSubcommand(
-      app, flags, "tum", "a TUM RGB-D sequence (rgb.txt, groundtruth.txt)");
+  auto* tum = lslam::app::AddSubcommand(app, flags, "tum", "a TUM RGB-D sequence (rgb.txt, groundtruth.txt)");
   tum->add_option("--root", root, "the sequence folder")->required()->check(CLI::ExistingDirectory);
   tum->add_option("--out", out, "flight file to write (atomically)")->required();
 
 #ifdef LSLAM_HAVE_ROS
   std::string bag;
   lslam::ros1::BagTopics topics;
-  auto* bag_cmd = lslam::app::AddSubcommand(
-      app, flags, "bag", "a ROS 1 bag: sensor_msgs/Image or CompressedImage, nav_msgs/Odometry or "
+  auto* bag_cmd = lslam::app::AddSubcommand(app, flags, "bag",
+                                            "a ROS 1 bag: sensor_msgs/Image or CompressedImage, nav_msgs/Odometry or "
                                             "geometry_msgs/PoseStamped (topics are listed when not given)");
   bag_cmd->add_option("--bag", bag, "the bag (format 2.0)")->required()->check(CLI::ExistingFile);
   bag_cmd->add_option("--image-topic", topics.image, "the camera");

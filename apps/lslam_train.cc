@@ -7,6 +7,7 @@
 #include "app.h"
 #include "latentslam/util/errors.h"
 #include "latentslam/io/flight.h"
+#include "latentslam/infer/posterior_filter.h"
 #include "latentslam/infer/torch_threads.h"
 #include "latentslam/train/distributed.h"
 #include "latentslam/train/calibration.h"
@@ -29,8 +30,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory)
       ->excludes(app.get_option("--out"))
       ->excludes(app.get_option("--config"));
-  auto* export_cmd = lslam::app::AddSubcommand(
-      app, flags, "export", "export a checkpoint as model.pt");
+  auto* export_cmd = lslam::app::AddSubcommand(app, flags, "export", "export a checkpoint as model.pt");
   std::string checkpoint, export_out;
   export_cmd->add_option("--checkpoint", checkpoint, "run folder or checkpoint file (or a model.pt of an older export, to stamp its weights checksum)")->required()->check(CLI::ExistingPath);
   export_cmd->add_option("--out", export_out, "model file to write")->required();
@@ -75,6 +75,11 @@ int main(int argc, char** argv) {
         return lslam::kExitOk;
       }
       if (*calibrate_cmd) {
+        if (flags.check) {  // the model and every flight open; nothing is written
+          const lslam::infer::PosteriorFilter filter(calibrate_model);
+          for (const std::string& f : tuning) lslam::FlightReader{f};
+          return lslam::kExitOk;
+        }
         const auto c = lslam::train::CalibrateModel(calibrate_model, tuning, rule, lslam::EvalOptions{}, calibrate_out);
         spdlog::info("calibrated on {} frames: latent_threshold {:.4f} (precision {:.3f}, recall {:.3f} of {} revisits), "
                      "latent_max_uncertainty {:.4f} -> {}", c.frames, c.latent_threshold, c.precision, c.recall,

@@ -27,6 +27,10 @@ TEST(CalibrateAppTest, TheModelCarriesItsThresholdsAndLslamRunUsesThem) {
   const fs::path flight = testing::TinyLabFlight(testing::kTinyLabTwoLaps);
   const std::string shipped = std::string(LSLAM_SOURCE_DIR) + "/data/models/lab/model.pt";
   const fs::path calibrated = dir / "calibrated.pt";
+  const auto check = testing::RunCommand(App("train") + " calibrate --model " + shipped + " --flights " + flight.string() +
+                                         " --out " + calibrated.string() + " --check 2>&1");
+  ASSERT_EQ(check.status, 0) << check.output;
+  EXPECT_FALSE(fs::exists(calibrated)) << "--check writes nothing";
   const auto r = testing::RunCommand(App("train") + " calibrate --model " + shipped + " --flights " + flight.string() +
                                      " --out " + calibrated.string() + " 2>&1");
   ASSERT_EQ(r.status, 0) << r.output;
