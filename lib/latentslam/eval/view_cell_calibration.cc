@@ -65,7 +65,9 @@ ViewCellCalibration CalibrateViewCells(const std::vector<CalibrationRecording>& 
   std::vector<PrPoint>& curve = c.curve;
   PrecisionRecallCurve(scored, c.revisits, curve);
   const PrPoint* best = nullptr;
-  const auto f1 = [](const PrPoint& p) { return p.precision + p.recall > 0 ? 2 * p.precision * p.recall / (p.precision + p.recall) : 0.0; };
+  const auto f1 = [](const PrPoint& p) {
+    return p.precision + p.recall > 0 ? 2 * p.precision * p.recall / (p.precision + p.recall) : 0.0;
+  };
   for (const PrPoint& p : curve) {
     if (p.precision >= rule.min_precision && (best == nullptr || f1(p) > f1(*best))) best = &p;
   }

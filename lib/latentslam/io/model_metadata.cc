@@ -124,7 +124,9 @@ ModelMetadata ModelMetadata::FromJson(const Json& j, const std::string& file) {
     const std::string in = "calibration.";
     ModelCalibration cal;
     cal.latent_threshold = r.Number(c, "latent_threshold", in);
-    if (!(cal.latent_threshold >= 0 && cal.latent_threshold <= 2)) r.Bad(in + "latent_threshold", "must be in [0, 2] (a cosine distance)");
+    if (!(cal.latent_threshold >= 0 && cal.latent_threshold <= 2)) {
+      r.Bad(in + "latent_threshold", "must be in [0, 2] (a cosine distance)");
+    }
     cal.latent_max_uncertainty = r.Number(c, "latent_max_uncertainty", in);
     if (!(cal.latent_max_uncertainty > 0 && cal.latent_max_uncertainty <= 1e6)) {
       r.Bad(in + "latent_max_uncertainty", "must be in (0, 1e6]");

@@ -12,7 +12,8 @@ namespace lslam::synth {
 
 CameraEffects DrawCameraEffects(const CameraEffectsOptions& o, uint64_t seed) {
   std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ull);
-  const auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * std::uniform_real_distribution<double>(0, 1)(rng); };
+  std::uniform_real_distribution<double> unit(0, 1);
+  const auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
   CameraEffects e;
   // Gain and gamma log-uniform: as many flights darker as brighter.
   e.gain = std::exp(uniform(std::log(o.gain_min), std::log(o.gain_max)));

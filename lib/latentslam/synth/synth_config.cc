@@ -44,7 +44,8 @@ void CheckSynthConfig(const SynthConfig& c, const Scene& scene, const std::strin
     throw ConfigError(origin + ": " + key + ": " + problem);
   };
   const CameraEffectsOptions& e = c.camera_effects;
-  for (const auto& [low, high, name] : {std::tuple{e.gain_min, e.gain_max, "gain"}, std::tuple{e.gamma_min, e.gamma_max, "gamma"},
+  for (const auto& [low, high, name] : {std::tuple{e.gain_min, e.gain_max, "gain"},
+                                        std::tuple{e.gamma_min, e.gamma_max, "gamma"},
                                         std::tuple{e.hfov_min_deg, e.hfov_max_deg, "hfov"}}) {
     const std::string key = std::string("camera_effects.") + name + (name[0] == 'h' ? "_min_deg" : "_min");
     if (low > high) fail(key, "must be at most its _max");
