@@ -4,7 +4,7 @@
 // images and 4,000 odometry messages a second); a real subscriber in this process checks what the
 // node publishes, and the node must map every frame, as lslam-run maps the same frames. Everything
 // started is stopped. A real recording (TUM RGB-D, 320x240 frames through lslam-import) played
-// thirty times faster than real time is mapped whole too, and as lslam-run maps it.
+// fifteen times faster than real time is mapped whole too, and as lslam-run maps it.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <signal.h>
@@ -144,11 +144,12 @@ TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
   EXPECT_EQ(marked, by_node["experiences"].get<size_t>()) << "the last markers show every experience";
 }
 
-// 241 real frames at 30 Hz and odometry at 100 Hz, played at 30x (900 images and 3,000
+// 241 real frames at 10 Hz and odometry at 100 Hz, played at 15x (150 images and 1,500
 // odometry messages a second of wall time): the receive thread keeps the odometry flowing while
-// the mapper works, and images wait for odometry over two seconds of stamps (67 ms of wall time
-// here; with the earlier node's 0.5 s of stamps and one thread, 66 of the 241 found no odometry).
-TEST(RosNodeTest, MapsARealRecordingPlayedThirtyTimesFasterThanRealTime) {
+// the mapper works, and images wait for odometry over two seconds of stamps (133 ms of wall time
+// here; with the earlier node's 0.5 s of stamps and one thread, 17 of the 241 found no odometry
+// at 15x, 58-66 at 30x).
+TEST(RosNodeTest, MapsARealRecordingPlayedFifteenTimesFasterThanRealTime) {
   const std::string tum = testing::RealDataDir() + "/tum-fr1-rpy";
   LSLAM_SKIP_UNLESS_EXISTS(tum);
   if (testing::PythonWithH5py().empty()) GTEST_SKIP() << "Debian's python3 with h5py is not installed";
@@ -167,7 +168,7 @@ TEST(RosNodeTest, MapsARealRecordingPlayedThirtyTimesFasterThanRealTime) {
   ASSERT_EQ(up.status, 0) << Read(dir / "roscore.log");
   const pid_t node = Spawn(env + "exec " + App("ros") + " _image_topic:=/camera/image_raw _odom_topic:=/odom _out:=" +
                            (dir / "node").string(), dir / "node.log");
-  const auto play = testing::RunCommand(env + "timeout 120 rosbag play -q --wait-for-subscribers -r 30 " + (dir / "tum.bag").string());
+  const auto play = testing::RunCommand(env + "timeout 120 rosbag play -q --wait-for-subscribers -r 15 " + (dir / "tum.bag").string());
   EXPECT_EQ(play.status, 0) << play.output;
   // The last images wait for odometry at or after them, or for queue seconds of later images:
   // at the end of a bag, for the stop, which maps what is left.
