@@ -13,9 +13,8 @@ namespace lslam::ros1 {
 
 FrameIntake::FrameIntake(const FrameIntakeOptions& options)
     : options_(options),
-      // Odometry in the sync is at most the queued images' span ahead of the oldest image that
-      // can still be decided, which waits up to queue_s more and pairs within the tolerance.
-      sync_({options.sync_tolerance_s, options.queue_s, 2 * options.queue_s + options.sync_tolerance_s}) {}
+      history_s_(2 * options.queue_s + options.sync_tolerance_s),
+      sync_({options.sync_tolerance_s, options.queue_s, history_s_}) {}
 
 uint32_t FrameIntake::QueueLength(double seconds, double rate_hz) {
   return uint32_t(std::clamp(std::ceil(seconds * rate_hz), 1.0, 1e6));
@@ -55,8 +54,7 @@ void FrameIntake::OnOdometry(const nav_msgs::OdometryConstPtr& odometry) {
   std::lock_guard<std::mutex> lock(mutex_);
   odometry_.emplace_back(stamp, pose);
   // Bounded as the sync's own history is (the mapper takes it all at its next frame).
-  const double history = 2 * options_.queue_s + options_.sync_tolerance_s;
-  while (odometry_.size() > 1 && odometry_.front().first < stamp - history) odometry_.pop_front();
+  while (odometry_.size() > 1 && odometry_.front().first < stamp - history_s_) odometry_.pop_front();
   arrived_.notify_one();
 }
 

@@ -79,6 +79,9 @@ class FrameIntake {
   std::vector<Frame> Drain(bool flush);
 
   const FrameIntakeOptions options_;
+  // Odometry is kept this long behind the newest: the queued images' span ahead of the oldest
+  // image that can still be decided, which waits up to queue_s more and pairs within the tolerance.
+  const double history_s_;
   mutable std::mutex mutex_;
   std::condition_variable arrived_;
   std::deque<Pending> images_;
