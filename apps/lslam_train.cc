@@ -30,6 +30,11 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory)
       ->excludes(app.get_option("--out"))
       ->excludes(app.get_option("--config"));
+  std::string init;
+  app.add_option("--init", init, "fine-tune: start from a run folder (all networks) or a model.pt (the posterior); "
+                 "sets train.init")
+      ->check(CLI::ExistingPath)
+      ->excludes(app.get_option("--resume"));
   auto* export_cmd = lslam::app::AddSubcommand(app, flags, "export", "export a checkpoint as model.pt");
   std::string checkpoint, export_out;
   export_cmd->add_option("--checkpoint", checkpoint, "run folder or checkpoint file (or a model.pt of an older export, to stamp its weights checksum)")->required()->check(CLI::ExistingPath);
@@ -88,6 +93,7 @@ int main(int argc, char** argv) {
       }
       std::vector<std::string> sets = flags.sets;
       if (!data.empty()) sets.push_back("data.flights=" + nlohmann::json(data).dump());
+      if (!init.empty()) sets.push_back("train.init=" + nlohmann::json(init).dump());
       // Resuming: the run's own config, plus any --set of the keys a resume may change (more epochs).
       const std::string file = resume.empty() ? flags.config : resume + "/config.json";
       lslam::config::Origin origin;
@@ -99,6 +105,7 @@ int main(int argc, char** argv) {
         const lslam::FlightReader flight(path);
         spdlog::info("{}", lslam::Summarize(flight));
         lslam::train::CheckFlightActions(flight, config.model);
+        if (!lslam::HasCommands(flight.tracks())) spdlog::info("{}: no commands; trained on zeros", path);
       }
       spdlog::info("libtorch intra-op threads: {}; idle threads wait by {}", lslam::infer::TorchThreads(),
                    lslam::infer::OpenMpWaiting());

@@ -14,6 +14,7 @@
 #include "flight_fixtures.h"
 #include "latentslam/infer/posterior_filter.h"
 #include "latentslam/train/checkpoint.h"
+#include "latentslam/train/sequence_data.h"
 
 namespace lslam::train {
 namespace {
@@ -502,6 +503,79 @@ TEST_F(TrainerTest, ARankThatDiesStopsTheOthersWithAClearMessage) {
       << r.output;
   EXPECT_LT(seconds, 60.0) << "rank 0 noticed the dead rank only at the timeout, or never";
   EXPECT_FALSE(fs::exists(run / "model.pt"));
+}
+
+// ---- Fine-tuning (train.init) and flights without commands ----
+
+// With a learning rate of 0 the weights after a step are the ones the run started from, so the
+// checkpoint shows what train.init set: from a run folder every network; from a model.pt the
+// posterior and the prior's recurrent cell, while the prior's head and the likelihood keep their
+// fresh initialisation.
+TEST_F(TrainerTest, FineTuningStartsFromTheEarlierWeights) {
+  const fs::path base = dir_ / "base", from_run = dir_ / "from-run", from_model = dir_ / "from-model";
+  auto r = testing::RunCommand(Train("--out " + base.string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string still = " --set train.optimizer.lr=0 --set train.max_steps=1";
+  r = testing::RunCommand(Train("--out " + from_run.string() + " --init " + base.string() + still));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = testing::RunCommand(Train("--out " + from_model.string() + " --init " + (base / "model.pt").string() + still));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto trained = Parameters(base), run_init = Parameters(from_run), model_init = Parameters(from_model);
+  int from_export = 0;
+  for (const auto& [name, value] : trained) {
+    EXPECT_TRUE(torch::equal(run_init.at(name), value)) << name;
+    const bool exported = name.rfind("posterior.", 0) == 0 || name.rfind("prior.cell.", 0) == 0;
+    from_export += exported;
+    EXPECT_EQ(torch::equal(model_init.at(name), value), exported) << name;
+  }
+  EXPECT_EQ(from_export, 4 + 2 * 4 + 4) << "the LSTM cell, four convolutions, features and head";
+  EXPECT_EQ(Json::parse(std::ifstream(from_run / "config.json"))["train"]["init"], base.string());
+  // The fine-tuned run starts where the earlier one ended, not from scratch: its first
+  // validation is below the untrained model's by what the earlier training gained.
+  EXPECT_LT(Metrics(from_run).front()["val_free_energy"].get<double>(),
+            Metrics(base).front()["val_free_energy"].get<double>() * 0.9);
+}
+
+TEST_F(TrainerTest, FineTuningAnotherModelIsRefusedNamingTheKey) {
+  const fs::path base = dir_ / "base", run = dir_ / "run";
+  ASSERT_EQ(testing::RunCommand(Train("--out " + base.string())).status, 0);
+  for (const fs::path& source : {base, base / "model.pt"}) {
+    const auto r = testing::RunCommand(Train("--out " + run.string() + " --init " + source.string() +
+                                             " --set model.latent_size=8"));
+    EXPECT_EQ(r.status, 2) << r.output;
+    testing::ExpectOneLineWith(ErrorLine(r), {"train.init: ", "was trained with model.latent_size 16, this config "
+                                              "has 8"});
+    EXPECT_FALSE(fs::exists(run / "checkpoints")) << source;
+  }
+  auto r = testing::RunCommand(Train("--out " + run.string() + " --set train.init=" + (dir_ / "nothing").string()));
+  EXPECT_EQ(r.status, 2) << r.output;
+  testing::ExpectOneLineWith(ErrorLine(r), {"train.init: " + (dir_ / "nothing").string(), "no such run folder or model"});
+  r = testing::RunCommand(Train("--out " + run.string() + " --init " + (dir_ / "a.h5").string()));
+  EXPECT_EQ(r.status, 3) << r.output;
+  testing::ExpectOneLineWith(ErrorLine(r), {(dir_ / "a.h5").string() + ": not a TorchScript model"});
+}
+
+// An imported public recording has no commands (one "none" column): it trains on zero commands
+// beside flights that have them, and the model keeps the commanded flights' action names.
+TEST_F(TrainerTest, AFlightWithoutCommandsTrainsOnZeroCommands) {
+  auto sample = testing::MakeSampleFlight(60, 48, 64, /*groundtruth=*/false);
+  sample.tracks.action_names = {kNoCommandsAction};
+  sample.tracks.actions = RowMatrixXf::Zero(Eigen::Index(sample.size()), 1);
+  const fs::path video = dir_ / "video.h5", run = dir_ / "run";
+  testing::WriteSampleFlight(video, sample);
+  const auto config = LoadTrainConfig(std::string(LSLAM_SOURCE_DIR) + "/configs/train/tiny.json", {});
+  const FlightFrames frames = LoadFlightFrames(video.string(), config.model);
+  EXPECT_EQ(frames.prev_actions.sizes(), (std::vector<int64_t>{60, 4}));
+  EXPECT_EQ(frames.prev_actions.abs().sum().item<float>(), 0.0f);
+  const auto r = testing::RunCommand(App("train") + " --threads 1 --log-level info --config " + LSLAM_SOURCE_DIR +
+                                     "/configs/train/tiny.json --set train.epochs=2 --data " + video.string() + " " +
+                                     (dir_ / "a.h5").string() + " " + (dir_ / "b.h5").string() + " --out " +
+                                     run.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find(video.string() + ": no commands; trained on zeros"), std::string::npos) << r.output;
+  torch::jit::ExtraFilesMap extra{{"metadata.json", ""}};
+  torch::jit::load((run / "model.pt").string(), c10::nullopt, extra);
+  EXPECT_EQ(Json::parse(extra["metadata.json"])["action_names"], Json(DefaultActionNames()));
 }
 
 }  // namespace

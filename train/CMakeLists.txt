@@ -5,6 +5,7 @@ add_library(latentslam_train SHARED
   latentslam/train/compute_format.cc
   latentslam/train/distributed.cc
   latentslam/train/export.cc
+  latentslam/train/initial_weights.cc
   latentslam/train/free_energy.cc
   latentslam/train/networks.cc
   latentslam/train/sequence_data.cc

@@ -63,28 +63,33 @@ void SaveModel(const torch::jit::Module& module, ModelMetadata metadata, const f
 
 }  // namespace
 
+std::vector<std::pair<std::string, torch::Tensor>> PosteriorParameters(StateSpaceModel& model) {
+  std::vector<std::pair<std::string, torch::Tensor>> p;
+  auto& cell = model->prior->cell;
+  p.emplace_back("lstm_w_ih", cell->weight_ih);
+  p.emplace_back("lstm_w_hh", cell->weight_hh);
+  p.emplace_back("lstm_b_ih", cell->bias_ih);
+  p.emplace_back("lstm_b_hh", cell->bias_hh);
+  auto& post = model->posterior;
+  for (size_t i = 0; i < post->convs->size(); ++i) {
+    auto conv = (*post->convs)[i]->as<torch::nn::Conv2d>();
+    p.emplace_back("conv" + std::to_string(i) + "_w", conv->weight);
+    p.emplace_back("conv" + std::to_string(i) + "_b", conv->bias);
+  }
+  p.emplace_back("features_w", post->features->weight);
+  p.emplace_back("features_b", post->features->bias);
+  p.emplace_back("head_w", post->head->weight);
+  p.emplace_back("head_b", post->head->bias);
+  return p;
+}
+
 void ExportPosterior(StateSpaceModel& model, ModelMetadata metadata, const std::filesystem::path& out) {
   torch::NoGradGuard no_grad;
   const ModelOptions& m = model->options;
   torch::jit::Module module("LatentPosterior");
-  const auto add = [&](const std::string& name, const torch::Tensor& t) {
+  for (const auto& [name, t] : PosteriorParameters(model)) {
     module.register_parameter(name, t.detach().clone().contiguous(), /*is_buffer=*/false);
-  };
-  auto& cell = model->prior->cell;
-  add("lstm_w_ih", cell->weight_ih);
-  add("lstm_w_hh", cell->weight_hh);
-  add("lstm_b_ih", cell->bias_ih);
-  add("lstm_b_hh", cell->bias_hh);
-  auto& post = model->posterior;
-  for (size_t i = 0; i < post->convs->size(); ++i) {
-    auto conv = (*post->convs)[i]->as<torch::nn::Conv2d>();
-    add("conv" + std::to_string(i) + "_w", conv->weight);
-    add("conv" + std::to_string(i) + "_b", conv->bias);
   }
-  add("features_w", post->features->weight);
-  add("features_b", post->features->bias);
-  add("head_w", post->head->weight);
-  add("head_b", post->head->bias);
   module.define(PosteriorScriptSource(m));
   module.eval();
 
@@ -109,17 +114,22 @@ ModelMetadata ExportMetadata(const TrainConfig& c, int64_t step) {
   meta.flights = c.data.flights;
   meta.step = step;
   meta.action_names = DefaultActionNames();
-  if (!c.data.flights.empty()) {
+  for (const std::string& flight : c.data.flights) {  // the first flight with commands names them
     try {
-      meta.action_names = FlightReader(c.data.flights.front()).tracks().action_names;
+      const FlightReader f(flight);
+      if (!HasCommands(f.tracks())) continue;
+      meta.action_names = f.tracks().action_names;
+      return meta;
     } catch (const DataError& e) {
       spdlog::warn("action names: {}; writing the default names", e.what());
+      return meta;
     }
   }
+  if (!c.data.flights.empty()) spdlog::warn("action names: no flight has commands; writing the default names");
   return meta;
 }
 
-void ExportWithCalibration(const fs::path& model, const ModelCalibration& calibration, const fs::path& out) {
+VerifiedModel LoadVerifiedModel(const fs::path& model) {
   torch::jit::ExtraFilesMap extra{{"metadata.json", ""}};
   std::optional<torch::jit::Module> module;
   try {
@@ -127,12 +137,17 @@ void ExportWithCalibration(const fs::path& model, const ModelCalibration& calibr
   } catch (const std::exception& e) {
     throw DataError(model.string() + ": not a TorchScript model");
   }
-  const auto j = nlohmann::json::parse(extra["metadata.json"], nullptr, /*allow_exceptions=*/false);
+  auto j = nlohmann::json::parse(extra["metadata.json"], nullptr, /*allow_exceptions=*/false);
   if (!j.is_object()) throw DataError(model.string() + ": metadata.json: not a JSON object");
   infer::VerifyModelChecksum(*module, j, model.string());
-  ModelMetadata m = ModelMetadata::FromJson(j, model.string());
+  return {std::move(*module), std::move(j)};
+}
+
+void ExportWithCalibration(const fs::path& model, const ModelCalibration& calibration, const fs::path& out) {
+  VerifiedModel v = LoadVerifiedModel(model);
+  ModelMetadata m = ModelMetadata::FromJson(v.metadata, model.string());
   m.calibration = calibration;
-  SaveModel(*module, std::move(m), out);
+  SaveModel(v.module, std::move(m), out);
 }
 
 void ExportCheckpoint(const fs::path& source, const fs::path& out) {

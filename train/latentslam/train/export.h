@@ -10,8 +10,12 @@
 // also states the preprocessing contract `preprocess` follows.
 #pragma once
 
+#include <torch/script.h>
+
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "latentslam/io/model_metadata.h"
 #include "latentslam/train/networks.h"
@@ -24,8 +28,8 @@ namespace lslam::train {
 void ExportPosterior(StateSpaceModel& model, ModelMetadata metadata, const std::filesystem::path& out);
 
 // The metadata of a model trained with `config` for `step` steps: the resolved config, its
-// flights, and the action names of its first flight (DefaultActionNames() when that file
-// cannot be read any more, e.g. a checkpoint exported elsewhere).
+// flights, and the action names of its first flight with commands (DefaultActionNames() when
+// none has, or that file cannot be read any more, e.g. a checkpoint exported elsewhere).
 ModelMetadata ExportMetadata(const TrainConfig& config, int64_t step);
 
 // Exports a checkpoint (a run folder or a .pt checkpoint file) to `out` as model.pt. Throws
@@ -41,6 +45,19 @@ void ExportCheckpoint(const std::filesystem::path& checkpoint_or_run, const std:
 // any it had) and today's checksum, after verifying its own; a damaged model is refused.
 void ExportWithCalibration(const std::filesystem::path& model, const ModelCalibration& calibration,
                            const std::filesystem::path& out);
+
+// The exported module's parameters by name (lstm_*, conv<i>_w/_b, features_*, head_*): views of
+// the model's own tensors (the prior's recurrent cell and the posterior), in export order.
+std::vector<std::pair<std::string, torch::Tensor>> PosteriorParameters(StateSpaceModel& model);
+
+// An exported model.pt and its metadata.json, loaded and verified against its checksum. Throws
+// DataError naming the file when it is not a TorchScript model, its metadata is not a JSON
+// object, or the checksum does not match.
+struct VerifiedModel {
+  torch::jit::Module module;
+  nlohmann::json metadata;
+};
+VerifiedModel LoadVerifiedModel(const std::filesystem::path& model);
 
 // The TorchScript source of the exported methods, for the given shapes.
 std::string PosteriorScriptSource(const ModelOptions& m);

@@ -29,10 +29,12 @@ FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& m) {
     flight.ReadFrames(size_t(first), size_t(count), raw.data_ptr<uint8_t>());
     out.images.narrow(0, first, count).copy_(PreprocessFrames(raw.narrow(0, 0, count), m));
   }
-  const auto actions = torch::from_blob(const_cast<float*>(tracks.actions.data()),
-                                        {n, int64_t(m.action_size)}, torch::kFloat32);
-  out.prev_actions = torch::zeros({n, int64_t(m.action_size)});
-  if (n > 1) out.prev_actions.narrow(0, 1, n - 1).copy_(actions.narrow(0, 0, n - 1));
+  out.prev_actions = torch::zeros({n, int64_t(m.action_size)});  // a flight without commands: zeros
+  if (HasCommands(tracks) && n > 1) {
+    const auto actions = torch::from_blob(const_cast<float*>(tracks.actions.data()),
+                                          {n, int64_t(m.action_size)}, torch::kFloat32);
+    out.prev_actions.narrow(0, 1, n - 1).copy_(actions.narrow(0, 0, n - 1));
+  }
   return out;
 }
 

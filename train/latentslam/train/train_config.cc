@@ -3,6 +3,7 @@
 #include <spdlog/fmt/fmt.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <functional>
 
 #include "latentslam/util/utf8.h"
@@ -28,7 +29,7 @@ void CheckTrainConfig(const TrainConfig& c, const std::string& origin) {
 
 void CheckFlightActions(const FlightReader& flight, const ModelOptions& m) {
   const auto columns = flight.tracks().actions.cols();
-  if (columns != m.action_size) {
+  if (HasCommands(flight.tracks()) && columns != m.action_size) {
     throw DataError(flight.path().string() + ": /action: has " + std::to_string(columns) +
                     " columns but model.action_size is " + std::to_string(m.action_size));
   }
@@ -131,6 +132,10 @@ TrainConfig LoadTrainConfig(const std::string& file, const std::vector<std::stri
   TrainConfig c = config::Parse<TrainConfig>(doc);
   CheckTrainConfig(c, doc.origin.Where("model"));
   CheckTrainingBudget(c, doc.origin);
+  if (!c.train.init.empty() && !std::filesystem::exists(c.train.init)) {
+    throw ConfigError(doc.origin.Where("train.init") + ": train.init: " + c.train.init +
+                      ": no such run folder or model file");
+  }
   if (origin != nullptr) *origin = doc.origin;
   return c;
 }

@@ -59,6 +59,9 @@ struct TrainOptions {
   // The most memory the training may be estimated to need (EstimateTrainingMemory), in GiB: a
   // config above it is refused before anything is allocated.
   double memory_budget_gib = 4;
+  // Fine-tuning (initial_weights.h): the weights to start from, a training run folder or an
+  // exported model.pt; empty: random weights.
+  std::string init;
   OptimizerOptions optimizer;
 };
 
@@ -113,6 +116,7 @@ void VisitFields(V& v, TrainOptions& o) {
   v("memory_format", o.memory_format, config::OneOf{{"channels_last", "contiguous"}});
   v("precision", o.precision, config::OneOf{{"fp32", "bf16"}});
   v("memory_budget_gib", o.memory_budget_gib, config::Between(0.01, 1e6));
+  v("init", o.init);
   v("optimizer", o.optimizer);
 }
 
@@ -134,7 +138,9 @@ void VisitFields(V& v, TrainConfig& c) {
 // `origin`.
 void CheckTrainConfig(const TrainConfig& c, const std::string& origin);
 
-// Throws DataError "<file>: /action: has N columns but model.action_size is M" on a mismatch.
+// Throws DataError "<file>: /action: has N columns but model.action_size is M" on a mismatch. A
+// flight without commands (the one kNoCommandsAction column: an imported public recording) is
+// taken: it trains on zero commands, as the runtime runs a model on one.
 void CheckFlightActions(const FlightReader& flight, const ModelOptions& model);
 
 // What a training of this config needs, estimated from its sizes alone (docs/training.md):

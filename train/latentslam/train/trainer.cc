@@ -21,6 +21,7 @@
 #include "latentslam/train/checkpoint.h"
 #include "latentslam/train/compute_format.h"
 #include "latentslam/train/export.h"
+#include "latentslam/train/initial_weights.h"
 #include "latentslam/train/free_energy.h"
 #include "latentslam/train/sequence_data.h"
 #include "latentslam/train/training_plots.h"
@@ -423,6 +424,7 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
   if (val_batches.empty()) throw ConfigError("validation flights shorter than train.sequence_length");
 
   StateSpaceModel model(c.model);
+  if (!resume && !c.train.init.empty()) InitialiseWeights(c.train.init, c.model, model);
   int64_t parameters = 0;
   for (const auto& p : model->parameters()) parameters += p.numel();
   spdlog::info("model: {} parameters; estimated training memory {:.2f} GiB (train.memory_budget_gib {:g})", parameters,
