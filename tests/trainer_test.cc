@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 #include <torch/script.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <sstream>
 
 #include "flight_fixtures.h"
 #include "latentslam/infer/posterior_filter.h"
@@ -503,6 +505,64 @@ TEST_F(TrainerTest, ARankThatDiesStopsTheOthersWithAClearMessage) {
       << r.output;
   EXPECT_LT(seconds, 60.0) << "rank 0 noticed the dead rank only at the timeout, or never";
   EXPECT_FALSE(fs::exists(run / "model.pt"));
+}
+
+// The same metrics in TensorBoard's format, read back by an independent reader
+// (tests/python/read_tfevents.py, with Debian's python3-protobuf); a resume starts a second
+// file with a session START at its checkpoint's step.
+TEST_F(TrainerTest, TheMetricsAreInTensorBoardsFormatToo) {
+  if (testing::RunCommand("/usr/bin/python3 -c 'import google.protobuf'").status != 0) {
+    GTEST_SKIP() << "/usr/bin/python3 with google.protobuf not found (Debian's python3-protobuf)";
+  }
+  const fs::path run = dir_ / "run";
+  auto r = testing::RunCommand(Train("--out " + run.string() + " --set train.max_steps=20"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = testing::RunCommand(App("train") + " --threads 1 --log-level warn --resume " + run.string() +
+                          " --set train.max_steps=0");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(run)) {
+    if (e.path().filename().string().rfind("events.out.tfevents.", 0) == 0) files.push_back(e.path());
+  }
+  ASSERT_EQ(files.size(), 2u) << "one event file per invocation";
+  std::map<std::string, std::vector<std::pair<int64_t, double>>> scalars;
+  std::vector<int64_t> starts, image_steps;
+  for (const auto& f : files) {
+    const auto read = testing::RunCommand("/usr/bin/python3 " + std::string(LSLAM_SOURCE_DIR) +
+                                          "/tests/python/read_tfevents.py " + f.string());
+    ASSERT_EQ(read.status, 0) << read.output;
+    std::istringstream lines(read.output);
+    for (std::string line; std::getline(lines, line);) {
+      const Json e = Json::parse(line);
+      if (e.contains("session_log")) starts.push_back(e["step"]);
+      for (const auto& [tag, v] : e["scalars"].items()) scalars[tag].emplace_back(e["step"], v.get<double>());
+      for (const auto& [tag, v] : e["images"].items()) {
+        EXPECT_EQ(tag, "reconstructions");
+        image_steps.push_back(e["step"]);
+        EXPECT_GT(v["width"].get<int>(), 0);
+      }
+    }
+  }
+  EXPECT_EQ(starts, (std::vector<int64_t>{20})) << "the resumed file starts a session at step 20";
+  // Every metrics.jsonl value is there at its step (as float32), and nothing else is.
+  std::map<std::string, std::vector<std::pair<int64_t, double>>> expected;
+  for (const auto& row : Metrics(run)) {
+    const bool epoch = row.contains("val_free_energy");
+    for (const auto& [key, value] : row.items()) {
+      if (!value.is_number() || key == "step" || key == "epoch" || key == "world_size") continue;
+      const std::string tag = key.rfind("val_", 0) == 0 ? "validation/" + key.substr(4) : (epoch ? "epoch/" : "train/") + key;
+      expected[tag].emplace_back(row["step"], double(float(value.get<double>())));
+    }
+  }
+  for (auto* m : {&scalars, &expected}) {
+    for (auto& [tag, points] : *m) std::stable_sort(points.begin(), points.end());
+  }
+  // Rows after the step-20 checkpoint were dropped from metrics.jsonl on resume; the first file
+  // ended there too (max_steps 20), so the two agree point for point.
+  EXPECT_EQ(scalars, expected);
+  EXPECT_TRUE(scalars.count("validation/free_energy") && scalars.count("train/nll") && scalars.count("epoch/kl"));
+  std::sort(image_steps.begin(), image_steps.end());
+  EXPECT_EQ(image_steps, (std::vector<int64_t>{20, 45})) << "the reconstructions at each invocation's end";
 }
 
 // ---- Fine-tuning (train.init) and flights without commands ----

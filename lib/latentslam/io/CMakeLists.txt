@@ -1,6 +1,7 @@
 lslam_layer(io
   capture_source.cc
   euroc_dataset.cc
+  event_file.cc
   flight.cc
   flight_import.cc
   flight_probe.cc

@@ -1,5 +1,6 @@
 #include "latentslam/util/checksum.h"
 
+#include <array>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
@@ -24,6 +25,22 @@ std::string FileChecksum(const std::filesystem::path& path) {
   }
   if (in.bad()) throw std::runtime_error(path.string() + ": read error");
   return h.hex();
+}
+
+uint32_t Crc32c(const void* data, size_t bytes) {
+  static const auto table = [] {
+    std::array<uint32_t, 256> t{};
+    for (uint32_t i = 0; i < 256; ++i) {
+      uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1) != 0 ? (c >> 1) ^ 0x82F63B78u : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  const auto* p = static_cast<const unsigned char*>(data);
+  uint32_t crc = 0xFFFFFFFFu;
+  for (size_t i = 0; i < bytes; ++i) crc = table[(crc ^ p[i]) & 0xFFu] ^ (crc >> 8);
+  return crc ^ 0xFFFFFFFFu;
 }
 
 }  // namespace lslam

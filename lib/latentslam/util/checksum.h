@@ -22,6 +22,10 @@ class Fnv1a64 {
   uint64_t hash_ = 14695981039346656037ull;  // the offset basis
 };
 
+// CRC-32C (Castagnoli, reflected polynomial 0x82F63B78), as TFRecord and TensorBoard event files
+// frame their records (io/event_file.h). Crc32c("123456789") is 0xE3069283.
+uint32_t Crc32c(const void* data, size_t bytes);
+
 // The checksum of a file's bytes; throws std::runtime_error naming it when it cannot be read.
 std::string FileChecksum(const std::filesystem::path& path);
 

@@ -12,7 +12,9 @@
 #include <future>
 #include <iterator>
 #include <limits>
+#include <optional>
 
+#include "latentslam/io/event_file.h"
 #include "latentslam/util/atomic_file.h"
 #include "latentslam/util/checksum.h"
 #include "latentslam/util/errors.h"
@@ -82,14 +84,20 @@ std::vector<Json> ReadMetrics(const fs::path& path, int64_t keep_through_step) {
 // metrics.jsonl: appended row by row; on resume, rows after the checkpoint are dropped so the
 // curve continues from where the checkpoint left it. Ranks other than 0 keep the rows in memory
 // only (early stopping reads them) and write nothing.
+//
+// Each row also goes to TensorBoard's format (io/event_file.h), a new event file per invocation
+// beside metrics.jsonl: a step's row as train/<key>, an epoch's row as validation/<key> (its
+// val_* values) and epoch/<key> (the epoch's means).
 class MetricsLog {
  public:
-  MetricsLog(const fs::path& path, std::vector<Json> kept, bool write) : path_(path), write_(write), rows_(std::move(kept)) {
+  MetricsLog(const fs::path& path, std::vector<Json> kept, bool write, int64_t resumed_at_step)
+      : path_(path), write_(write), rows_(std::move(kept)) {
     if (!write_) return;
     std::string text;
     for (const auto& row : rows_) text += row.dump() + "\n";
     WriteFileAtomically(path, text);
     out_.open(path, std::ios::app);
+    events_.emplace(path.parent_path(), resumed_at_step);
   }
   void Add(const Json& row) {
     rows_.push_back(row);
@@ -98,13 +106,27 @@ class MetricsLog {
     out_ << row.dump() << "\n";
     out_.flush();
     if (!out_) throw std::runtime_error(path_.string() + ": write failed: " + std::strerror(errno != 0 ? errno : EIO));
+    const bool epoch = row.contains("val_free_energy");
+    for (const auto& [key, value] : row.items()) {
+      if (!value.is_number() || key == "step" || key == "epoch" || key == "world_size") continue;
+      const std::string tag = key.rfind("val_", 0) == 0 ? "validation/" + key.substr(4)
+                                                        : (epoch ? "epoch/" : "train/") + key;
+      events_->AddScalar(tag, value.get<double>(), row["step"].get<int64_t>());
+    }
   }
   const std::vector<Json>& rows() const { return rows_; }
+  // An image for TensorBoard (a PNG file written beside), at `step`.
+  void AddImage(const std::string& tag, const fs::path& png, int64_t step) {
+    if (!write_) return;
+    std::ifstream in(png, std::ios::binary);
+    events_->AddPngImage(tag, std::string(std::istreambuf_iterator<char>(in), {}), step);
+  }
 
  private:
   fs::path path_;
   bool write_;
   std::ofstream out_;
+  std::optional<EventFileWriter> events_;
   std::vector<Json> rows_;
 };
 
@@ -452,7 +474,7 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
   std::vector<Json> kept = ReadMetrics(run_dir / "metrics.jsonl", resume ? progress.step : -1);
   // Every input is known to be good: the run folder's config, then its metrics.
   if (world.writer()) config::WriteResolved(run_dir.string(), config::ToJson(c));
-  MetricsLog metrics(run_dir / "metrics.jsonl", std::move(kept), world.writer());
+  MetricsLog metrics(run_dir / "metrics.jsonl", std::move(kept), world.writer(), resume ? progress.step : -1);
 
   // The process group, once every input is known to be good; then every rank checks that it
   // runs rank 0's training, and takes rank 0's parameters.
@@ -504,6 +526,7 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
   ExportPosterior(model, ExportMetadata(c, progress.step), summary.model);
   WriteLossCurves(run_dir / "loss.png", metrics.rows());
   WriteReconstructionSample(model, val_batches.front(), loop.sequence_options(), c, run_dir / "reconstructions.png");
+  metrics.AddImage("reconstructions", run_dir / "reconstructions.png", progress.step);
   summary.seconds = Seconds(t_start, Clock::now());
   return summary;
 }
