@@ -48,7 +48,7 @@ void InitialiseWeights(const fs::path& source, const ModelOptions& options, Stat
       if (!v.module.hasattr(name)) throw DataError(source.string() + ": no parameter " + name);
       const at::Tensor saved = v.module.attr(name).toTensor();
       if (saved.sizes() != tensor.sizes()) {
-        throw DataError(source.string() + ": parameter " + name + " has another shape than model config says");
+        throw DataError(source.string() + ": parameter " + name + " does not have the shape this model config gives it");
       }
       tensor.copy_(saved);
     }
