@@ -605,7 +605,7 @@ TEST_F(TrainerTest, FineTuningAnotherModelIsRefusedNamingTheKey) {
     EXPECT_EQ(r.status, 2) << r.output;
     testing::ExpectOneLineWith(ErrorLine(r), {"train.init: ", "was trained with model.latent_size 16, this config "
                                               "has 8"});
-    EXPECT_FALSE(fs::exists(run / "checkpoints")) << source;
+    EXPECT_FALSE(fs::exists(run)) << source << ": nothing is written before the source is checked";
   }
   auto r = testing::RunCommand(Train("--out " + run.string() + " --set train.init=" + (dir_ / "nothing").string()));
   EXPECT_EQ(r.status, 2) << r.output;
