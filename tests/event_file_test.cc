@@ -72,15 +72,17 @@ TEST(EventFileTest, ScalarsAndImagesReadBackWithAnIndependentReader) {
   const auto r = ReadEvents(python, path);
   ASSERT_EQ(r.status, 0) << r.output;
   const auto events = Lines(r.output);
-  ASSERT_EQ(events.size(), 5u) << r.output;
+  ASSERT_EQ(events.size(), 6u) << r.output;
   EXPECT_EQ(events[0]["file_version"], "brain.Event:2");
-  EXPECT_EQ(events[1]["step"], 10);
-  EXPECT_EQ(events[1]["scalars"]["train/free_energy"].get<double>(), double(float(12345.678)));
-  EXPECT_EQ(events[2]["step"], 18);
-  EXPECT_EQ(events[2]["scalars"]["validation/kl"].get<double>(), -0.25);
-  EXPECT_EQ(events[3]["step"], int64_t(1) << 40);
-  const Json image = events[4]["images"]["reconstructions"];
-  EXPECT_EQ(events[4]["step"], 45);
+  EXPECT_EQ(events[1]["session_log"], 1) << "a session START";
+  EXPECT_EQ(events[1]["step"], 0);
+  EXPECT_EQ(events[2]["step"], 10);
+  EXPECT_EQ(events[2]["scalars"]["train/free_energy"].get<double>(), double(float(12345.678)));
+  EXPECT_EQ(events[3]["step"], 18);
+  EXPECT_EQ(events[3]["scalars"]["validation/kl"].get<double>(), -0.25);
+  EXPECT_EQ(events[4]["step"], int64_t(1) << 40);
+  const Json image = events[5]["images"]["reconstructions"];
+  EXPECT_EQ(events[5]["step"], 45);
   EXPECT_EQ(image["height"], 24);
   EXPECT_EQ(image["width"], 40);
   EXPECT_EQ(image["colorspace"], 3);
@@ -95,18 +97,18 @@ TEST(EventFileTest, ScalarsAndImagesReadBackWithAnIndependentReader) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
   const auto damaged = ReadEvents(python, path);
   EXPECT_NE(damaged.status, 0);
-  EXPECT_NE(damaged.output.find("record 4: the data's CRC does not match"), std::string::npos) << damaged.output;
+  EXPECT_NE(damaged.output.find("record 5: the data's CRC does not match"), std::string::npos) << damaged.output;
 }
 
-// A resumed training's file begins with a session START at the resumed step, which tells
-// TensorBoard to drop the earlier file's events past it.
-TEST(EventFileTest, AResumedFileStartsASessionAtItsStep) {
+// A resumed training's file starts its session at a later step, where TensorBoard drops the
+// earlier file's events from.
+TEST(EventFileTest, AResumedFileStartsItsSessionAtItsStep) {
   const std::string python = PythonWithProtobuf();
   LSLAM_SKIP_WITHOUT_PROTOBUF(python);
   const fs::path dir = testing::TestDir("event-file-resumed");
   fs::path path;
   {
-    EventFileWriter w(dir, 200);
+    EventFileWriter w(dir, 201);
     path = w.path();
     w.AddScalar("train/nll", 1.5, 210);
   }
@@ -114,7 +116,7 @@ TEST(EventFileTest, AResumedFileStartsASessionAtItsStep) {
   ASSERT_EQ(r.status, 0) << r.output;
   const auto events = Lines(r.output);
   ASSERT_EQ(events.size(), 3u) << r.output;
-  EXPECT_EQ(events[1]["step"], 200);
+  EXPECT_EQ(events[1]["step"], 201);
   EXPECT_EQ(events[1]["session_log"], 1);
   EXPECT_EQ(events[2]["scalars"]["train/nll"], 1.5);
 }

@@ -509,7 +509,7 @@ TEST_F(TrainerTest, ARankThatDiesStopsTheOthersWithAClearMessage) {
 
 // The same metrics in TensorBoard's format, read back by an independent reader
 // (tests/python/read_tfevents.py, with Debian's python3-protobuf); a resume starts a second
-// file with a session START at its checkpoint's step.
+// file whose session START is past its checkpoint's step.
 TEST_F(TrainerTest, TheMetricsAreInTensorBoardsFormatToo) {
   if (testing::RunCommand("/usr/bin/python3 -c 'import google.protobuf'").status != 0) {
     GTEST_SKIP() << "/usr/bin/python3 with google.protobuf not found (Debian's python3-protobuf)";
@@ -543,7 +543,8 @@ TEST_F(TrainerTest, TheMetricsAreInTensorBoardsFormatToo) {
       }
     }
   }
-  EXPECT_EQ(starts, (std::vector<int64_t>{20})) << "the resumed file starts a session at step 20";
+  std::sort(starts.begin(), starts.end());
+  EXPECT_EQ(starts, (std::vector<int64_t>{0, 21})) << "a new run's session at 0, the resumed one's past step 20";
   // Every metrics.jsonl value is there at its step (as float32), and nothing else is.
   std::map<std::string, std::vector<std::pair<int64_t, double>>> expected;
   for (const auto& row : Metrics(run)) {

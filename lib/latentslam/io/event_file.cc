@@ -52,7 +52,7 @@ uint32_t BigEndian32(const std::string& s, size_t at) {
 
 }  // namespace
 
-EventFileWriter::EventFileWriter(const std::filesystem::path& dir, int64_t resumed_at_step) {
+EventFileWriter::EventFileWriter(const std::filesystem::path& dir, int64_t start_step) {
   const auto now = std::chrono::system_clock::now().time_since_epoch();
   path_ = dir / ("events.out.tfevents." + std::to_string(std::chrono::duration_cast<std::chrono::seconds>(now).count()) +
                  "." + HostName() + "." + std::to_string(getpid()));
@@ -61,12 +61,10 @@ EventFileWriter::EventFileWriter(const std::filesystem::path& dir, int64_t resum
   std::string version;
   BytesField(version, 3, "brain.Event:2");
   WriteEvent(version, 0);
-  if (resumed_at_step >= 0) {
-    std::string log, start;
-    IntField(start, 1, 1);  // SessionLog.status = START
-    BytesField(log, 6, start);
-    WriteEvent(log, resumed_at_step);
-  }
+  std::string log, start;
+  IntField(start, 1, 1);  // SessionLog.status = START
+  BytesField(log, 6, start);
+  WriteEvent(log, start_step);
 }
 
 void EventFileWriter::AddScalar(const std::string& tag, double value, int64_t step) {

@@ -22,11 +22,13 @@ namespace lslam {
 class EventFileWriter {
  public:
   // Creates `dir`/events.out.tfevents.<unix seconds>.<host>.<pid> (TensorBoard's name, which it
-  // finds under --logdir) and writes its first record, the file version. With `resumed_at_step`
-  // >= 0 it then writes a session START at that step: TensorBoard drops the earlier files' events
-  // past it, as metrics.jsonl drops the rows after a resumed checkpoint. Throws
-  // std::runtime_error naming the file when it cannot be written.
-  explicit EventFileWriter(const std::filesystem::path& dir, int64_t resumed_at_step = -1);
+  // finds under --logdir) and writes the file version, then a session START at `start_step`.
+  // TensorBoard takes a run's first START as its beginning and every later one as a restart: it
+  // drops the events it has seen at that step and beyond. So a training starts its file at step
+  // 0, and a resumed one at the checkpoint's step + 1, which drops what the killed invocation
+  // logged past the checkpoint, as metrics.jsonl drops those rows. Throws std::runtime_error
+  // naming the file when it cannot be written.
+  explicit EventFileWriter(const std::filesystem::path& dir, int64_t start_step = 0);
 
   void AddScalar(const std::string& tag, double value, int64_t step);
   // `png`: a whole PNG file's bytes (its size is read from the IHDR chunk); std::invalid_argument

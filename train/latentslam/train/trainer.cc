@@ -86,18 +86,18 @@ std::vector<Json> ReadMetrics(const fs::path& path, int64_t keep_through_step) {
 // only (early stopping reads them) and write nothing.
 //
 // Each row also goes to TensorBoard's format (io/event_file.h), a new event file per invocation
-// beside metrics.jsonl: a step's row as train/<key>, an epoch's row as validation/<key> (its
+// beside metrics.jsonl (a resumed one starts its session past the checkpoint's step): a step's row as train/<key>, an epoch's row as validation/<key> (its
 // val_* values) and epoch/<key> (the epoch's means).
 class MetricsLog {
  public:
-  MetricsLog(const fs::path& path, std::vector<Json> kept, bool write, int64_t resumed_at_step)
+  MetricsLog(const fs::path& path, std::vector<Json> kept, bool write, int64_t start_step)
       : path_(path), write_(write), rows_(std::move(kept)) {
     if (!write_) return;
     std::string text;
     for (const auto& row : rows_) text += row.dump() + "\n";
     WriteFileAtomically(path, text);
     out_.open(path, std::ios::app);
-    events_.emplace(path.parent_path(), resumed_at_step);
+    events_.emplace(path.parent_path(), start_step);
   }
   void Add(const Json& row) {
     rows_.push_back(row);
@@ -474,7 +474,7 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
   std::vector<Json> kept = ReadMetrics(run_dir / "metrics.jsonl", resume ? progress.step : -1);
   // Every input is known to be good: the run folder's config, then its metrics.
   if (world.writer()) config::WriteResolved(run_dir.string(), config::ToJson(c));
-  MetricsLog metrics(run_dir / "metrics.jsonl", std::move(kept), world.writer(), resume ? progress.step : -1);
+  MetricsLog metrics(run_dir / "metrics.jsonl", std::move(kept), world.writer(), resume ? progress.step + 1 : 0);
 
   // The process group, once every input is known to be good; then every rank checks that it
   // runs rank 0's training, and takes rank 0's parameters.
