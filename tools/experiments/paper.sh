@@ -4,22 +4,25 @@
 # re-stocked labs and a large-drift odometry that no training or tuning flight has), map each with
 # latent and with template view cells, evaluate both against ground truth beside the
 # dead-reckoning baseline, and collect one table (heldout.md) with the per-flight reports, PR curves and maps.
-#   tools/experiments/paper.sh [--model MODEL.pt | --train] [--out DIR] [--threads N]
+#   tools/experiments/paper.sh [--model MODEL.pt | --train] [--out DIR] [--threads N] [--set key=value ...]
 # Default model: the shipped data/models/lab/model.pt. --train first generates the seven
-# training flights and trains configs/train/lab.json (hours on 2 cores).
+# training flights and trains configs/train/lab.json (hours on 2 cores). --set overrides the
+# latent runs' config (a back end tune.sh chose for another model); the template runs keep theirs.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 out=$root/paper-output
 model=$root/data/models/lab/model.pt
 train=0
 threads=0
+sets=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --train) train=1 ;;
     --model) model=$(realpath "$2"); shift ;;
     --out) out=$2; shift ;;
     --threads) threads=$2; shift ;;
-    *) echo "usage: $0 [--model MODEL.pt | --train] [--out DIR] [--threads N]" >&2; exit 2 ;;
+    --set) sets+=(--set "$2"); shift ;;
+    *) echo "usage: $0 [--model MODEL.pt | --train] [--out DIR] [--threads N] [--set key=value ...]" >&2; exit 2 ;;
   esac
   shift
 done
@@ -41,7 +44,8 @@ for f in $flights; do
   "$bin/lslam-synth" --log-level warn --preset "$f" --out "$out/flights/$f.h5" --preview "$out/$f/flight"
   # Each kind with the back end tune.sh chose for it: latent the defaults, templates their config.
   rm -rf "$out/$f/latent" "$out/$f/template"
-  "$bin/lslam-run" --log-level warn --view-cells latent --model "$model" --flight "$out/flights/$f.h5" --out "$out/$f/latent"
+  "$bin/lslam-run" --log-level warn --view-cells latent --model "$model" "${sets[@]}" --flight "$out/flights/$f.h5" \
+    --out "$out/$f/latent"
   "$bin/lslam-run" --log-level warn --config "$root/configs/run/template.json" --flight "$out/flights/$f.h5" \
     --out "$out/$f/template"
   rm -rf "$out/$f/report"
