@@ -18,13 +18,6 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-// Debian's interpreter with its python3-protobuf, or "" (the test then skips, saying so).
-std::string PythonWithProtobuf() {
-  const std::string python = "/usr/bin/python3";
-  if (!fs::exists(python)) return "";
-  return testing::RunCommand(python + " -c 'import google.protobuf'").status == 0 ? python : "";
-}
-
 #define LSLAM_SKIP_WITHOUT_PROTOBUF(python) \
   if ((python).empty()) GTEST_SKIP() << "/usr/bin/python3 with google.protobuf not found (Debian's python3-protobuf)"
 
@@ -47,7 +40,7 @@ TEST(Crc32cTest, TheCheckValueOfCastagnoli) {
 }
 
 TEST(EventFileTest, ScalarsAndImagesReadBackWithAnIndependentReader) {
-  const std::string python = PythonWithProtobuf();
+  const std::string python = testing::PythonWithProtobuf();
   LSLAM_SKIP_WITHOUT_PROTOBUF(python);
   const fs::path dir = testing::TestDir("event-file");
   cv::Mat bgr(24, 40, CV_8UC3);
@@ -103,7 +96,7 @@ TEST(EventFileTest, ScalarsAndImagesReadBackWithAnIndependentReader) {
 // A resumed training's file starts its session at a later step, where TensorBoard drops the
 // earlier file's events from.
 TEST(EventFileTest, AResumedFileStartsItsSessionAtItsStep) {
-  const std::string python = PythonWithProtobuf();
+  const std::string python = testing::PythonWithProtobuf();
   LSLAM_SKIP_WITHOUT_PROTOBUF(python);
   const fs::path dir = testing::TestDir("event-file-resumed");
   fs::path path;

@@ -159,6 +159,12 @@ std::string PythonWithH5py() {
   return RunCommand(python + " -c 'import h5py, numpy'").status == 0 ? python : "";
 }
 
+std::string PythonWithProtobuf() {
+  const std::string python = "/usr/bin/python3";
+  if (!fs::exists(python)) return "";
+  return RunCommand(python + " -c 'import google.protobuf'").status == 0 ? python : "";
+}
+
 std::string RealDataDir() { return std::string(LSLAM_SOURCE_DIR) + "/../shared/data/real"; }
 
 }  // namespace lslam::testing

@@ -55,6 +55,8 @@ int FreeTcpPort();
 
 // Debian's python3 with h5py (and torch), or "" when it is not installed.
 std::string PythonWithH5py();
+// The same with google.protobuf (Debian's python3-protobuf), or "".
+std::string PythonWithProtobuf();
 
 // ../shared/data/real beside the project (absent in a user's clone: tests skip).
 std::string RealDataDir();

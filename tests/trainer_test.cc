@@ -511,9 +511,8 @@ TEST_F(TrainerTest, ARankThatDiesStopsTheOthersWithAClearMessage) {
 // (tests/python/read_tfevents.py, with Debian's python3-protobuf); a resume starts a second
 // file whose session START is past its checkpoint's step.
 TEST_F(TrainerTest, TheMetricsAreInTensorBoardsFormatToo) {
-  if (testing::RunCommand("/usr/bin/python3 -c 'import google.protobuf'").status != 0) {
-    GTEST_SKIP() << "/usr/bin/python3 with google.protobuf not found (Debian's python3-protobuf)";
-  }
+  const std::string python = testing::PythonWithProtobuf();
+  if (python.empty()) GTEST_SKIP() << "/usr/bin/python3 with google.protobuf not found (Debian's python3-protobuf)";
   const fs::path run = dir_ / "run";
   auto r = testing::RunCommand(Train("--out " + run.string() + " --set train.max_steps=20"));
   ASSERT_EQ(r.status, 0) << r.output;
@@ -528,7 +527,7 @@ TEST_F(TrainerTest, TheMetricsAreInTensorBoardsFormatToo) {
   std::map<std::string, std::vector<std::pair<int64_t, double>>> scalars;
   std::vector<int64_t> starts, image_steps;
   for (const auto& f : files) {
-    const auto read = testing::RunCommand("/usr/bin/python3 " + std::string(LSLAM_SOURCE_DIR) +
+    const auto read = testing::RunCommand(python + " " + std::string(LSLAM_SOURCE_DIR) +
                                           "/tests/python/read_tfevents.py " + f.string());
     ASSERT_EQ(read.status, 0) << read.output;
     std::istringstream lines(read.output);
