@@ -138,9 +138,9 @@ int main(int argc, char** argv) {
     publish_markers(::ros::Time::now());
     const ros1::FrameIntakeStats s = intake.stats();
     spdlog::info("{} frames mapped; {} images, {} missed upstream, {} dropped behind, {} stale, {} without odometry "
-                 "within {} s, {} undecodable; {} stale odometry",
+                 "within {} s, {} undecodable; {} odometry missed upstream, {} stale",
                  frames, s.sync.images, s.missed, s.dropped_behind, s.sync.stale_images, s.sync.unpaired,
-                 p.sync_tolerance_s, s.undecodable, s.sync.stale_odometry);
+                 p.sync_tolerance_s, s.undecodable, s.missed_odometry, s.sync.stale_odometry);
     if (output) {
       const nlohmann::json extra = {
           {"source", "ROS " + p.image_topic + " + " + p.odom_topic},
@@ -148,7 +148,8 @@ int main(int argc, char** argv) {
           {"interrupted", StopRequested()},
           {"sync", {{"images", s.sync.images}, {"missed_images", s.missed}, {"dropped_behind", s.dropped_behind},
                     {"stale_images", s.sync.stale_images}, {"unpaired_images", s.sync.unpaired},
-                    {"undecodable_images", s.undecodable}, {"stale_odometry", s.sync.stale_odometry},
+                    {"undecodable_images", s.undecodable}, {"missed_odometry", s.missed_odometry},
+                    {"stale_odometry", s.sync.stale_odometry},
                     {"dropped_commands", s.dropped_commands}}}};
       output->Finish(runtime, extra);
       spdlog::info("outputs in {}", p.out);

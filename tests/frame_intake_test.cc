@@ -25,9 +25,10 @@ sensor_msgs::ImageConstPtr Image(double stamp, uint32_t seq, uint8_t value = 7) 
   return m;
 }
 
-nav_msgs::OdometryConstPtr Odometry(double stamp, double x) {
+nav_msgs::OdometryConstPtr Odometry(double stamp, double x, uint32_t seq = 0) {
   auto m = boost::make_shared<nav_msgs::Odometry>();
   m->header.stamp.fromSec(stamp);
+  m->header.seq = seq;
   m->pose.pose.position.x = x;
   m->pose.pose.orientation.w = 1;
   return m;
@@ -97,15 +98,21 @@ TEST(FrameIntakeTest, DropsTheOldestImagesBeyondItsSpanAndCountsThem) {
   EXPECT_EQ(s.sync.unpaired, 21);
 }
 
-// Gaps in header.seq are images the node never saw; a publisher that leaves seq at 0 is not
-// counted as missing anything.
-TEST(FrameIntakeTest, CountsGapsInTheImageSequenceAsMissed) {
+// Gaps in header.seq are messages the node never saw, counted per stream; a publisher that
+// leaves seq at 0 is not counted as missing anything.
+TEST(FrameIntakeTest, CountsGapsInEachStreamsSequenceAsMissed) {
   FrameIntake intake(Options(10));
   for (uint32_t seq : {5u, 6u, 9u, 10u, 20u}) intake.OnImage(Image(seq * 0.1, seq));
+  for (uint32_t seq : {1u, 2u, 3u, 7u}) intake.OnOdometry(Odometry(seq * 0.1, 0, seq));
   EXPECT_EQ(intake.stats().missed, 2 + 9);
+  EXPECT_EQ(intake.stats().missed_odometry, 3);
   FrameIntake unnumbered(Options(10));
-  for (int i = 0; i < 5; ++i) unnumbered.OnImage(Image(i * 0.1, 0));
+  for (int i = 0; i < 5; ++i) {
+    unnumbered.OnImage(Image(i * 0.1, 0));
+    unnumbered.OnOdometry(Odometry(i * 0.1, 0));
+  }
   EXPECT_EQ(unnumbered.stats().missed, 0);
+  EXPECT_EQ(unnumbered.stats().missed_odometry, 0);
 }
 
 // An undecodable image and a command of the wrong size are dropped and counted; the frames

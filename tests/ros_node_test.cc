@@ -2,7 +2,8 @@
 // flight's frames and odometry at 400 Hz, written by python3-rosbag through
 // tools/ros/flight_to_bag.py and played by `rosbag play` ten times faster than real time: 100
 // images and 4,000 odometry messages a second); a real subscriber in this process checks what the
-// node publishes, and the node must map every frame, as lslam-run maps the same frames. Everything
+// node publishes, and the node must map every frame, as lslam-run maps the same frames (with
+// queues that hold the whole bag, so that no load can make it drop a message). Everything
 // started is stopped. A real recording (TUM RGB-D, 320x240 frames through lslam-import) played
 // fifteen times faster than real time is mapped whole too, and as lslam-run maps it.
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 #include <std_srvs/Trigger.h>
 
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <functional>
 #include <thread>
@@ -50,6 +52,30 @@ std::string Read(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+// What a node must account for: nothing missed, dropped, stale or unpaired.
+constexpr const char* kNothingLost[] = {"missed_images", "dropped_behind", "unpaired_images", "stale_images",
+                                        "missed_odometry", "stale_odometry"};
+
+// A bag of `t`'s frames with odometry at `odometry_hz` played with queues that hold all of it:
+// the node's (~queue, in seconds of stamps, and the subscriber queues it sizes from ~odom_rate)
+// and the player's outgoing ones (`rosbag play --queue`, 100 messages by default: 25 ms of 400 Hz
+// odometry played at 10x). With them nothing can be dropped however loaded the machine is, so
+// the map cannot depend on it; how far behind the node may fall is a benchmark's question.
+struct Playback {
+  explicit Playback(const FlightTracks& t, double odometry_hz)
+      : span_s(t.timestamps.back() - t.timestamps.front() + 1),
+        messages(size_t(std::ceil(span_s * odometry_hz)) + t.timestamps.size()) {}
+  std::string NodeParameters() const {
+    return " _queue:=" + std::to_string(span_s) + " _odom_rate:=" + std::to_string(double(messages) / span_s) + " ";
+  }
+  std::string Play(const fs::path& bag, int rate) const {
+    return "timeout 120 rosbag play -q --wait-for-subscribers --queue " + std::to_string(messages) + " -r " +
+           std::to_string(rate) + " " + bag.string();
+  }
+  double span_s;
+  size_t messages;
+};
+
 TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
   if (testing::PythonWithH5py().empty()) GTEST_SKIP() << "Debian's python3 with h5py is not installed";
   const fs::path dir = testing::TestDir("ros-node");
@@ -86,8 +112,10 @@ TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
         EXPECT_EQ(m->markers[0].ns, "experiences");
         marked = m->markers[0].points.size();
       });
+  const Playback playback(f.tracks(), 400);
   const pid_t node = Spawn("exec " + App("ros") + " _image_topic:=/camera/image_raw _odom_topic:=/odom _view_cells:=template "
-                           "_experience_map/closure_gate_m:=2.5 _out:=" + (dir / "node").string(), dir / "node.log");
+                           "_experience_map/closure_gate_m:=2.5" + playback.NodeParameters() + "_out:=" +
+                           (dir / "node").string(), dir / "node.log");
   ASSERT_TRUE(::ros::service::waitForService("/lslam/save_map", 20000)) << Read(dir / "node.log");
 
   // Spins this process's subscribers until `done` or `seconds` pass (a loaded machine is slow).
@@ -99,7 +127,7 @@ TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
   };
   // --wait-for-subscribers: publishing starts once the node is connected to both topics (on a
   // loaded machine the first image was otherwise sent before the connection was up).
-  const auto play = testing::RunCommand("timeout 120 rosbag play -q --wait-for-subscribers -r 10 " + (dir / "tiny.bag").string());
+  const auto play = testing::RunCommand(playback.Play(dir / "tiny.bag", 10));
   EXPECT_EQ(play.status, 0) << play.output;
   spin_until([&] { return poses >= int(f.size()); }, 30);
   std_srvs::Trigger save;
@@ -135,7 +163,7 @@ TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
   EXPECT_EQ(by_node["frames"], f.size()) << Read(dir / "node.log");
   // The private parameter reached the config, as --set does.
   EXPECT_EQ(Json::parse(Read(dir / "node/config.json"))["experience_map"]["closure_gate_m"], 2.5);
-  for (const char* k : {"missed_images", "dropped_behind", "unpaired_images", "stale_images", "stale_odometry"}) {
+  for (const char* k : kNothingLost) {
     EXPECT_EQ(by_node["sync"][k], 0) << k << "\n" << Read(dir / "node.log");
   }
   EXPECT_EQ(by_node["sync"]["images"], f.size());
@@ -145,10 +173,9 @@ TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
 }
 
 // 241 real frames at 10 Hz and odometry at 100 Hz, played at 15x (150 images and 1,500
-// odometry messages a second of wall time): the receive thread keeps the odometry flowing while
-// the mapper works, and images wait for odometry over two seconds of stamps (133 ms of wall time
-// here; with the earlier node's 0.5 s of stamps and one thread, 17 of the 241 found no odometry
-// at 15x, 58-66 at 30x).
+// odometry messages a second of wall time), with queues that hold the whole recording (Playback):
+// every frame is mapped, as lslam-run maps it. (With the default queues, whether all 241 are
+// mapped depends on the machine's load; docs/ros.md has the measured losses.)
 TEST(RosNodeTest, MapsARealRecordingPlayedFifteenTimesFasterThanRealTime) {
   const std::string tum = testing::RealDataDir() + "/tum-fr1-rpy";
   LSLAM_SKIP_UNLESS_EXISTS(tum);
@@ -166,9 +193,10 @@ TEST(RosNodeTest, MapsARealRecordingPlayedFifteenTimesFasterThanRealTime) {
   const pid_t core = Spawn(env + "exec roscore -p " + port, dir / "roscore.log");
   const auto up = testing::RunCommand(env + "timeout 60 bash -c 'until rosparam list > /dev/null 2>&1; do sleep 0.2; done'");
   ASSERT_EQ(up.status, 0) << Read(dir / "roscore.log");
-  const pid_t node = Spawn(env + "exec " + App("ros") + " _image_topic:=/camera/image_raw _odom_topic:=/odom _out:=" +
-                           (dir / "node").string(), dir / "node.log");
-  const auto play = testing::RunCommand(env + "timeout 120 rosbag play -q --wait-for-subscribers -r 15 " + (dir / "tum.bag").string());
+  const Playback playback(FlightReader(dir / "tum.h5").tracks(), 100);
+  const pid_t node = Spawn(env + "exec " + App("ros") + " _image_topic:=/camera/image_raw _odom_topic:=/odom" +
+                           playback.NodeParameters() + "_out:=" + (dir / "node").string(), dir / "node.log");
+  const auto play = testing::RunCommand(env + playback.Play(dir / "tum.bag", 15));
   EXPECT_EQ(play.status, 0) << play.output;
   // The last images wait for odometry at or after them, or for queue seconds of later images:
   // at the end of a bag, for the stop, which maps what is left.
@@ -180,8 +208,8 @@ TEST(RosNodeTest, MapsARealRecordingPlayedFifteenTimesFasterThanRealTime) {
   ASSERT_EQ(run.status, 0) << run.output;
   const Json by_node = Json::parse(Read(dir / "node/summary.json")), by_run = Json::parse(Read(dir / "run/summary.json"));
   EXPECT_EQ(by_node["frames"], by_run["frames"]) << Read(dir / "node.log");
-  for (const char* k : {"missed_images", "dropped_behind", "unpaired_images", "stale_images", "stale_odometry"}) {
-    EXPECT_EQ(by_node["sync"][k], 0) << k;
+  for (const char* k : kNothingLost) {
+    EXPECT_EQ(by_node["sync"][k], 0) << k << "\n" << Read(dir / "node.log");
   }
   for (const char* k : {"view_cells", "experiences", "links", "loop_closures"}) EXPECT_EQ(by_node[k], by_run[k]) << k;
 }

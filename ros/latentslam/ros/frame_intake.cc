@@ -20,12 +20,16 @@ uint32_t FrameIntake::QueueLength(double seconds, double rate_hz) {
   return uint32_t(std::clamp(std::ceil(seconds * rate_hz), 1.0, 1e6));
 }
 
+int64_t FrameIntake::SeqGaps::Count(uint32_t header_seq) {
+  const int64_t seq = header_seq;
+  const int64_t gaps = last >= 0 && seq > last + 1 ? seq - last - 1 : 0;
+  if (seq > 0 || last >= 0) last = seq;
+  return gaps;
+}
+
 void FrameIntake::Queue(const std_msgs::Header& header, std::function<cv::Mat()> decode) {
   std::lock_guard<std::mutex> lock(mutex_);
-  // header.seq counts a publisher's messages; 0 throughout means the publisher does not set it.
-  const int64_t seq = header.seq;
-  if (last_seq_ >= 0 && seq > last_seq_ + 1) stats_.missed += seq - last_seq_ - 1;
-  if (seq > 0 || last_seq_ >= 0) last_seq_ = seq;
+  stats_.missed += image_seq_.Count(header.seq);
   images_.push_back({header.stamp.toSec(), std::move(decode), command_});
   const int64_t before = stats_.dropped_behind;
   while (images_.size() > 1 && images_.back().stamp - images_.front().stamp > options_.queue_s) {
@@ -52,6 +56,7 @@ void FrameIntake::OnOdometry(const nav_msgs::OdometryConstPtr& odometry) {
   const double stamp = odometry->header.stamp.toSec();
   const Eigen::Vector4f pose = OdometryPose(*odometry);
   std::lock_guard<std::mutex> lock(mutex_);
+  stats_.missed_odometry += odometry_seq_.Count(odometry->header.seq);
   odometry_.emplace_back(stamp, pose);
   // Bounded as the sync's own history is (the mapper takes it all at its next frame).
   while (odometry_.size() > 1 && odometry_.front().first < stamp - history_s_) odometry_.pop_front();

@@ -4,7 +4,7 @@
 // images there. Both queues are bounded by time, not by a message count: the images of the last
 // `queue_s` seconds of stamps wait for the mapper (older ones are dropped and counted) and for
 // their odometry, and the odometry is kept long enough to pair every image that can still be
-// waiting. Images missing
+// waiting. Images and odometry missing
 // upstream (gaps in a stream's header.seq: lost by the network, the subscriber queue or the
 // publisher) are counted too.
 #pragma once
@@ -39,6 +39,7 @@ struct FrameIntakeOptions {
 
 struct FrameIntakeStats {
   int64_t missed = 0;          // images never received: gaps in header.seq
+  int64_t missed_odometry = 0; // odometry never received: gaps in header.seq
   int64_t dropped_behind = 0;  // dropped: more than queue_s of images waited for the mapper
   int64_t undecodable = 0;     // dropped: the image could not be decoded
   int64_t dropped_commands = 0;  // commands of the wrong size
@@ -68,6 +69,12 @@ class FrameIntake {
   static uint32_t QueueLength(double seconds, double rate_hz);
 
  private:
+  // Messages skipped in a stream's header.seq since the previous one (0 throughout: the
+  // publisher does not number them).
+  struct SeqGaps {
+    int64_t last = -1;
+    int64_t Count(uint32_t seq);
+  };
   struct Pending {
     double stamp = 0;
     std::function<cv::Mat()> decode;
@@ -87,7 +94,7 @@ class FrameIntake {
   std::deque<Pending> images_;
   std::deque<std::pair<double, Eigen::Vector4f>> odometry_;
   std::vector<float> command_;
-  int64_t last_seq_ = -1;
+  SeqGaps image_seq_, odometry_seq_;
   FrameIntakeStats stats_;  // under mutex_, but for .sync
   StampSync sync_;          // the mapping thread's
 };
