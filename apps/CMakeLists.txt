@@ -12,6 +12,7 @@ target_link_libraries(lslam-train PRIVATE latentslam_train latentslam_infer)
 # The view-cell set-up lslam-run and lslam-ros share.
 add_library(lslam_view_cells_setup STATIC view_cells_setup.cc)
 target_link_libraries(lslam_view_cells_setup PUBLIC lslam_app latentslam_infer)
+target_include_directories(lslam_view_cells_setup PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})  # also for python/
 lslam_warnings(lslam_view_cells_setup)
 target_link_libraries(lslam-run PRIVATE lslam_view_cells_setup)
 target_link_libraries(lslam-synth PRIVATE latentslam_synth)

@@ -102,10 +102,20 @@ add_dependencies(full_disk_test lslam-train lslam-run lslam-synth)
 
 add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DPYTHON=${Python3_EXECUTABLE}
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
 target_link_libraries(training_plots_test PRIVATE opencv_imgcodecs)
 target_link_libraries(preview_test PRIVATE opencv_imgcodecs)
+
+# The Python module against the real apps (python/, docs/python.md), with Debian's pytest.
+if(LSLAM_HAVE_PYTHON)
+  add_test(NAME python_bindings
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_bindings.py)
+  set_tests_properties(python_bindings PROPERTIES TIMEOUT 600
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;LSLAM_APP_DIR=${PROJECT_BINARY_DIR}/apps")
+  add_dependencies(apps_test latentslam_python)  # built with the suite
+endif()
 
 # The ROS 1 node against a real roscore and a real bag (where ROS is installed).
 if(LSLAM_HAVE_ROS)

@@ -26,4 +26,18 @@ if(NOT last_output MATCHES "rejected: .*no-such-flight.h5: does not exist" OR
   message(FATAL_ERROR "unexpected consumer output:\n${last_output}")
 endif()
 run("${prefix}/bin/lslam-run" --help)
+# The Python module, where it was built: imported from the prefix alone, with the shipped model
+# found under share/ (the build tree is not on the path).
+file(GLOB module "${BUILD_DIR}/python/latentslam*.so")
+if(module)
+  file(GLOB_RECURSE installed "${prefix}/lib/python3/dist-packages/latentslam*.so")
+  if(NOT installed)
+    message(FATAL_ERROR "not installed: lib/python3/dist-packages/latentslam*.so")
+  endif()
+  run(${CMAKE_COMMAND} -E env "PYTHONPATH=${prefix}/lib/python3/dist-packages" ${PYTHON}
+      -c "import latentslam as ls\nls.set_log_level('warn')\nprint(ls.__file__)\nprint(ls.Encoder().model)")
+  if(NOT last_output MATCHES "^${prefix}/lib/python3/dist-packages/latentslam[^/]*[.]so\n${prefix}/share/latentslam/models/lab/model[.]pt\n$")
+    message(FATAL_ERROR "unexpected output of the installed Python module:\n${last_output}")
+  endif()
+endif()
 message(STATUS "consumer built against the installed package and ran:\n${last_output}")

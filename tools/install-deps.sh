@@ -20,6 +20,8 @@ PACKAGES=(
   clang-14 libclang-rt-14-dev   # libFuzzer targets (tests/fuzz, tools/fuzz.sh)
   python3 python3-torch python3-h5py python3-numpy   # interoperability tests only
   python3-protobuf        # reads the TensorBoard event files back in tests (tests/python/read_tfevents.py)
+  pybind11-dev python3-dev python3-pytest   # the latentslam Python module (python/) and its tests
+  chromium                # the map viewer's test in a real browser (tests/browser)
   # ROS 1 (Debian's own packages, ROS core 1.15-1.16): lslam-ros, its test's roscore, rosbag and bag writer
   ros-core libroscpp-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
   libvisualization-msgs-dev libtf2-msgs-dev libstd-srvs-dev libstd-msgs-dev

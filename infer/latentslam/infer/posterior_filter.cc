@@ -1,5 +1,7 @@
 #include "latentslam/infer/posterior_filter.h"
 
+#include <dlfcn.h>
+
 #include <ATen/Parallel.h>
 #include <spdlog/spdlog.h>
 #include <torch/script.h>
@@ -47,10 +49,18 @@ namespace {
 
 std::string DefaultModelPath() {
   const std::string relative = "models/lab/model.pt";
+  // The prefix of the executable (bin/lslam-run) or of this library (lib/liblatentslam_infer.so,
+  // also for the Python module, whose executable is python3).
+  std::vector<std::filesystem::path> prefixes;
   std::error_code ec;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto installed = exe.parent_path().parent_path() / "share/latentslam" / relative;
+  if (!ec) prefixes.push_back(exe.parent_path().parent_path());
+  Dl_info self{};
+  if (::dladdr(reinterpret_cast<void*>(&DefaultModelPath), &self) != 0 && self.dli_fname != nullptr) {
+    prefixes.push_back(std::filesystem::weakly_canonical(self.dli_fname, ec).parent_path().parent_path());
+  }
+  for (const auto& prefix : prefixes) {
+    const auto installed = prefix / "share/latentslam" / relative;
     if (std::filesystem::exists(installed, ec)) return installed.string();
   }
   return std::string(LSLAM_SOURCE_DATA_DIR) + "/" + relative;
