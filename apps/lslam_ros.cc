@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
         f.index = frames++;
         const FrameResult r = loop.Process(f);
         if (output) {
-          output->Add({f.index, f.timestamp, f.odometry, std::nullopt}, r);
+          output->Add({f.index, f.timestamp, f.odometry, std::nullopt, f.rgb}, r);
           if (save_schedule.Due(frames, SteadySeconds())) output->SaveMap(runtime);
         }
         std_msgs::Header h;

@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
     const lslam::FrameLoopStats stats = lslam::RunFrameLoop(
         *source, loop, {first_frame, max_frames, realtime, &lslam::StopFlag()},
         [&](const lslam::Frame& frame, const lslam::FrameResult& r) {
-          lslam::FrameRecord record{frame.index, frame.timestamp, frame.odometry, std::nullopt};
+          lslam::FrameRecord record{frame.index, frame.timestamp, frame.odometry, std::nullopt, frame.rgb};
           if (frame.groundtruth) record.groundtruth = frame.groundtruth->head<4>();
           output.Add(record, r);
           if (r.experience.loop_closure) spdlog::debug("frame {}: loop closure at experience {}", frame.index, r.experience.experience);

@@ -52,7 +52,7 @@ FrameResult Session::Step(const SessionFrame& in) {
   f.groundtruth = in.groundtruth;
   const FrameResult r = impl_->loop->Process(f);
   if (impl_->output) {
-    FrameRecord record{f.index, f.timestamp, f.odometry, std::nullopt};
+    FrameRecord record{f.index, f.timestamp, f.odometry, std::nullopt, f.rgb};
     if (f.groundtruth && f.groundtruth->size() >= 4) record.groundtruth = f.groundtruth->head<4>();
     impl_->output->Add(record, r);
   }

@@ -48,6 +48,7 @@ lslam_test(progress_test spdlog::spdlog)
 lslam_test(png_file_test opencv_imgcodecs)
 lslam_test(event_file_test opencv_imgcodecs)
 lslam_test(map_file_test)
+lslam_test(map_viewer_test opencv_imgcodecs)
 lslam_test(frame_log_test)
 lslam_test(stamp_sync_test)
 lslam_test(trajectory_file_test)
@@ -115,6 +116,15 @@ if(LSLAM_HAVE_PYTHON)
   set_tests_properties(python_bindings PROPERTIES TIMEOUT 600
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;LSLAM_APP_DIR=${PROJECT_BINARY_DIR}/apps")
   add_dependencies(apps_test latentslam_python)  # built with the suite
+endif()
+
+# map.html in Debian's headless Chromium (skipped without it), driven from Debian's pytest.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME map_viewer_browser
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_map_viewer.py)
+  set_tests_properties(map_viewer_browser PROPERTIES TIMEOUT 300 ENVIRONMENT "LSLAM_APP_DIR=${PROJECT_BINARY_DIR}/apps"
+                       SKIP_REGULAR_EXPRESSION "[0-9]+ skipped")
 endif()
 
 # The ROS 1 node against a real roscore and a real bag (where ROS is installed).

@@ -47,7 +47,8 @@ TEST(MapEvaluationTest, ReportsEveryRunSideBySide) {
   }
   EXPECT_EQ(report["runs"][0]["view_cells"], "latent");
   EXPECT_EQ(report["runs"][1]["view_cells"], "template");
-  for (const char* f : {"report.md", "pr_curves.png", "maps/latent.png", "maps/template.png", "config.json"}) {
+  for (const char* f : {"report.md", "pr_curves.png", "maps/latent.png", "maps/template.png", "maps/latent.html",
+                        "maps/template.html", "config.json"}) {
     EXPECT_TRUE(fs::exists(dir / "report" / f)) << f;
   }
   // The same run against a flight it did not map (fewer frames) is refused.

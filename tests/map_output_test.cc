@@ -41,7 +41,7 @@ nlohmann::json MapInto(Mapped& m, const fs::path& out, bool finish, bool groundt
   FrameLoop loop(m.runtime, m.config.visual_odometry);
   auto source = OpenFlightSource(testing::TinyLabFlight().string());
   RunFrameLoop(*source, loop, {}, [&](const Frame& f, const FrameResult& r) {
-    FrameRecord rec{f.index, f.timestamp, f.odometry, std::nullopt};
+    FrameRecord rec{f.index, f.timestamp, f.odometry, std::nullopt, f.rgb};
     if (groundtruth && f.groundtruth) rec.groundtruth = f.groundtruth->head<4>();
     output.Add(rec, r);
   });
@@ -52,7 +52,7 @@ TEST(MapOutputTest, WritesEveryOutputMatchingTheRuntime) {
   const fs::path out = testing::TestDir("mapout") / "run";
   Mapped m;
   const auto s = MapInto(m, out, true);
-  for (const char* f : {"map.json", "config.json", "frames.jsonl", "trajectory.csv", "summary.json", "map.png"}) {
+  for (const char* f : {"map.json", "config.json", "frames.jsonl", "trajectory.csv", "summary.json", "map.png", "map.html"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   EXPECT_EQ(s["frames"], 300);
@@ -68,10 +68,10 @@ TEST(MapOutputTest, WritesEveryOutputMatchingTheRuntime) {
   EXPECT_FALSE(png.empty());
   int files = 0;
   for (const auto& e : fs::directory_iterator(out)) files += e.is_regular_file();
-  EXPECT_EQ(files, 15) << "no temporary files left";
+  EXPECT_EQ(files, 16) << "no temporary files left";
   // summary.json lists the others, as they are: the standard formats too, raw odometry and
   // ground truth included since every frame has them.
-  EXPECT_EQ(s["files"], RunManifest(out, {"config.json", "map.json", "map.png", "frames.jsonl", "trajectory.csv",
+  EXPECT_EQ(s["files"], RunManifest(out, {"config.json", "map.json", "map.png", "map.html", "frames.jsonl", "trajectory.csv",
                                           "map.g2o", "trajectory_online.tum", "trajectory_online.kitti",
                                           "trajectory_map.tum", "trajectory_map.kitti", "odometry.tum",
                                           "odometry.kitti", "groundtruth.tum", "groundtruth.kitti"}));

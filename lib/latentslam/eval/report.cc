@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "latentslam/io/map_viewer.h"
 #include "latentslam/io/run_manifest.h"
 #include "latentslam/util/atomic_file.h"
 #include "latentslam/util/plot.h"
@@ -57,6 +58,26 @@ void WriteMapOverlay(const fs::path& png, const MapEvaluation& r) {
   ax.Line(Points(r.map_aligned), plot::kBlue, 1, "map (aligned)");
   if (!r.groundtruth.empty()) ax.Markers(Points({r.groundtruth.front()}), plot::kBlack, plot::Marker::kSquare, 6, "start");
   fig.Save(png);
+}
+
+// The same run as a page (io/map_viewer.h): the tracks over the ground truth, the frame slider on
+// the aligned map, and each accepted closure marked with its verdict.
+MapViewerData EvaluationViewerData(const MapEvaluation& r) {
+  MapViewerData d;
+  d.title = r.name + " (" + r.kind + " view cells): map aligned to ground truth";
+  d.note = "RMS " + Fixed(r.map_rms, 2) + " m, dead reckoning " + Fixed(r.dead_reckoning_rms, 2) + " m; closures " +
+           std::to_string(r.true_closures) + " true (purple ring), " + std::to_string(r.false_closures) +
+           " false (red), " + std::to_string(r.unclear_closures) + " unclear (orange)";
+  d.tracks.push_back({"ground truth", "#2e7d32", true, r.groundtruth, {}});
+  d.tracks.push_back({"dead reckoning (aligned)", "#ef6c00", true, r.dead_reckoning_aligned, {}});
+  d.tracks.push_back({"map (aligned)", "#1565c0", true, r.map_aligned, {}});
+  d.platform = r.map_aligned;
+  for (const ClosureCheck& c : r.closures) {
+    if (c.frame < 0 || size_t(c.frame) >= d.platform.size()) continue;
+    const std::string color = c.verdict == "true" ? "#8e24aa" : c.verdict == "false" ? "#d50000" : "#ff9800";
+    d.marks.push_back({size_t(c.frame), color, c.verdict + " closure at experience " + std::to_string(c.experience)});
+  }
+  return d;
 }
 
 }  // namespace
@@ -114,11 +135,15 @@ void WriteReport(const fs::path& out, const std::vector<MapEvaluation>& evaluate
     }
     md << ".\n";
   }
-  md << "\nPrecision and recall: docs/evaluation.md. The curves: pr_curves.png; maps over ground truth: maps/<run>.png.\n";
+  md << "\nPrecision and recall: docs/evaluation.md. The curves: pr_curves.png; maps over ground truth: maps/<run>.png, "
+        "and interactive: maps/<run>.html.\n";
   staged.Write("report.md", md.str());
   staged.Write("config.json", config.dump(2) + "\n");   // as config::WriteResolved writes it
   WritePrCurves(staged.Stage("pr_curves.png"), runs);
-  for (const auto& r : runs) WriteMapOverlay(staged.Stage("maps/" + r.name + ".png"), r);
+  for (const auto& r : runs) {
+    WriteMapOverlay(staged.Stage("maps/" + r.name + ".png"), r);
+    staged.Write("maps/" + r.name + ".html", MapViewerPage(EvaluationViewerData(r)));
+  }
   staged.Commit();
 }
 

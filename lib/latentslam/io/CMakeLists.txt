@@ -10,6 +10,7 @@ lslam_layer(io
   image_folder_source.cc
   map_file.cc
   map_output.cc
+  map_viewer.cc
   model_metadata.cc
   odometry_csv.cc
   px4_log.cc
@@ -30,3 +31,8 @@ target_link_libraries(latentslam_io
           Threads::Threads)
 target_include_directories(latentslam_io SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(latentslam_io PRIVATE ${HDF5_DEFINITIONS})
+# The viewer's page (map_viewer.html) compiled in as a string: regenerated when the page changes.
+file(READ map_viewer.html LSLAM_MAP_VIEWER_PAGE)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS map_viewer.html)
+configure_file(map_viewer_page.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/latentslam/io/map_viewer_page.h @ONLY)
+target_include_directories(latentslam_io PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

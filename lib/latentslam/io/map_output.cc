@@ -54,7 +54,7 @@ namespace {
 // The files lslam-run writes into its folder (summary.json lists the others).
 const std::vector<std::string>& RunFileNames() {
   static const std::vector<std::string> names = {
-      "summary.json", "config.json", "map.json", "map.png", "frames.jsonl", "trajectory.csv", "map.g2o",
+      "summary.json", "config.json", "map.json", "map.png", "map.html", "frames.jsonl", "trajectory.csv", "map.g2o",
       "trajectory_online.tum", "trajectory_online.kitti", "trajectory_map.tum", "trajectory_map.kitti",
       "odometry.tum", "odometry.kitti", "groundtruth.tum", "groundtruth.kitti"};
   return names;
@@ -151,6 +151,8 @@ void MapOutput::Add(const FrameRecord& f, const FrameResult& r) {
   if (f.odometry) odometry_poses_.push_back(stamped(*f.odometry));
   if (f.groundtruth) gt_poses_.push_back(stamped(*f.groundtruth));
   experience_of_frame_.push_back(r.experience.experience);
+  view_cell_of_frame_.push_back(r.view.cell);
+  if (r.view.created && !f.rgb.empty()) thumbnails_[r.view.cell] = ViewerThumbnail(f.rgb);
   offset_of_frame_.push_back(r.offset);
   ms_view_.push_back(r.ms_view);
   ms_pose_.push_back(r.ms_pose_cells);
@@ -249,11 +251,13 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
     }
   }
   WriteFigure(em, vc.size(), aligned ? &to_gt : nullptr, truth, raw, staged.Stage("map.png"));
+  staged.Write("map.html", MapViewerPage(ViewerData(em, vc.size(), aligned ? &to_gt : nullptr, final_map, truth, raw)));
   staged.ExitIfStoppedTwice();
   // The standard formats (io/trajectory_export.h): the estimate as it was at each frame
   // (online), each frame where the final map puts it (what lslam-eval scores), the raw odometry
   // and the ground truth where every frame has them, and the map graph.
-  std::vector<std::string> files = {"config.json", "map.json", "map.png", "frames.jsonl", "trajectory.csv", "map.g2o"};
+  std::vector<std::string> files = {"config.json", "map.json", "map.png", "map.html", "frames.jsonl", "trajectory.csv",
+                                    "map.g2o"};
   const auto both = [&](const std::string& name, const std::vector<StampedPose>& poses) {
     WriteTum(staged.Stage(name + ".tum"), poses);
     WriteKitti(staged.Stage(name + ".kitti"), poses);
@@ -280,6 +284,34 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   summary["files"] = RunManifest(dir_, files);
   WriteFileAtomically(dir_ / "summary.json", summary.dump(2) + "\n");
   return summary;
+}
+
+MapViewerData MapOutput::ViewerData(const ExperienceMap& em, size_t view_cells, const Similarity2* to_gt,
+                                    const std::vector<Eigen::Vector2d>& final_map,
+                                    const std::vector<Eigen::Vector2d>& truth,
+                                    const std::vector<Eigen::Vector2d>& raw) const {
+  const auto placed = [&](const Eigen::Vector2d& p) { return to_gt ? to_gt->Apply(p) : p; };
+  MapViewerData d;
+  d.title = to_gt ? "experience map (aligned to ground truth)" : "experience map";
+  d.note = std::to_string(em.experiences().size()) + " experiences, " + std::to_string(loop_closures_) +
+           " loop closures, " + std::to_string(view_cells) + " view cells, " + std::to_string(online_.size()) + " frames";
+  for (const Experience& e : em.experiences()) {
+    d.experiences.push_back(placed({e.pose.x, e.pose.y}));
+    d.experience_view_cell.push_back(e.view_cell);
+  }
+  for (const ExperienceLink& l : em.links()) {
+    d.links.emplace_back(l.from, l.to);
+    d.link_is_closure.push_back(l.loop_closure);
+  }
+  for (const auto& p : final_map) d.platform.push_back(placed(p));
+  if (!truth.empty()) d.tracks.push_back({"ground truth", "#2e7d32", true, truth, {}});
+  // Raw odometry is in its own frame and jumps back at each reset: off unless it is all there is.
+  if (!raw.empty()) d.tracks.push_back({"raw odometry (own frame)", "#c62828", truth.empty(), raw, reset_frames_});
+  d.frame_experience = experience_of_frame_;
+  d.frame_view_cell = view_cell_of_frame_;
+  d.closure_frames = loop_frames_;
+  d.thumbnails = thumbnails_;
+  return d;
 }
 
 void MapOutput::WriteFigure(const ExperienceMap& em, size_t view_cells, const Similarity2* to_gt,

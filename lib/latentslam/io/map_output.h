@@ -2,13 +2,15 @@
 // renamed when complete): map.json (experiences, links, view cells with their descriptors, the
 // parameters used), config.json (those parameters), trajectory.csv and frames.jsonl (one row per
 // frame, streamed to temporary files during the run), map.png (ground truth, raw odometry and
-// the experience map side by side, like the drone paper's Figure 2), the trajectories in TUM and
+// the experience map side by side, like the drone paper's Figure 2), map.html (the same,
+// interactive: io/map_viewer.h), the trajectories in TUM and
 // KITTI form and the map as g2o (io/trajectory_export.h), and last summary.json (counts,
 // per-stage latency, and the checksums of the other files: io/run_manifest.h).
 #pragma once
 
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -16,8 +18,10 @@
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 
 #include "latentslam/io/frame_log.h"
+#include "latentslam/io/map_viewer.h"
 #include "latentslam/io/run_manifest.h"
 #include "latentslam/io/trajectory_export.h"
 #include "latentslam/io/trajectory_file.h"
@@ -31,6 +35,7 @@ struct FrameRecord {
   double timestamp = 0;
   std::optional<Eigen::Vector4f> odometry;    // raw x, y, z, yaw
   std::optional<Eigen::Vector4f> groundtruth; // x, y, z, yaw
+  cv::Mat rgb;  // the frame (may be empty): map.html's thumbnail of each new view cell
 };
 
 // When --save-every saves the map while running: every `frames` frames, or every `seconds`.
@@ -85,6 +90,11 @@ class MapOutput {
   void WriteFigure(const ExperienceMap& map, size_t view_cells, const Similarity2* to_gt,
                    const std::vector<Eigen::Vector2d>& truth, const std::vector<Eigen::Vector2d>& raw,
                    const std::filesystem::path& png) const;
+  // map.html's data: the map and the per-frame platform (`final_map`), aligned by `to_gt` when
+  // it is not null, over the tracks.
+  MapViewerData ViewerData(const ExperienceMap& map, size_t view_cells, const Similarity2* to_gt,
+                           const std::vector<Eigen::Vector2d>& final_map, const std::vector<Eigen::Vector2d>& truth,
+                           const std::vector<Eigen::Vector2d>& raw) const;
   // Removes the summary.json of the run before, once (the folder stops holding that run).
   void RemoveOldSummary() const;
 
@@ -99,7 +109,8 @@ class MapOutput {
   // For the figure and the summary: a few numbers per frame.
   // Per frame: the online map pose, and the raw odometry and ground truth where known.
   std::vector<StampedPose> online_, odometry_poses_, gt_poses_;
-  std::vector<int> experience_of_frame_;
+  std::vector<int> experience_of_frame_, view_cell_of_frame_;
+  std::map<int, std::string> thumbnails_;  // view cell -> JPEG of the frame that made it
   std::vector<Pose2> offset_of_frame_;   // odometry since the experience, for the final map pose
   std::vector<size_t> loop_frames_, reset_frames_;  // frames that closed a loop / reset the odometry
   std::vector<double> ms_view_, ms_pose_, ms_map_, ms_total_;

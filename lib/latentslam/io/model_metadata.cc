@@ -121,17 +121,17 @@ ModelMetadata ModelMetadata::FromJson(const Json& j, const std::string& file) {
   m.weights_checksum = r.Get<std::string>(j, "weights_checksum");
   if (j.contains("calibration")) {
     const Json& c = j["calibration"];
-    const std::string in = "calibration.";
+    const std::string calibration_at = "calibration.";
     ModelCalibration cal;
-    cal.latent_threshold = r.Number(c, "latent_threshold", in);
+    cal.latent_threshold = r.Number(c, "latent_threshold", calibration_at);
     if (!(cal.latent_threshold >= 0 && cal.latent_threshold <= 2)) {
-      r.Bad(in + "latent_threshold", "must be in [0, 2] (a cosine distance)");
+      r.Bad(calibration_at + "latent_threshold", "must be in [0, 2] (a cosine distance)");
     }
-    cal.latent_max_uncertainty = r.Number(c, "latent_max_uncertainty", in);
+    cal.latent_max_uncertainty = r.Number(c, "latent_max_uncertainty", calibration_at);
     if (!(cal.latent_max_uncertainty > 0 && cal.latent_max_uncertainty <= 1e6)) {
-      r.Bad(in + "latent_max_uncertainty", "must be in (0, 1e6]");
+      r.Bad(calibration_at + "latent_max_uncertainty", "must be in (0, 1e6]");
     }
-    cal.evidence = r.At(c, "evidence", in + "evidence");
+    cal.evidence = r.At(c, "evidence", calibration_at + "evidence");
     m.calibration = cal;
   }
   return m;
