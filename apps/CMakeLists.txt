@@ -9,12 +9,12 @@ foreach(name train run synth eval import)
   lslam_warnings(lslam-${name})
 endforeach()
 target_link_libraries(lslam-train PRIVATE latentslam_train latentslam_infer)
-# The view-cell set-up lslam-run and lslam-ros share.
-add_library(lslam_view_cells_setup STATIC view_cells_setup.cc)
-target_link_libraries(lslam_view_cells_setup PUBLIC lslam_app latentslam_infer)
-target_include_directories(lslam_view_cells_setup PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})  # also for python/
-lslam_warnings(lslam_view_cells_setup)
-target_link_libraries(lslam-run PRIVATE lslam_view_cells_setup)
+# The mapping set-up lslam-run, lslam-ros and the Python module share (mapper.h, view_cells_setup.h).
+add_library(lslam_mapper STATIC mapper.cc view_cells_setup.cc)
+target_link_libraries(lslam_mapper PUBLIC lslam_app latentslam_infer)
+target_include_directories(lslam_mapper PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})  # also for python/
+lslam_warnings(lslam_mapper)
+target_link_libraries(lslam-run PRIVATE lslam_mapper)
 target_link_libraries(lslam-synth PRIVATE latentslam_synth)
 target_link_libraries(lslam-eval PRIVATE latentslam_eval)
 set_target_properties(lslam-train lslam-run lslam-synth lslam-eval lslam-import PROPERTIES
@@ -28,7 +28,7 @@ if(LSLAM_HAVE_ROS)
   target_link_libraries(lslam-import PRIVATE latentslam_ros)  # lslam-import bag
   target_compile_definitions(lslam-import PRIVATE LSLAM_HAVE_ROS)
   add_executable(lslam-ros lslam_ros.cc)
-  target_link_libraries(lslam-ros PRIVATE lslam_view_cells_setup latentslam_ros)
+  target_link_libraries(lslam-ros PRIVATE lslam_mapper latentslam_ros)
   lslam_warnings(lslam-ros)
   set_target_properties(lslam-ros PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
   install(TARGETS lslam-ros RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

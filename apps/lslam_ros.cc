@@ -13,9 +13,8 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include "app.h"
-#include "view_cells_setup.h"
+#include "mapper.h"
 #include "latentslam/infer/torch_threads.h"
-#include "latentslam/io/map_file.h"
 #include "latentslam/io/map_output.h"
 #include "latentslam/ros/conversions.h"
 #include "latentslam/ros/frame_intake.h"
@@ -40,25 +39,19 @@ int main(int argc, char** argv) {
     std::vector<std::string> sets = flags.sets;
     sets.insert(sets.end(), p.overrides.begin(), p.overrides.end());
     if (!p.view_cells.empty()) sets.push_back("view_cells.kind=" + p.view_cells);
-    const auto doc = config::LoadDocument(p.config.empty() ? flags.config : p.config, sets);
-    auto config = config::Parse<SlamConfig>(doc);  // the model's calibration may set view cells
     infer::SetTorchThreads(flags.threads);
-    const std::vector<std::string> actions;  // commands come as a bare array: not checked by name
-    app::ViewCellsSetup cells = app::MakeViewCells(config, doc, p.model, actions, "ROS topic " + p.image_topic);
-    const PoseCellGrid grid{config.pose_cells.dim_xy, config.pose_cells.dim_th};
-    const auto saved = p.load_map.empty() ? std::optional<MapSnapshot>() : ReadMapFile(p.load_map, &grid);
+    // Commands come as a bare array: not checked by name.
+    app::Mapper mapper({p.config.empty() ? flags.config : p.config, sets, p.model, {}, "ROS topic " + p.image_topic, 0,
+                        p.load_map});
     SaveSchedule save_schedule = SaveSchedule::Parse(p.save_every);
-    const auto resolved = config::ToJson(config);
     if (flags.check) {
-      app::PrintConfig(resolved.dump(2));
+      app::PrintConfig(mapper.resolved().dump(2));
       return kExitOk;
     }
-    SlamRuntime runtime(config, std::move(cells.cells));
-    if (saved) runtime.Restore(*saved);
     InstallStopHandlers();
-    std::optional<MapOutput> output;
-    if (!p.out.empty()) output.emplace(p.out, resolved);
-    FrameLoop loop(runtime, config.visual_odometry);
+    if (!p.out.empty()) mapper.StartOutputs(p.out);
+    const app::ViewCellsSetup& cells = mapper.cells();
+    const SlamRuntime& runtime = mapper.runtime();
     ros1::FrameIntake intake({p.queue_s, p.sync_tolerance_s,
                               cells.posterior ? size_t(cells.posterior->info().action_size) : 0, p.image_topic,
                               p.commands_topic});
@@ -76,11 +69,8 @@ int main(int argc, char** argv) {
     const auto map = [&](std::vector<Frame> ready) {
       for (Frame& f : ready) {
         f.index = frames++;
-        const FrameResult r = loop.Process(f);
-        if (output) {
-          output->Add({f.index, f.timestamp, f.odometry, std::nullopt, f.rgb}, r);
-          if (save_schedule.Due(frames, SteadySeconds())) output->SaveMap(runtime);
-        }
+        const FrameResult r = mapper.Map(f);
+        if (mapper.has_outputs() && save_schedule.Due(frames, SteadySeconds())) mapper.SaveMap();
         std_msgs::Header h;
         h.stamp.fromSec(f.timestamp);
         h.frame_id = p.map_frame;
@@ -115,11 +105,11 @@ int main(int argc, char** argv) {
     if (!p.commands_topic.empty()) commands = receiver.subscribe(p.commands_topic, 10, &ros1::FrameIntake::OnCommand, &intake);
     auto save = pnh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
         "save_map", [&](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
-          if (!output) {
+          if (!mapper.has_outputs()) {
             res.message = "no ~out folder to save into";
             return true;
           }
-          output->SaveMap(runtime);
+          mapper.SaveMap();
           publish_markers(::ros::Time::now());
           res.success = true;
           res.message = p.out + "/map.json: " + std::to_string(runtime.experience_map().experiences().size()) + " experiences";
@@ -141,17 +131,16 @@ int main(int argc, char** argv) {
                  "within {} s, {} undecodable; {} odometry missed upstream, {} stale",
                  frames, s.sync.images, s.missed, s.dropped_behind, s.sync.stale_images, s.sync.unpaired,
                  p.sync_tolerance_s, s.undecodable, s.missed_odometry, s.sync.stale_odometry);
-    if (output) {
+    if (mapper.has_outputs()) {
       const nlohmann::json extra = {
           {"source", "ROS " + p.image_topic + " + " + p.odom_topic},
-          {"view_cells_kind", config.view_cells.kind},
           {"interrupted", StopRequested()},
           {"sync", {{"images", s.sync.images}, {"missed_images", s.missed}, {"dropped_behind", s.dropped_behind},
                     {"stale_images", s.sync.stale_images}, {"unpaired_images", s.sync.unpaired},
                     {"undecodable_images", s.undecodable}, {"missed_odometry", s.missed_odometry},
                     {"stale_odometry", s.sync.stale_odometry},
                     {"dropped_commands", s.dropped_commands}}}};
-      output->Finish(runtime, extra);
+      mapper.Finish(extra);
       spdlog::info("outputs in {}", p.out);
     }
     ::ros::shutdown();

@@ -3,14 +3,13 @@
 #include <spdlog/spdlog.h>
 
 #include "app.h"
-#include "view_cells_setup.h"
+#include "mapper.h"
 #include "latentslam/util/errors.h"
 #include "latentslam/io/capture_source.h"
 #include "latentslam/io/flight.h"
 #include "latentslam/io/flight_source.h"
 #include "latentslam/io/image_folder_source.h"
 #include "latentslam/infer/torch_threads.h"
-#include "latentslam/io/map_file.h"
 #include "latentslam/io/map_output.h"
 #include "latentslam/io/run_manifest.h"
 #include "latentslam/slam/slam_config.h"
@@ -71,8 +70,6 @@ int main(int argc, char** argv) {
   return lslam::app::Main(app, argc, argv, flags, [&] {
     std::vector<std::string> sets = flags.sets;
     if (!view_cells.empty()) sets.push_back("view_cells.kind=" + view_cells);
-    const auto doc = lslam::config::LoadDocument(flags.config, sets);
-    auto config = lslam::config::Parse<lslam::SlamConfig>(doc);  // the model's calibration may set view cells
     lslam::infer::SetTorchThreads(flags.threads);
 
     // Every input is opened and checked before anything is written.
@@ -100,52 +97,34 @@ int main(int argc, char** argv) {
     // The frames the run may see (0: not known), for the progress line and the template budget.
     int64_t total = std::max<int64_t>(0, source->frame_count() - first_frame);
     if (max_frames > 0) total = total > 0 ? std::min<int64_t>(total, max_frames) : max_frames;
-    lslam::app::ViewCellsSetup cells = lslam::app::MakeViewCells(config, doc, model, source->action_names(), source->label(),
-                                                                 total);
-    const lslam::PoseCellGrid grid{config.pose_cells.dim_xy, config.pose_cells.dim_th};
-    const auto saved = load_map.empty() ? std::optional<lslam::MapSnapshot>() : lslam::ReadMapFile(load_map, &grid);
+    lslam::app::Mapper mapper({flags.config, sets, model, source->action_names(), source->label(), total, load_map});
     lslam::SaveSchedule save_schedule = lslam::SaveSchedule::Parse(save_every);
-    const auto resolved = lslam::config::ToJson(config);
     if (flags.check) {
-      lslam::app::PrintConfig(resolved.dump(2));
+      lslam::app::PrintConfig(mapper.resolved().dump(2));
       return lslam::kExitOk;
     }
     if (out.empty()) throw lslam::ConfigError("--out: required (the folder for the map)");
 
-    lslam::SlamRuntime runtime(config, std::move(cells.cells));
-    if (saved) {
-      runtime.Restore(*saved);
-      spdlog::info("continuing from {}: {} view cells, {} experiences, {} links", load_map, saved->view_cells(),
-                   saved->experiences.size(), saved->links.size());
-    }
     // From here Ctrl-C (or SIGTERM) stops after the current frame and writes every output.
     lslam::InstallStopHandlers();
-    lslam::MapOutput output(out, resolved);
-    lslam::FrameLoop loop(runtime, config.visual_odometry);
+    mapper.StartOutputs(out);
     lslam::ProgressLine progress("frames", total);
     int64_t done = 0;
     const lslam::FrameLoopStats stats = lslam::RunFrameLoop(
-        *source, loop, {first_frame, max_frames, realtime, &lslam::StopFlag()},
+        *source, mapper.loop(), {first_frame, max_frames, realtime, &lslam::StopFlag()},
         [&](const lslam::Frame& frame, const lslam::FrameResult& r) {
-          lslam::FrameRecord record{frame.index, frame.timestamp, frame.odometry, std::nullopt, frame.rgb};
-          if (frame.groundtruth) record.groundtruth = frame.groundtruth->head<4>();
-          output.Add(record, r);
+          mapper.Record(frame, r);
           if (r.experience.loop_closure) spdlog::debug("frame {}: loop closure at experience {}", frame.index, r.experience.experience);
           progress.Update(++done);
-          if (save_schedule.Due(done, lslam::SteadySeconds())) output.SaveMap(runtime);
+          if (save_schedule.Due(done, lslam::SteadySeconds())) mapper.SaveMap();
         });
     progress.Finish();
-    nlohmann::json extra = {{"source", source->label()}, {"view_cells_kind", config.view_cells.kind},
-                            {"inference_threads", lslam::infer::TorchThreads()}, {"interrupted", stats.stopped}};
+    nlohmann::json extra = {{"source", source->label()}, {"interrupted", stats.stopped}};
     if (!flight_path.empty()) extra["flight"] = flight;   // what lslam-eval checks the run against
-    if (saved) {  // the cells and experiences the run started with (lslam-eval)
-      extra["loaded_map"] = {{"path", load_map}, {"view_cells", saved->view_cells()},
-                             {"experiences", saved->experiences.size()}, {"links", saved->links.size()}};
-    }
     if (stats.stopped) spdlog::warn("stopped by signal {} after {} frames: writing the outputs", lslam::StopSignal(), stats.frames);
-    if (cells.posterior) extra["model"] = cells.model, extra["posterior_step"] = cells.posterior->info().backend;
     if (realtime) extra["realtime_overruns"] = stats.overruns;
-    const auto s = output.Finish(runtime, extra);
+    const auto s = mapper.Finish(extra);
+    const lslam::SlamConfig& config = mapper.config();
     // Frames with no view: the latent view cells' uncertainty limit refused them (0: off).
     const double limit = config.view_cells.kind == "latent" ? config.view_cells.latent.max_uncertainty : 0.0;
     const std::string no_view_why =

@@ -15,8 +15,9 @@ int main(int argc, char** argv) {
   lslam::app::AddCommonFlags(app, flags, 1);
   std::string preset, out, preview;
   long long seed = -1;
-  auto* preset_opt = app.add_option("--preset", preset, "named preset (configs/synth/NAME.json): "
-                                    "lab-train-1 ... lab-train-7, lab-test, tiny");
+  std::string names;  // every preset there is, for the help
+  for (const auto& n : lslam::synth::PresetNames()) names += (names.empty() ? "" : ", ") + n;
+  auto* preset_opt = app.add_option("--preset", preset, "named preset (configs/synth/NAME.json): " + names);
   app.add_option("--seed", seed, "flight seed (overrides the preset's seed)")
       ->check(CLI::Range(0LL, static_cast<long long>(lslam::config::kMaxSeed)));
   app.add_option("--out", out, "flight file to write (HDF5)");

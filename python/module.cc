@@ -1,5 +1,5 @@
 // The `latentslam` Python module (pybind11): flights in and out as numpy arrays, the runtime
-// frame by frame (latentslam.Slam over python/slam_session.h), the descriptor alone
+// frame by frame (latentslam.Slam over apps/mapper.h, lslam-run's set-up), the descriptor alone
 // (latentslam.Encoder) and the library's errors as Python exceptions with the same one-line
 // messages. Images are read in place from numpy's buffer and the GIL is released while C++
 // works. Usage: docs/python.md.
@@ -13,10 +13,11 @@
 
 #include <spdlog/spdlog.h>
 
-#include "slam_session.h"
+#include "mapper.h"
 #include "latentslam/infer/posterior_filter.h"
 #include "latentslam/infer/torch_threads.h"
 #include "latentslam/io/flight.h"
+#include "latentslam/io/map_file.h"
 #include "latentslam/util/errors.h"
 
 namespace py = pybind11;
@@ -181,29 +182,36 @@ py::dict MapDict(const SlamRuntime& rt) {
 
 class PySlam {
  public:
-  PySlam(const std::string& model, const std::string& config, const std::vector<std::string>& sets,
+  PySlam(const std::string& model, const std::string& config, std::vector<std::string> sets,
          const std::string& view_cells, const std::vector<std::string>& action_names, const std::string& load_map,
          const std::string& out, int64_t frames, int threads) {
-    SessionOptions o{model, config, sets, action_names, load_map, out, frames};
-    if (!view_cells.empty()) o.sets.push_back("view_cells.kind=" + view_cells);
+    if (!view_cells.empty()) sets.push_back("view_cells.kind=" + view_cells);
     if (threads < 1) throw ConfigError("threads: must be at least 1");
     py::gil_scoped_release release;
     infer::SetTorchThreads(threads);
-    session_ = std::make_unique<Session>(o);
+    mapper_ = std::make_unique<app::Mapper>(
+        app::MapperOptions{config, sets, model, action_names, "the frames given to step()", frames, load_map});
+    if (!out.empty()) mapper_->StartOutputs(out);
   }
 
   py::dict Step(const U8Array& image, const py::object& odometry, const py::object& action, const py::object& timestamp,
                 const py::object& velocity, const py::object& groundtruth) {
-    SessionFrame f;
-    f.rgb = ImageView(image, "image");
-    const int64_t frame = session_->frames();
-    f.timestamp = timestamp.is_none() ? double(frame) / 10.0 : timestamp.cast<double>();
+    if (finished_) throw ConfigError("step(): the session has finished (its outputs are written)");
+    Frame f;
+    f.index = frames_;
+    f.rgb = ImageView(image, "image");  // a header over numpy's pixels, not a copy
+    f.timestamp = timestamp.is_none() ? double(frames_) / 10.0 : timestamp.cast<double>();
     f.odometry = OptionalVector<Eigen::Vector4f>(odometry, "odometry", 4);
     f.velocity = OptionalVector<Eigen::Vector3f>(velocity, "velocity", 3);
     if (!action.is_none()) {
       const F32Array a = F32Array::ensure(action);
       if (!a || a.ndim() != 1) throw ConfigError("action: not a 1-d array of numbers");
       f.action.assign(a.data(), a.data() + a.shape(0));
+      const auto& posterior = mapper_->cells().posterior;
+      if (posterior && int(f.action.size()) != posterior->info().action_size) {
+        throw ConfigError("action: " + std::to_string(f.action.size()) + " values, the model takes " +
+                          std::to_string(posterior->info().action_size));
+      }
     }
     if (!groundtruth.is_none()) {
       const F32Array g = F32Array::ensure(groundtruth);
@@ -213,30 +221,38 @@ class PySlam {
     FrameResult r;
     {
       py::gil_scoped_release release;
-      r = session_->Step(f);
+      r = mapper_->Map(f);
     }
-    return StepResult(r, frame);
+    return StepResult(r, frames_++);
   }
 
-  py::dict Map() const { return MapDict(session_->runtime()); }
+  py::dict Map() const { return MapDict(mapper_->runtime()); }
   void SaveMap(const std::string& path) const {
     py::gil_scoped_release release;
-    session_->SaveMap(path);
+    WriteMapFile(path, mapper_->runtime().Snapshot(), mapper_->resolved());
   }
-  std::string Finish() {
+  py::object Finish() {
+    if (!mapper_->has_outputs()) throw ConfigError("finish(): the session has no out folder (Slam(out=...))");
+    if (finished_) throw ConfigError("finish(): the outputs are written already");
     nlohmann::json s;
     {
       py::gil_scoped_release release;
-      s = session_->Finish();
+      s = mapper_->Finish({{"source", "Python latentslam.Slam"}, {"interrupted", false}});
     }
-    return s.dump();
+    finished_ = true;
+    return Json(s);
   }
-  int64_t frames() const { return session_->frames(); }
-  std::string config() const { return session_->parameters().dump(); }
-  std::string model() const { return session_->model(); }
+  int64_t frames() const { return frames_; }
+  py::object config() const { return Json(mapper_->resolved()); }
+  std::string model() const { return mapper_->cells().model; }
 
  private:
-  std::unique_ptr<Session> session_;
+  // A JSON document as Python objects.
+  static py::object Json(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
+
+  std::unique_ptr<app::Mapper> mapper_;
+  int64_t frames_ = 0;
+  bool finished_ = false;
 };
 
 class PyEncoder {
@@ -323,7 +339,7 @@ PYBIND11_MODULE(latentslam, m) {
         "'none' column of zeros); action_names default to yaw, pitch, roll, thrust and groundtruth_columns "
         "to x, y, z, yaw.");
   py::class_<PySlam>(m, "Slam", "The onboard runtime, one frame per step(), as lslam-run runs it.")
-      .def(py::init<const std::string&, const std::string&, const std::vector<std::string>&, const std::string&,
+      .def(py::init<const std::string&, const std::string&, std::vector<std::string>, const std::string&,
                     const std::vector<std::string>&, const std::string&, const std::string&, int64_t, int>(),
            py::arg("model") = "", py::arg("config") = "", py::arg("set") = std::vector<std::string>{},
            py::arg("view_cells") = "", py::arg("action_names") = std::vector<std::string>{}, py::arg("load_map") = "",
@@ -333,11 +349,11 @@ PYBIND11_MODULE(latentslam, m) {
            "Maps one H x W x 3 uint8 RGB frame; returns its view cell, experience, closure flag and map pose.")
       .def("map", &PySlam::Map, "The map as arrays (experiences, links, view-cell descriptors).")
       .def("save_map", &PySlam::SaveMap, py::arg("path"), "Writes map.json (what load_map= continues from).")
-      .def("finish", [](PySlam& s) { return py::module_::import("json").attr("loads")(s.Finish()); },
+      .def("finish", &PySlam::Finish,
            "Writes lslam-run's outputs into out= and returns summary.json as a dict.")
       .def_property_readonly("frames", &PySlam::frames)
       .def_property_readonly("model", &PySlam::model)
-      .def_property_readonly("config", [](const PySlam& s) { return py::module_::import("json").attr("loads")(s.config()); });
+      .def_property_readonly("config", &PySlam::config);
   py::class_<PyEncoder>(m, "Encoder", "The exported posterior alone: frames to latent means (the place descriptors).")
       .def(py::init<const std::string&, int>(), py::arg("model") = "", py::arg("threads") = 1)
       .def("encode", &PyEncoder::Encode, py::arg("images"), py::arg("actions") = py::none(),

@@ -11,13 +11,21 @@ add_library(lslam_lab_fixture STATIC lab_fixture.cc)
 target_link_libraries(lslam_lab_fixture PUBLIC lslam_test_fixtures latentslam_synth)
 
 # One test binary per concept, named after the header it tests.
+# Labels: `ctest -L unit` runs the fast half; `end-to-end` tests run the apps (and roscore,
+# Chromium, the installed package) as a user would.
+set(LSLAM_END_TO_END_TESTS apps_test run_test safe_stop_test calibrate_app_test map_evaluation_test full_disk_test
+    trainer_test distributed_test ros_node_test bag_recording_test)
 function(lslam_test name)
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE lslam_test_fixtures GTest::gtest_main ${ARGN})
   target_compile_definitions(${name} PRIVATE LSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              LSLAM_APP_DIR="$<TARGET_FILE_DIR:lslam-run>")
   lslam_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  set(label unit)
+  if(name IN_LIST LSLAM_END_TO_END_TESTS)
+    set(label end-to-end)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
 endfunction()
 
 lslam_test(flight_test)
@@ -105,7 +113,7 @@ add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DPYTHON=${Python3_EXECUTABLE}
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
-set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 600 LABELS end-to-end)
 target_link_libraries(training_plots_test PRIVATE opencv_imgcodecs)
 target_link_libraries(preview_test PRIVATE opencv_imgcodecs)
 
@@ -113,17 +121,31 @@ target_link_libraries(preview_test PRIVATE opencv_imgcodecs)
 if(LSLAM_HAVE_PYTHON)
   add_test(NAME python_bindings
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_bindings.py)
-  set_tests_properties(python_bindings PROPERTIES TIMEOUT 600
+  set_tests_properties(python_bindings PROPERTIES TIMEOUT 600 LABELS end-to-end
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;LSLAM_APP_DIR=${PROJECT_BINARY_DIR}/apps")
   add_dependencies(apps_test latentslam_python)  # built with the suite
 endif()
 
-# map.html in Debian's headless Chromium (skipped without it), driven from Debian's pytest.
+# docs/architecture.md lists every public header (issue 28: a doc a test keeps true).
 find_package(Python3 COMPONENTS Interpreter)
+add_test(NAME architecture_doc COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_architecture_doc.py
+                                       ${PROJECT_SOURCE_DIR})
+set_tests_properties(architecture_doc PROPERTIES LABELS unit)
+
+# The shell scripts pass shellcheck (Debian shellcheck; tools/install-deps.sh installs it).
+find_program(SHELLCHECK shellcheck)
+if(SHELLCHECK)
+  file(GLOB scripts ${PROJECT_SOURCE_DIR}/tools/*.sh ${PROJECT_SOURCE_DIR}/tools/*/*.sh)
+  add_test(NAME shellcheck COMMAND ${SHELLCHECK} -f gcc ${scripts} ${PROJECT_SOURCE_DIR}/.ci/run
+                                   ${PROJECT_SOURCE_DIR}/tools/lslam-torchrun)
+  set_tests_properties(shellcheck PROPERTIES LABELS unit)
+endif()
+
+# map.html in Debian's headless Chromium (skipped without it), driven from Debian's pytest.
 if(Python3_Interpreter_FOUND)
   add_test(NAME map_viewer_browser
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_map_viewer.py)
-  set_tests_properties(map_viewer_browser PROPERTIES TIMEOUT 300 ENVIRONMENT "LSLAM_APP_DIR=${PROJECT_BINARY_DIR}/apps"
+  set_tests_properties(map_viewer_browser PROPERTIES TIMEOUT 300 LABELS end-to-end ENVIRONMENT "LSLAM_APP_DIR=${PROJECT_BINARY_DIR}/apps"
                        SKIP_REGULAR_EXPRESSION "[0-9]+ skipped")
 endif()
 

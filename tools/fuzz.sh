@@ -43,7 +43,7 @@ mkdir -p "$seeds"/{flight_reader,config,map_reader,odometry_csv,model_metadata,u
 cp "$seeds/run/map.json" "$seeds/map_reader/"
 cp "$seeds/run/config.json" "$seeds/config/run-resolved.json"
 for app in run synth eval; do
-  for f in "$root"/configs/$app/*.json; do cp "$f" "$seeds/config/$app-$(basename "$f")"; done
+  for f in "$root/configs/$app"/*.json; do cp "$f" "$seeds/config/$app-$(basename "$f")"; done
 done
 rm -rf "$seeds/run"
 printf '\003x,y,yaw,timestamp\n0,0,0,0.0\n0.1,0,0.05,0.1\n0.2,0.01,0.1,0.2\n' > "$seeds/odometry_csv/poses.csv"

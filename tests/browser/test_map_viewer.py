@@ -29,7 +29,7 @@ class DevTools:
         # The browser reads commands on fd 3 and writes replies and events on fd 4.
         self._proc = subprocess.Popen(
             [CHROMIUM, "--headless=new", "--remote-debugging-pipe", "--no-sandbox", "--disable-gpu",
-             "--no-first-run", "--no-default-browser-check", "--disable-extensions",
+             "--no-first-run", "--no-default-browser-check", "--disable-extensions", "--disable-dev-shm-usage",
              f"--user-data-dir={profile}", "about:blank"],
             pass_fds=(3, 4), preexec_fn=lambda: self._child_fds(to_browser_r, from_browser_w),
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

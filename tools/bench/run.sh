@@ -23,7 +23,7 @@ for t in 1 2; do
     rm -rf "$out/train-$t"
     "$build/apps/lslam-train" --log-level warn --threads $t --data "$out"/lab-train-{1,2}.h5 --out "$out/train-$t" \
       --set train.max_steps=10 --set train.log_every=5 --set train.observation_std=0.5 \
-      --set train.memory_format=$layout --set train.precision=$precision
+      --set "train.memory_format=$layout" --set "train.precision=$precision"
     tail -n 2 "$out/train-$t/metrics.jsonl" | head -n 1 > "$out/cpp_train_${t}_$name.json"
   done
   "$python" "$root/tools/bench/python_reference.py" $t "$model" > "$out/python_reference_$t.json"

@@ -20,8 +20,8 @@ for kind in latent template; do
   key=$([ $kind = latent ] && echo latent_threshold || echo template_threshold)
   # Reference: every frame its own cell (threshold 0). Queries: threshold 1 keeps them matching the
   # reference cells; each query's best_cell is its nearest reference frame either way.
-  "$bin/lslam-run" --log-level warn --view-cells $kind --images "$data/ref" --set view_cells.$key=0 --out "$out/$kind-ref"
-  "$bin/lslam-run" --log-level warn --view-cells $kind --images "$data/query" --set view_cells.$key=1 \
+  "$bin/lslam-run" --log-level warn --view-cells "$kind" --images "$data/ref" --set "view_cells.$key=0" --out "$out/$kind-ref"
+  "$bin/lslam-run" --log-level warn --view-cells "$kind" --images "$data/query" --set "view_cells.$key=1" \
     --load-map "$out/$kind-ref/map.json" --out "$out/$kind-query"
   "$bin/lslam-eval" place-recognition --reference-run "$out/$kind-ref" --query-run "$out/$kind-query" \
     --ground-truth "$data/ground_truth.csv" --out "$out/$kind-place-recognition.json"

@@ -52,6 +52,7 @@ for f in $flights; do
   "$bin/lslam-eval" --log-level warn --run "$out/$f/latent" --run "$out/$f/template" --flight "$out/flights/$f.h5" \
     --out "$out/$f/report"
 done
+# shellcheck disable=SC2086  # $flights is a list of names, split on purpose
 python3 - "$out" $flights > "$out/heldout.md" <<'PY'
 import json, sys
 out, flights = sys.argv[1], sys.argv[2:]

@@ -60,9 +60,9 @@ done
 for kind in latent template; do
   key=$([ $kind = latent ] && echo latent_threshold || echo template_threshold)
   # Corridor: every reference frame its own cell; queries keep matching the reference cells.
-  run --view-cells $kind --images "$data/corridor/ref" --set view_cells.$key=0 --out "$out/$kind-corridor-ref"
+  run --view-cells "$kind" --images "$data/corridor/ref" --set "view_cells.$key=0" --out "$out/$kind-corridor-ref"
   for part in tuning evaluation; do
-    run --view-cells $kind --images "$out/corridor-$part" --set view_cells.$key=1 \
+    run --view-cells "$kind" --images "$out/corridor-$part" --set "view_cells.$key=1" \
       --load-map "$out/$kind-corridor-ref/map.json" --out "$out/$kind-corridor-$part"
     "$bin/lslam-eval" --log-level warn place-recognition --reference-run "$out/$kind-corridor-ref" \
       --query-run "$out/$kind-corridor-$part" --ground-truth "$out/corridor-$part.csv" \

@@ -93,9 +93,9 @@ export -f one
     for ls in 0 10; do
       for f in $flights; do
         for t in 0.04 0.05; do
-          for u in 0 0.125; do echo latent $t $gate $per $seq $turn $window $ls $u $yaw $f; done
+          for u in 0 0.125; do echo "latent $t $gate $per $seq $turn $window $ls $u $yaw $f"; done
         done
-        echo template 0.01 $gate $per $seq $turn $window $ls 0 $yaw $f
+        echo "template 0.01 $gate $per $seq $turn $window $ls 0 $yaw $f"
       done
     done
   done

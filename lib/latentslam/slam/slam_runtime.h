@@ -1,6 +1,5 @@
 // One frame at a time through RatSLAM with learned (or pixel) view cells: odometry handling ->
-// view cells -> pose cells -> experience map. The per-frame call does no I/O and, after warm-up,
-// allocates only when the map grows.
+// view cells -> pose cells -> experience map. The per-frame call does no I/O.
 #pragma once
 
 #include <memory>
