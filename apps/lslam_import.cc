@@ -17,123 +17,141 @@
 #include "latentslam/ros/bag_recording.h"
 #endif
 
+namespace {
+
+// Every subcommand's flags, as the command line gives them.
+struct ImportFlags {
+  std::string ulog, video, crop, images, out, actions = "auto";
+  double offset = 0, fps = 10;
+  bool list = false, crop_given = false;
+  std::string root, camera = "cam0";
+#ifdef LSLAM_HAVE_ROS
+  std::string bag;
+  lslam::ros1::BagTopics topics;
+#endif
+};
+
+// Frames and tracks into the flight, with what was left out.
+int Import(lslam::FrameSource& source, const lslam::TimedTracks& tracks, double offset_s, const std::string& out) {
+  const lslam::ImportSummary s = lslam::ImportFlight(source, tracks, offset_s, out);
+  if (s.before + s.after > 0) spdlog::warn("{} frames before and {} after the odometry were left out", s.before, s.after);
+  spdlog::info("wrote {}: {} frames at {:.2f} ... {:.2f} s, {} odometry resets among them", out, s.frames, s.first_s,
+               s.last_s, s.resets);
+  return lslam::kExitOk;
+}
+
+#ifdef LSLAM_HAVE_ROS
+int ImportBag(const ImportFlags& f, bool check) {
+  lslam::ros1::BagRecording r = lslam::ros1::OpenBagRecording(f.bag, f.topics);
+  spdlog::info("{}: {}; {} odometry samples", f.bag, r.frames->label(), r.tracks.odometry.t.size());
+  return check ? lslam::kExitOk : Import(*r.frames, r.tracks, 0.0, f.out);
+}
+#endif
+
+// EuRoC (`euroc`) or TUM RGB-D.
+int ImportDataset(const ImportFlags& f, bool euroc, bool check) {
+  const lslam::DatasetRecording d = euroc ? lslam::ReadEurocDataset(f.root, f.camera) : lslam::ReadTumRgbdDataset(f.root);
+  spdlog::warn("{}: no odometry in the dataset: the flight's odometry is its ground truth, so a map of it tests "
+               "place recognition, not the correction of drift", f.root);
+  const auto source = lslam::OpenImageListSource(f.root, d.images, d.times);
+  return check ? lslam::kExitOk : Import(*source, d.tracks, 0.0, f.out);
+}
+
+int ImportPx4(const ImportFlags& f, bool check) {
+  const lslam::ULogFile log(f.ulog);
+  if (f.list) {
+    std::string text = fmt::format("{}: ULog version {}, {} dropouts ({:.0f} ms)\n", f.ulog, log.version(),
+                                   log.dropouts(), log.dropout_ms());
+    for (const auto& t : log.topics()) text += fmt::format("  {} ({} messages)\n", t, log.count(t));
+    lslam::app::PrintConfig(text.substr(0, text.size() - 1));
+    return lslam::kExitOk;
+  }
+#ifdef LSLAM_HAVE_ROS
+  const bool from_bag = !f.bag.empty();
+#else
+  const bool from_bag = false;
+#endif
+  if (int(!f.video.empty()) + int(!f.images.empty()) + int(from_bag) != 1) {
+    throw lslam::ConfigError("px4: give the camera as exactly one of --video, --images or --bag");
+  }
+  if (f.out.empty()) throw lslam::ConfigError("--out: required (the flight file to write)");
+  const lslam::TimedTracks tracks = lslam::ReadPx4Tracks(log, f.actions);
+  spdlog::info("{}: {} odometry samples over {:.1f} s, {} resets; actions ({}) from {} commands; {} ground-truth "
+               "samples; read from {}", f.ulog, tracks.odometry.t.size(), tracks.odometry.t.back(),
+               tracks.odometry_resets.size(), fmt::join(tracks.action_names, ", "), tracks.actions.t.size(),
+               tracks.groundtruth.t.size(), tracks.source);
+  const std::optional<cv::Rect> crop_rect = f.crop_given ? std::optional(lslam::ParseCrop(f.crop)) : std::nullopt;
+  std::unique_ptr<lslam::FrameSource> source;
+#ifdef LSLAM_HAVE_ROS
+  if (from_bag) source = lslam::ros1::OpenBagImages(f.bag, f.topics.image);
+#endif
+  if (!source) {
+    source = !f.video.empty() ? lslam::OpenVideoSource(f.video, crop_rect, f.fps)
+                              : lslam::OpenImageFolderSource(f.images, "", f.fps);
+  }
+  return check ? lslam::kExitOk : Import(*source, tracks, f.offset, f.out);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"Import real recordings as flights (HDF5, format v1).", "lslam-import"};
   lslam::app::CommonFlags flags;
   lslam::app::AddCommonFlags(app, flags, 1);
   app.require_subcommand(1);
+  ImportFlags f;
 
   auto* px4 = lslam::app::AddSubcommand(
       app, flags, "px4", "a PX4 ULog (.ulg) plus the camera: a video, an image folder or a bag topic");
-  std::string ulog, video, crop, images, out, actions = "auto";
-  double offset = 0, fps = 10;
-  bool list = false;
-  px4->add_option("--ulog", ulog, "the flight controller's log")->required()->check(CLI::ExistingFile);
+  px4->add_option("--ulog", f.ulog, "the flight controller's log")->required()->check(CLI::ExistingFile);
   auto* frames = px4->add_option_group("frames", "the camera");
-  frames->add_option("--video", video, "video file")->check(CLI::ExistingFile);
-  frames->add_option("--images", images, "folder of .png/.jpg frames in name order")->check(CLI::ExistingDirectory);
-  auto* crop_opt = px4->add_option("--crop", crop, "x,y,w,h: use this rectangle of each video frame");
-  px4->add_option("--fps", fps, "frame rate of --images, or of a video whose container gives none")
+  frames->add_option("--video", f.video, "video file")->check(CLI::ExistingFile);
+  frames->add_option("--images", f.images, "folder of .png/.jpg frames in name order")->check(CLI::ExistingDirectory);
+  auto* crop_opt = px4->add_option("--crop", f.crop, "x,y,w,h: use this rectangle of each video frame");
+  px4->add_option("--fps", f.fps, "frame rate of --images, or of a video whose container gives none")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 10000.0));
-  px4->add_option("--offset", offset,
+  px4->add_option("--offset", f.offset,
                   "seconds added to each frame's time to put it on the log's clock (0: the first frame at the "
                   "first vehicle_local_position sample)")
       ->capture_default_str();
-  px4->add_option("--actions", actions, "commands as actions: auto, actuator_controls, torque_thrust_setpoint, attitude_setpoint, "
-                  "rates_setpoint, or none (docs/import.md)")
+  px4->add_option("--actions", f.actions, "commands as actions: auto, actuator_controls, torque_thrust_setpoint, "
+                  "attitude_setpoint, rates_setpoint, or none (docs/import.md)")
       ->capture_default_str();
-  px4->add_flag("--list", list, "print the log's topics, message counts and length, write nothing");
-  px4->add_option("--out", out, "flight file to write (atomically)");
+  px4->add_flag("--list", f.list, "print the log's topics, message counts and length, write nothing");
+  px4->add_option("--out", f.out, "flight file to write (atomically)");
 
-  std::string root, camera = "cam0";
   auto* euroc = lslam::app::AddSubcommand(
       app, flags, "euroc", "an EuRoC MAV sequence (ASL layout: mav0/cam0, state_groundtruth_estimate0)");
-  euroc->add_option("--root", root, "the sequence folder (holding mav0/)")->required()->check(CLI::ExistingDirectory);
-  euroc->add_option("--camera", camera, "the camera folder under mav0")->capture_default_str();
-  euroc->add_option("--out", out, "flight file to write (atomically)")->required();
+  euroc->add_option("--root", f.root, "the sequence folder (holding mav0/)")->required()->check(CLI::ExistingDirectory);
+  euroc->add_option("--camera", f.camera, "the camera folder under mav0")->capture_default_str();
+  euroc->add_option("--out", f.out, "flight file to write (atomically)")->required();
   auto* tum = lslam::app::AddSubcommand(app, flags, "tum", "a TUM RGB-D sequence (rgb.txt, groundtruth.txt)");
-  tum->add_option("--root", root, "the sequence folder")->required()->check(CLI::ExistingDirectory);
-  tum->add_option("--out", out, "flight file to write (atomically)")->required();
+  tum->add_option("--root", f.root, "the sequence folder")->required()->check(CLI::ExistingDirectory);
+  tum->add_option("--out", f.out, "flight file to write (atomically)")->required();
 
 #ifdef LSLAM_HAVE_ROS
-  std::string bag;
-  lslam::ros1::BagTopics topics;
   auto* bag_cmd = lslam::app::AddSubcommand(app, flags, "bag",
                                             "a ROS 1 bag: sensor_msgs/Image or CompressedImage, nav_msgs/Odometry or "
                                             "geometry_msgs/PoseStamped (topics are listed when not given)");
-  bag_cmd->add_option("--bag", bag, "the bag (format 2.0)")->required()->check(CLI::ExistingFile);
-  bag_cmd->add_option("--image-topic", topics.image, "the camera");
-  bag_cmd->add_option("--odom-topic", topics.odometry, "the odometry");
-  bag_cmd->add_option("--groundtruth-topic", topics.groundtruth, "optional: ground truth poses");
-  bag_cmd->add_option("--out", out, "flight file to write (atomically)")->required();
-  frames->add_option("--bag", bag, "ROS 1 bag holding the camera (with --image-topic)")->check(CLI::ExistingFile);
-  px4->add_option("--image-topic", topics.image, "the camera topic of --bag");
+  bag_cmd->add_option("--bag", f.bag, "the bag (format 2.0)")->required()->check(CLI::ExistingFile);
+  bag_cmd->add_option("--image-topic", f.topics.image, "the camera");
+  bag_cmd->add_option("--odom-topic", f.topics.odometry, "the odometry");
+  bag_cmd->add_option("--groundtruth-topic", f.topics.groundtruth, "optional: ground truth poses");
+  bag_cmd->add_option("--out", f.out, "flight file to write (atomically)")->required();
+  frames->add_option("--bag", f.bag, "ROS 1 bag holding the camera (with --image-topic)")->check(CLI::ExistingFile);
+  px4->add_option("--image-topic", f.topics.image, "the camera topic of --bag");
 #endif
-
-  // Frames and tracks into the flight, with what was left out.
-  const auto import = [&](lslam::FrameSource& source, const lslam::TimedTracks& tracks, double offset_s) {
-    const lslam::ImportSummary s = lslam::ImportFlight(source, tracks, offset_s, out);
-    if (s.before + s.after > 0) {
-      spdlog::warn("{} frames before and {} after the odometry were left out", s.before, s.after);
-    }
-    spdlog::info("wrote {}: {} frames at {:.2f} ... {:.2f} s, {} odometry resets among them", out, s.frames, s.first_s,
-                 s.last_s, s.resets);
-    return lslam::kExitOk;
-  };
 
   return lslam::app::Main(app, argc, argv, flags, [&] {
     if (!flags.config.empty() || !flags.sets.empty()) {
       throw lslam::ConfigError("--config/--set: lslam-import has no config; its flags say everything");
     }
+    f.crop_given = crop_opt->count() > 0;
 #ifdef LSLAM_HAVE_ROS
-    if (*bag_cmd) {
-      lslam::ros1::BagRecording r = lslam::ros1::OpenBagRecording(bag, topics);
-      spdlog::info("{}: {}; {} odometry samples", bag, r.frames->label(), r.tracks.odometry.t.size());
-      if (flags.check) return lslam::kExitOk;
-      return import(*r.frames, r.tracks, 0.0);
-    }
+    if (*bag_cmd) return ImportBag(f, flags.check);
 #endif
-    if (*euroc || *tum) {
-      const lslam::DatasetRecording d = *euroc ? lslam::ReadEurocDataset(root, camera) : lslam::ReadTumRgbdDataset(root);
-      spdlog::warn("{}: no odometry in the dataset: the flight's odometry is its ground truth, so a map of it tests "
-                   "place recognition, not the correction of drift", root);
-      const auto source = lslam::OpenImageListSource(root, d.images, d.times);
-      if (flags.check) return lslam::kExitOk;
-      return import(*source, d.tracks, 0.0);
-    }
-    const lslam::ULogFile log(ulog);
-    if (list) {
-      std::string text = fmt::format("{}: ULog version {}, {} dropouts ({:.0f} ms)\n", ulog, log.version(),
-                                     log.dropouts(), log.dropout_ms());
-      for (const auto& t : log.topics()) text += fmt::format("  {} ({} messages)\n", t, log.count(t));
-      lslam::app::PrintConfig(text.substr(0, text.size() - 1));
-      return lslam::kExitOk;
-    }
-#ifdef LSLAM_HAVE_ROS
-    const bool from_bag = !bag.empty();
-#else
-    const bool from_bag = false;
-#endif
-    if (int(!video.empty()) + int(!images.empty()) + int(from_bag) != 1) {
-      throw lslam::ConfigError("px4: give the camera as exactly one of --video, --images or --bag");
-    }
-    if (out.empty()) throw lslam::ConfigError("--out: required (the flight file to write)");
-    const lslam::TimedTracks tracks = lslam::ReadPx4Tracks(log, actions);
-    spdlog::info("{}: {} odometry samples over {:.1f} s, {} resets; actions ({}) from {} commands; {} ground-truth "
-                 "samples; read from {}", ulog, tracks.odometry.t.size(), tracks.odometry.t.back(),
-                 tracks.odometry_resets.size(), fmt::join(tracks.action_names, ", "), tracks.actions.t.size(),
-                 tracks.groundtruth.t.size(), tracks.source);
-    const std::optional<cv::Rect> crop_rect =
-        crop_opt->count() == 0 ? std::nullopt : std::optional(lslam::ParseCrop(crop));
-    std::unique_ptr<lslam::FrameSource> source;
-#ifdef LSLAM_HAVE_ROS
-    if (from_bag) source = lslam::ros1::OpenBagImages(bag, topics.image);
-#endif
-    if (!source) {
-      source = !video.empty() ? lslam::OpenVideoSource(video, crop_rect, fps) : lslam::OpenImageFolderSource(images, "", fps);
-    }
-    if (flags.check) return lslam::kExitOk;
-    return import(*source, tracks, offset);
+    if (*euroc || *tum) return ImportDataset(f, bool(*euroc), flags.check);
+    return ImportPx4(f, flags.check);
   });
 }
