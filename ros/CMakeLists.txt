@@ -13,7 +13,8 @@ endif()
 set(LSLAM_HAVE_ROS ON PARENT_SCOPE)
 
 add_library(latentslam_ros STATIC latentslam/ros/bag_recording.cc latentslam/ros/conversions.cc
-            latentslam/ros/frame_intake.cc latentslam/ros/map_markers.cc latentslam/ros/parameters.cc)
+            latentslam/ros/frame_intake.cc latentslam/ros/map_markers.cc latentslam/ros/parameters.cc
+            latentslam/ros/slam_node.cc)
 target_include_directories(latentslam_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(latentslam_ros PUBLIC PkgConfig::ROSCPP latentslam_core
                       PRIVATE opencv_imgcodecs opencv_imgproc spdlog::spdlog)
