@@ -6,6 +6,7 @@ lslam_layer(slam
   frame_loop.cc
   latent_view_cells.cc
   odometry_filter.cc
+  pose_cell_position.cc
   pose_cells.cc
   pose_graph.cc
   slam_runtime.cc

@@ -16,11 +16,6 @@ int Mod(int i, int n) {
   return m < 0 ? m + n : m;
 }
 
-double WrappedDelta(double a, double b, int n) {
-  const double d = std::fmod(std::fabs(a - b), static_cast<double>(n));
-  return std::min(d, n - d);
-}
-
 // Circular mean of positions on a ring of n cells, from the summed sin/cos; in [0, n).
 double RingMean(double sin_sum, double cos_sum, int n) {
   double v = std::atan2(sin_sum, cos_sum) * n / (2 * kPi);
@@ -42,14 +37,6 @@ void List(const std::vector<char>& mask, std::vector<int>& out) {
 }
 
 }  // namespace
-
-double PoseCellDistance(const PoseCellPosition& a, const PoseCellPosition& b, int dim_xy,
-                        int dim_th) {
-  const double dx = WrappedDelta(a.x, b.x, dim_xy);
-  const double dy = WrappedDelta(a.y, b.y, dim_xy);
-  const double dt = WrappedDelta(a.th, b.th, dim_th);
-  return std::sqrt(dx * dx + dy * dy + dt * dt);
-}
 
 PoseCells::Kernel PoseCells::MakeKernel(int size, double sigma, int n_xy, int n_th) {
   Kernel k;

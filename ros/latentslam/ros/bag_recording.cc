@@ -83,7 +83,7 @@ std::pair<Eigen::Vector4f, ros::Time> PoseOf(const Topic& t, const uint8_t* data
     return {OdometryPose(m), m.header.stamp};
   }
   const auto m = Decode<geometry_msgs::PoseStamped>(data, size, where);
-  return {PosePose(m.pose), m.header.stamp};
+  return {XyzYaw(m.pose), m.header.stamp};
 }
 
 // An image's stamp without decoding its pixels: both image types start with their

@@ -53,14 +53,14 @@ cv::Mat CompressedToRgb(const sensor_msgs::CompressedImage& m, const std::string
   return rgb;
 }
 
-Eigen::Vector4f PosePose(const geometry_msgs::Pose& pose) {
+Eigen::Vector4f XyzYaw(const geometry_msgs::Pose& pose) {
   const auto& q = pose.orientation;
   const double yaw = std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z));
   const auto& p = pose.position;
   return {float(p.x), float(p.y), float(p.z), float(yaw)};
 }
 
-Eigen::Vector4f OdometryPose(const nav_msgs::Odometry& o) { return PosePose(o.pose.pose); }
+Eigen::Vector4f OdometryPose(const nav_msgs::Odometry& o) { return XyzYaw(o.pose.pose); }
 
 geometry_msgs::PoseStamped MapPose(const Pose2& pose, double z, const std_msgs::Header& header) {
   geometry_msgs::PoseStamped m;

@@ -23,7 +23,7 @@ cv::Mat ImageToRgb(const sensor_msgs::Image& image, const std::string& topic);
 cv::Mat CompressedToRgb(const sensor_msgs::CompressedImage& image, const std::string& topic);
 
 // x, y, z and the yaw of the orientation (rotation about z, counter-clockwise from +x).
-Eigen::Vector4f PosePose(const geometry_msgs::Pose& pose);
+Eigen::Vector4f XyzYaw(const geometry_msgs::Pose& pose);
 Eigen::Vector4f OdometryPose(const nav_msgs::Odometry& odometry);
 
 geometry_msgs::PoseStamped MapPose(const Pose2& pose, double z, const std_msgs::Header& header);
