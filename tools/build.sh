@@ -9,4 +9,6 @@ build=${LSLAM_BUILD_DIR:-$root/build}
 if [ ! -f "$build/build.ninja" ]; then
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
 fi
+# LSLAM_WERROR=ON (CI, tools/test.sh): warnings in the project's own code fail the build.
+[ -z "${LSLAM_WERROR:-}" ] || cmake -S "$root" -B "$build" "-DLSLAM_WERROR=$LSLAM_WERROR" > /dev/null
 cmake --build "$build" --parallel "$(nproc)"

@@ -6,7 +6,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${LSLAM_BUILD_DIR:-$root/build}
 
-"$root/tools/build.sh"
+"$root/tools/build.sh"   # LSLAM_WERROR=ON in the environment (CI) makes our own warnings errors
 (cd "$build" && ctest --output-on-failure --parallel "$(nproc)" --timeout 900)
 # oneDNN picks its kernels per CPU (AVX-512 where there is one): the posterior's and the trainer's
 # numeric tests once more with it limited to AVX2, as on the other CPUs this runs on
