@@ -291,26 +291,11 @@ struct FlightReader::Impl {
 
 // A function-try-block: whatever HDF5 call trips on damaged metadata (H5::Exception is not a
 // std::exception) becomes the same one-line DataError as the checks below.
-FlightReader::FlightReader(const fs::path& path, Probe probe) try : impl_(std::make_unique<Impl>()) {
-  SilenceHdf5();
-  Impl& d = *impl_;
-  d.path = path;
-  std::error_code ec;
-  if (!fs::exists(path, ec)) Fail(path, "", "does not exist");
-  if (!fs::is_regular_file(path, ec)) Fail(path, "", "is not a regular file");
-  if (H5Fis_hdf5(path.c_str()) <= 0) Fail(path, "", "not an HDF5 file");
-  if (probe == Probe::kIfUnchecksummed && !HasChecksummedSuperblock(path)) {
-    ProbeFlightInChildProcess(path, ProbeSeconds(double(fs::file_size(path, ec))));
-  }
-  try {
-    d.file.openFile(path.string(), H5F_ACC_RDONLY);
-  } catch (const H5::Exception& e) {
-    Fail(path, "", "cannot open as HDF5, truncated or damaged (" +
-                           std::string(e.getCDetailMsg()) + ")");
-  }
+namespace {
 
-  // Root attributes: format name and version.
-  const H5::Group root = d.file.openGroup("/");
+// The root attributes: format name and version.
+void CheckFormatAttributes(const H5::H5File& file, const fs::path& path) {
+  const H5::Group root = file.openGroup("/");
   if (!root.attrExists("format")) {
     Fail(path, "attribute /format", std::string("missing (expected \"") + kFlightFormatName +
                                         "\"; is this a flight file?)");
@@ -340,6 +325,95 @@ FlightReader::FlightReader(const fs::path& path, Probe probe) try : impl_(std::m
                std::to_string(kFlightFormatVersion) + ")");
     }
   }
+}
+
+// camera/timestamp: finite and strictly increasing, one per frame.
+void ReadTimestamps(const H5::H5File& file, const fs::path& path, hsize_t n, std::vector<double>& timestamps) {
+  std::vector<hsize_t> dims;
+  const H5::DataSet ts = OpenChecked(file, path, kTimestamp, Kind::kFloat64, 1, dims);
+  CheckRows(path, kTimestamp, dims, n);
+  timestamps.resize(n);
+  ReadAll(path, kTimestamp, ts, H5::PredType::NATIVE_DOUBLE, timestamps.data());
+  for (size_t i = 0; i < n; ++i) {
+    const double t = timestamps[i];
+    if (!std::isfinite(t)) Fail(path, kTimestamp, "non-finite value at frame " + std::to_string(i));
+    if (i > 0 && !(t > timestamps[i - 1])) {
+      std::ostringstream s;
+      s.precision(17);
+      s << "not strictly increasing at frame " << i << " (" << t << " after "
+        << timestamps[i - 1] << ")";
+      Fail(path, kTimestamp, s.str());
+    }
+  }
+}
+
+// action, with its column names.
+void ReadActions(const H5::H5File& file, const fs::path& path, hsize_t n, FlightTracks& tracks) {
+  std::vector<hsize_t> dims;
+  const H5::DataSet act = OpenChecked(file, path, kAction, Kind::kFloat32, 2, dims);
+  CheckRows(path, kAction, dims, n);
+  if (dims[1] == 0) Fail(path, kAction, "has zero columns");
+  if (dims[1] > kMaxActions) Fail(path, kAction, "has " + std::to_string(dims[1]) + " columns, over the " + std::to_string(kMaxActions) + " a flight may have");
+  tracks.action_names = ReadNames(path, act, kAction, "names");
+  if (tracks.action_names.size() != dims[1]) {
+    Fail(path, std::string(kAction) + " attribute 'names'",
+         "names " + std::to_string(tracks.action_names.size()) + " columns but the dataset has " +
+             std::to_string(dims[1]));
+  }
+  for (const auto& name : tracks.action_names) {
+    if (name.empty() || !IsValidUtf8(name)) Fail(path, std::string(kAction) + " attribute 'names'", "holds an empty or non-UTF-8 name");
+  }
+  tracks.actions = ReadMatrix(path, kAction, act, dims);
+}
+
+// groundtruth/pose when there is one, with its column names.
+void ReadGroundTruth(const H5::H5File& file, const fs::path& path, hsize_t n, FlightTracks& tracks) {
+  std::vector<hsize_t> dims;
+  if (LinkExists(file, "/groundtruth")) {
+    const H5::DataSet gt = OpenChecked(file, path, kGroundTruth, Kind::kFloat32, 2, dims);
+    CheckRows(path, kGroundTruth, dims, n);
+    if (dims[1] < 4) {
+      Fail(path, kGroundTruth, "expected at least 4 columns (x, y, z, yaw), got shape " + Shape(dims));
+    }
+    tracks.groundtruth = ReadMatrix(path, kGroundTruth, gt, dims);
+    if (gt.attrExists("columns")) {
+      tracks.groundtruth_columns = ReadNames(path, gt, kGroundTruth, "columns");
+      if (tracks.groundtruth_columns.size() != dims[1]) {
+        Fail(path, std::string(kGroundTruth) + " attribute 'columns'",
+             "names " + std::to_string(tracks.groundtruth_columns.size()) +
+                 " columns but the dataset has " + std::to_string(dims[1]));
+      }
+    } else {
+      const auto defaults = DefaultGroundTruthColumns();
+      for (hsize_t c = 0; c < dims[1]; ++c) {
+        tracks.groundtruth_columns.push_back(c < defaults.size() ? defaults[c]
+                                                                   : "c" + std::to_string(c));
+      }
+    }
+  }
+}
+
+}  // namespace
+
+FlightReader::FlightReader(const fs::path& path, Probe probe) try : impl_(std::make_unique<Impl>()) {
+  SilenceHdf5();
+  Impl& d = *impl_;
+  d.path = path;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) Fail(path, "", "does not exist");
+  if (!fs::is_regular_file(path, ec)) Fail(path, "", "is not a regular file");
+  if (H5Fis_hdf5(path.c_str()) <= 0) Fail(path, "", "not an HDF5 file");
+  if (probe == Probe::kIfUnchecksummed && !HasChecksummedSuperblock(path)) {
+    ProbeFlightInChildProcess(path, ProbeSeconds(double(fs::file_size(path, ec))));
+  }
+  try {
+    d.file.openFile(path.string(), H5F_ACC_RDONLY);
+  } catch (const H5::Exception& e) {
+    Fail(path, "", "cannot open as HDF5, truncated or damaged (" +
+                           std::string(e.getCDetailMsg()) + ")");
+  }
+
+  CheckFormatAttributes(d.file, path);
 
   // Frames.
   std::vector<hsize_t> dims;
@@ -358,68 +432,15 @@ FlightReader::FlightReader(const fs::path& path, Probe probe) try : impl_(std::m
   d.width = static_cast<int>(dims[2]);
   const hsize_t n = dims[0];
 
-  // Timestamps.
-  const H5::DataSet ts = OpenChecked(d.file, path, kTimestamp, Kind::kFloat64, 1, dims);
-  CheckRows(path, kTimestamp, dims, n);
-  d.tracks.timestamps.resize(n);
-  ReadAll(path, kTimestamp, ts, H5::PredType::NATIVE_DOUBLE, d.tracks.timestamps.data());
-  for (size_t i = 0; i < n; ++i) {
-    const double t = d.tracks.timestamps[i];
-    if (!std::isfinite(t)) Fail(path, kTimestamp, "non-finite value at frame " + std::to_string(i));
-    if (i > 0 && !(t > d.tracks.timestamps[i - 1])) {
-      std::ostringstream s;
-      s.precision(17);
-      s << "not strictly increasing at frame " << i << " (" << t << " after "
-        << d.tracks.timestamps[i - 1] << ")";
-      Fail(path, kTimestamp, s.str());
-    }
-  }
-
-  // Actions, with their column names.
-  const H5::DataSet act = OpenChecked(d.file, path, kAction, Kind::kFloat32, 2, dims);
-  CheckRows(path, kAction, dims, n);
-  if (dims[1] == 0) Fail(path, kAction, "has zero columns");
-  if (dims[1] > kMaxActions) Fail(path, kAction, "has " + std::to_string(dims[1]) + " columns, over the " + std::to_string(kMaxActions) + " a flight may have");
-  d.tracks.action_names = ReadNames(path, act, kAction, "names");
-  if (d.tracks.action_names.size() != dims[1]) {
-    Fail(path, std::string(kAction) + " attribute 'names'",
-         "names " + std::to_string(d.tracks.action_names.size()) + " columns but the dataset has " +
-             std::to_string(dims[1]));
-  }
-  for (const auto& name : d.tracks.action_names) {
-    if (name.empty() || !IsValidUtf8(name)) Fail(path, std::string(kAction) + " attribute 'names'", "holds an empty or non-UTF-8 name");
-  }
-  d.tracks.actions = ReadMatrix(path, kAction, act, dims);
+  ReadTimestamps(d.file, path, n, d.tracks.timestamps);
+  ReadActions(d.file, path, n, d.tracks);
 
   // Odometry.
   const H5::DataSet odo = OpenChecked(d.file, path, kOdometry, Kind::kFloat32, 2, dims);
   CheckRows(path, kOdometry, dims, n);
   if (dims[1] != 4) Fail(path, kOdometry, "expected 4 columns (x, y, z, yaw), got shape " + Shape(dims));
   d.tracks.odometry = ReadMatrix(path, kOdometry, odo, dims);
-
-  // Optional ground truth.
-  if (LinkExists(d.file, "/groundtruth")) {
-    const H5::DataSet gt = OpenChecked(d.file, path, kGroundTruth, Kind::kFloat32, 2, dims);
-    CheckRows(path, kGroundTruth, dims, n);
-    if (dims[1] < 4) {
-      Fail(path, kGroundTruth, "expected at least 4 columns (x, y, z, yaw), got shape " + Shape(dims));
-    }
-    d.tracks.groundtruth = ReadMatrix(path, kGroundTruth, gt, dims);
-    if (gt.attrExists("columns")) {
-      d.tracks.groundtruth_columns = ReadNames(path, gt, kGroundTruth, "columns");
-      if (d.tracks.groundtruth_columns.size() != dims[1]) {
-        Fail(path, std::string(kGroundTruth) + " attribute 'columns'",
-             "names " + std::to_string(d.tracks.groundtruth_columns.size()) +
-                 " columns but the dataset has " + std::to_string(dims[1]));
-      }
-    } else {
-      const auto defaults = DefaultGroundTruthColumns();
-      for (hsize_t c = 0; c < dims[1]; ++c) {
-        d.tracks.groundtruth_columns.push_back(c < defaults.size() ? defaults[c]
-                                                                   : "c" + std::to_string(c));
-      }
-    }
-  }
+  ReadGroundTruth(d.file, path, n, d.tracks);
 } catch (const H5::Exception& e) {
   Fail(path, "", "damaged HDF5 metadata (" + std::string(e.getCDetailMsg()) + ")");
 }
