@@ -215,18 +215,7 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   staged.Write("config.json", parameters_.dump(2) + "\n");   // as config::WriteResolved writes it
   staged.ExitIfStoppedTwice();
 
-  // summary.json
-  Json summary = extra_summary;
-  summary["frames"] = online_.size();
-  summary["frames_without_view"] = without_view_;   // view_cell -1 in frames.jsonl (the uncertainty limit)
-  summary["view_cells"] = vc.size();
-  summary["experiences"] = em.experiences().size();
-  summary["links"] = em.links().size();
-  summary["loop_closures"] = loop_closures_;
-  summary["odometry_bridged_frames"] = bridged_;
-  summary["odometry_resets"] = resets_;
-  summary["latency_ms"] = {{"view_cells", Percentiles(ms_view_)}, {"pose_cells", Percentiles(ms_pose_)},
-                           {"experience_map", Percentiles(ms_map_)}, {"total", Percentiles(ms_total_)}};
+  Json summary = SummaryCounts(em, vc.size(), extra_summary);
   // Map error after the best rigid alignment (lslam-eval's default), when ground truth is known.
   // The map's positions are the final (relaxed) poses of each frame's experience plus the
   // odometry since it.
@@ -283,6 +272,21 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   staged.Commit();
   summary["files"] = RunManifest(dir_, files);
   WriteFileAtomically(dir_ / "summary.json", summary.dump(2) + "\n");
+  return summary;
+}
+
+Json MapOutput::SummaryCounts(const ExperienceMap& em, size_t view_cells, const Json& extra) const {
+  Json summary = extra;
+  summary["frames"] = online_.size();
+  summary["frames_without_view"] = without_view_;   // view_cell -1 in frames.jsonl (the uncertainty limit)
+  summary["view_cells"] = view_cells;
+  summary["experiences"] = em.experiences().size();
+  summary["links"] = em.links().size();
+  summary["loop_closures"] = loop_closures_;
+  summary["odometry_bridged_frames"] = bridged_;
+  summary["odometry_resets"] = resets_;
+  summary["latency_ms"] = {{"view_cells", Percentiles(ms_view_)}, {"pose_cells", Percentiles(ms_pose_)},
+                           {"experience_map", Percentiles(ms_map_)}, {"total", Percentiles(ms_total_)}};
   return summary;
 }
 

@@ -90,6 +90,8 @@ class MapOutput {
   void WriteFigure(const ExperienceMap& map, size_t view_cells, const Similarity2* to_gt,
                    const std::vector<Eigen::Vector2d>& truth, const std::vector<Eigen::Vector2d>& raw,
                    const std::filesystem::path& png) const;
+  // summary.json's counts and per-stage latency, over `extra`.
+  nlohmann::json SummaryCounts(const ExperienceMap& map, size_t view_cells, const nlohmann::json& extra) const;
   // map.html's data: the map and the per-frame platform (`final_map`), aligned by `to_gt` when
   // it is not null, over the tracks.
   MapViewerData ViewerData(const ExperienceMap& map, size_t view_cells, const Similarity2* to_gt,
