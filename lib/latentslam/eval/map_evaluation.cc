@@ -67,41 +67,42 @@ std::vector<ClosureCheck> CheckClosures(const std::vector<FrameLogRow>& log, con
 
 }  // namespace
 
-MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const EvalOptions& config) {
-  MapEvaluation r;
-  r.name = dir.filename().string();
-  if (r.name.empty()) r.name = dir.parent_path().filename().string();
-  CheckRunFolder(dir);  // one finished run, not a mix (io/run_manifest.h)
-  const std::string map_path = (dir / "map.json").string();
-  const MapSnapshot map = ReadMapFile(map_path);
-  r.summary = ReadJsonFile(dir / "summary.json");
+namespace {
+
+// The view cells a run that continued a saved map (--load-map) started with (0 for a new map).
+int LoadedViewCells(const fs::path& dir, const nlohmann::json& summary, const MapSnapshot& map) {
+  if (!summary.contains("loaded_map")) return 0;
+  try {
+    const int cells = int(JsonInteger(summary["loaded_map"].at("view_cells"), 0, map.view_cells()));
+    JsonInteger(summary["loaded_map"].at("experiences"), 0, (long long)map.experiences.size());
+    return cells;
+  } catch (const std::exception& e) {
+    throw DataError((dir / "summary.json").string() + ": loaded_map: " + Printable(e.what(), 200) +
+                    " (more than map.json holds?)");
+  }
+}
+
+// The config the map was made with (map.json's parameters), of the map's view-cell kind.
+SlamConfig MadeWith(const std::string& map_path, const std::string& kind) {
+  config::Document doc;
+  doc.json = ReadMapParameters(map_path);
+  doc.origin.file = map_path + " (parameters)";
+  SlamConfig c = config::Parse<SlamConfig>(doc);
+  c.view_cells.kind = kind;
+  return c;
+}
+
+// frames.jsonl, checked against the flight and the view cells' order, with each frame's
+// ground truth.
+struct LoggedFrames {
+  std::vector<FrameObservation> observations;
+  std::vector<FrameLogRow> rows;
+  int without_view = 0;
+};
+
+LoggedFrames ReadLoggedFrames(const fs::path& dir, const FlightReader& flight, int loaded_cells) {
   const FlightTracks& t = flight.tracks();
-  if (!t.has_groundtruth()) throw DataError(flight.path().string() + ": /groundtruth/pose: missing; evaluation needs it");
-  CheckRunFlight(dir, r.summary, flight);
-  // A run that continued a saved map (--load-map) started with its view cells and experiences.
-  int loaded_cells = 0;
-  if (r.summary.contains("loaded_map")) {
-    try {
-      loaded_cells = int(JsonInteger(r.summary["loaded_map"].at("view_cells"), 0, map.view_cells()));
-      JsonInteger(r.summary["loaded_map"].at("experiences"), 0, (long long)map.experiences.size());
-    } catch (const std::exception& e) {
-      throw DataError((dir / "summary.json").string() + ": loaded_map: " + Printable(e.what(), 200) +
-                      " (more than map.json holds?)");
-    }
-  }
-  r.kind = map.kind;
-  SlamConfig made_with;
-  {
-    config::Document doc;
-    doc.json = ReadMapParameters(map_path);
-    doc.origin.file = map_path + " (parameters)";
-    made_with = config::Parse<SlamConfig>(doc);
-    made_with.view_cells.kind = map.kind;
-    r.threshold = MatchThreshold(made_with.view_cells);
-  }
-  std::vector<FrameObservation> frames;
-  std::vector<int> rows, experience;
-  std::vector<FrameLogRow> log;
+  LoggedFrames out;
   const fs::path log_path = dir / "frames.jsonl";
   int line_no = 0, cells = loaded_cells;
   for (const FrameLogRow& row : ReadFrameLog(log_path)) {
@@ -131,26 +132,30 @@ MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const
     o.new_cell = row.new_cell;
     o.best_cell = row.best_cell;
     o.distance = row.distance;
-    frames.push_back(o);
-    r.frames_without_view += row.view_cell < 0 ? 1 : 0;
-    rows.push_back(int(row.frame));
-    experience.push_back(row.experience);
-    log.push_back(row);
+    out.observations.push_back(o);
+    out.without_view += row.view_cell < 0 ? 1 : 0;
+    out.rows.push_back(row);
   }
-  if (frames.size() < 2) throw DataError((dir / "frames.jsonl").string() + ": fewer than two frames");
-  r.loops = EvaluateLoopClosures(frames, r.threshold, config, loaded_cells);
+  if (out.observations.size() < 2) throw DataError(log_path.string() + ": fewer than two frames");
+  return out;
+}
 
-  // Map error: each frame's experience, where the relaxed map finally put it.
+// The map's, the raw odometry's and dead reckoning's error after the best alignment to the ground
+// truth, with the aligned tracks; each frame where the relaxed map finally put it.
+void ScoreTracks(const fs::path& dir, const MapSnapshot& map, const FlightTracks& t, const LoggedFrames& logged,
+                 const SlamConfig& made_with, const EvalOptions& config, MapEvaluation& r) {
   const auto& exps = map.experiences;
   std::vector<Eigen::Vector2d> mapped, odometry;
-  for (size_t i = 0; i < frames.size(); ++i) {
-    const int e = experience[i];
+  std::vector<int> rows;
+  for (size_t i = 0; i < logged.rows.size(); ++i) {
+    const FrameLogRow& row = logged.rows[i];
+    const int e = row.experience;
     if (e < 0 || size_t(e) >= exps.size()) throw DataError((dir / "frames.jsonl").string() + ": experience out of range");
-    const Pose2& o = log[i].offset;
-    const Pose2 p = Apply(exps[size_t(e)].pose, Motion{o.x, o.y, o.yaw});
+    const Pose2 p = Apply(exps[size_t(e)].pose, Motion{row.offset.x, row.offset.y, row.offset.yaw});
     mapped.emplace_back(p.x, p.y);
-    r.groundtruth.emplace_back(frames[i].groundtruth.x, frames[i].groundtruth.y);
-    odometry.emplace_back(t.odometry(rows[i], 0), t.odometry(rows[i], 1));
+    r.groundtruth.emplace_back(logged.observations[i].groundtruth.x, logged.observations[i].groundtruth.y);
+    odometry.emplace_back(t.odometry(row.frame, 0), t.odometry(row.frame, 1));
+    rows.push_back(int(row.frame));
   }
   const Alignment kind = config.alignment == "similarity" ? Alignment::kSimilarity : Alignment::kRigid;
   const Similarity2 to_gt = Align(mapped, r.groundtruth, kind);
@@ -164,8 +169,30 @@ MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const
   const AlignmentError de = ResidualError(dr_to_gt, dr, r.groundtruth);
   r.dead_reckoning_rms = de.rms, r.dead_reckoning_max = de.max;
   for (const auto& p : dr) r.dead_reckoning_aligned.push_back(dr_to_gt.Apply(p));
+}
 
-  r.closures = CheckClosures(log, r.groundtruth, config);
+}  // namespace
+
+MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const EvalOptions& config) {
+  MapEvaluation r;
+  r.name = dir.filename().string();
+  if (r.name.empty()) r.name = dir.parent_path().filename().string();
+  CheckRunFolder(dir);  // one finished run, not a mix (io/run_manifest.h)
+  const std::string map_path = (dir / "map.json").string();
+  const MapSnapshot map = ReadMapFile(map_path);
+  r.summary = ReadJsonFile(dir / "summary.json");
+  const FlightTracks& t = flight.tracks();
+  if (!t.has_groundtruth()) throw DataError(flight.path().string() + ": /groundtruth/pose: missing; evaluation needs it");
+  CheckRunFlight(dir, r.summary, flight);
+  const int loaded_cells = LoadedViewCells(dir, r.summary, map);
+  r.kind = map.kind;
+  const SlamConfig made_with = MadeWith(map_path, map.kind);
+  r.threshold = MatchThreshold(made_with.view_cells);
+  const LoggedFrames logged = ReadLoggedFrames(dir, flight, loaded_cells);
+  r.frames_without_view = logged.without_view;
+  r.loops = EvaluateLoopClosures(logged.observations, r.threshold, config, loaded_cells);
+  ScoreTracks(dir, map, t, logged, made_with, config, r);
+  r.closures = CheckClosures(logged.rows, r.groundtruth, config);
   for (const ClosureCheck& c : r.closures) {
     (c.verdict == "true" ? r.true_closures : c.verdict == "false" ? r.false_closures : r.unclear_closures)++;
   }
