@@ -37,6 +37,72 @@ BoxBvh::BoxBvh(const std::vector<Box>& boxes) {
   for (size_t i = 0; i < idx.size(); ++i) boxes_[i] = boxes[size_t(idx[i])];
 }
 
+namespace {
+
+float Centre(const Box& b, int axis) { return 0.5f * (b.min[axis] + b.max[axis]); }
+
+// Half the surface area of the box lo..hi (the heuristic's measure; empty boxes have none).
+float HalfArea(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+  const Eigen::Vector3f d = (hi - lo).cwiseMax(0.0f);
+  return d.x() * d.y() + d.y() * d.z() + d.z() * d.x();
+}
+
+struct Split {
+  int axis = -1;   // -1: none found
+  float at = 0;    // boxes whose centre is below this go left
+};
+
+// Binned surface-area heuristic over boxes idx[begin, end), whose centres span clo..chi: of
+// kBins candidate splits per axis, the one that minimises (area x count) of the two children.
+Split BestSplit(const std::vector<Box>& boxes, const std::vector<int>& idx, int begin, int end,
+                const Eigen::Vector3f& clo, const Eigen::Vector3f& chi) {
+  constexpr int kBins = 12;
+  float best_cost = std::numeric_limits<float>::infinity();
+  Split best;
+  for (int a = 0; a < 3; ++a) {
+    const float extent = chi[a] - clo[a];
+    if (extent < 1e-6f) continue;
+    Eigen::Vector3f blo[kBins], bhi[kBins];
+    int count[kBins] = {};
+    for (int k = 0; k < kBins; ++k) {
+      blo[k] = Eigen::Vector3f::Constant(1e30f);
+      bhi[k] = -blo[k];
+    }
+    for (int i = begin; i < end; ++i) {
+      const Box& b = boxes[size_t(idx[size_t(i)])];
+      const int k = std::min(kBins - 1, int(float(kBins) * (Centre(b, a) - clo[a]) / extent));
+      blo[k] = blo[k].cwiseMin(b.min);
+      bhi[k] = bhi[k].cwiseMax(b.max);
+      ++count[k];
+    }
+    for (int split = 1; split < kBins; ++split) {
+      Eigen::Vector3f llo = Eigen::Vector3f::Constant(1e30f), lhi = -llo, rlo = llo, rhi = lhi;
+      int nl = 0, nr = 0;
+      for (int k = 0; k < split; ++k) {
+        if (count[k] == 0) continue;
+        llo = llo.cwiseMin(blo[k]);
+        lhi = lhi.cwiseMax(bhi[k]);
+        nl += count[k];
+      }
+      for (int k = split; k < kBins; ++k) {
+        if (count[k] == 0) continue;
+        rlo = rlo.cwiseMin(blo[k]);
+        rhi = rhi.cwiseMax(bhi[k]);
+        nr += count[k];
+      }
+      if (nl == 0 || nr == 0) continue;
+      const float cost = HalfArea(llo, lhi) * float(nl) + HalfArea(rlo, rhi) * float(nr);
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = {a, clo[a] + extent * float(split) / float(kBins)};
+      }
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
 int BoxBvh::Build(std::vector<int>& idx, int begin, int end) {
   const int id = int(nodes_.size());
   nodes_.push_back({});
@@ -61,64 +127,12 @@ int BoxBvh::Build(std::vector<int>& idx, int begin, int end) {
     nodes_[size_t(id)] = n;
     return id;
   }
-  // Binned surface-area heuristic: of kBins candidate splits per axis, take the one that
-  // minimises (area x count) of the two children.
-  constexpr int kBins = 12;
-  const auto area = [](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
-    const Eigen::Vector3f d = (b - a).cwiseMax(0.0f);
-    return d.x() * d.y() + d.y() * d.z() + d.z() * d.x();
-  };
-  const auto centre = [&](int i, int a) {
-    const Box& b = boxes_[size_t(i)];
-    return 0.5f * (b.min[a] + b.max[a]);
-  };
-  float best_cost = std::numeric_limits<float>::infinity();
-  int best_axis = -1;
-  float best_split = 0;
-  for (int a = 0; a < 3; ++a) {
-    const float extent = chi[a] - clo[a];
-    if (extent < 1e-6f) continue;
-    Eigen::Vector3f blo[kBins], bhi[kBins];
-    int count[kBins] = {};
-    for (int k = 0; k < kBins; ++k) {
-      blo[k] = Eigen::Vector3f::Constant(1e30f);
-      bhi[k] = -blo[k];
-    }
-    for (int i = begin; i < end; ++i) {
-      const int k = std::min(kBins - 1, int(float(kBins) * (centre(idx[size_t(i)], a) - clo[a]) / extent));
-      const Box& b = boxes_[size_t(idx[size_t(i)])];
-      blo[k] = blo[k].cwiseMin(b.min);
-      bhi[k] = bhi[k].cwiseMax(b.max);
-      ++count[k];
-    }
-    for (int split = 1; split < kBins; ++split) {
-      Eigen::Vector3f llo = Eigen::Vector3f::Constant(1e30f), lhi = -llo, rlo = llo, rhi = lhi;
-      int nl = 0, nr = 0;
-      for (int k = 0; k < split; ++k) {
-        if (count[k] == 0) continue;
-        llo = llo.cwiseMin(blo[k]);
-        lhi = lhi.cwiseMax(bhi[k]);
-        nl += count[k];
-      }
-      for (int k = split; k < kBins; ++k) {
-        if (count[k] == 0) continue;
-        rlo = rlo.cwiseMin(blo[k]);
-        rhi = rhi.cwiseMax(bhi[k]);
-        nr += count[k];
-      }
-      if (nl == 0 || nr == 0) continue;
-      const float cost = area(llo, lhi) * float(nl) + area(rlo, rhi) * float(nr);
-      if (cost < best_cost) {
-        best_cost = cost;
-        best_axis = a;
-        best_split = clo[a] + extent * float(split) / float(kBins);
-      }
-    }
-  }
+  const auto centre = [&](int i, int a) { return Centre(boxes_[size_t(i)], a); };
+  const Split split = BestSplit(boxes_, idx, begin, end, clo, chi);
   int mid = (begin + end) / 2;
-  if (best_axis >= 0) {
+  if (split.axis >= 0) {
     mid = int(std::partition(idx.begin() + begin, idx.begin() + end,
-                             [&](int i) { return centre(i, best_axis) < best_split; }) -
+                             [&](int i) { return centre(i, split.axis) < split.at; }) -
               idx.begin());
   }
   if (mid == begin || mid == end) {  // no useful split: halve by the centres' median
