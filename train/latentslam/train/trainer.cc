@@ -399,24 +399,24 @@ class TrainingLoop {
   bool first_val_ = true;
 };
 
-}  // namespace
-
-TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_requested, const World& world,
-                   std::chrono::milliseconds timeout) {
-  const auto t_start = Clock::now();
+// Whether the run resumes: `run_dir` must hold a checkpoint to resume (else the run starts over
+// with its config, with a warning) and none to start; there must be flights and a global batch
+// the ranks share; a resume removes a killed writer's temporaries and may change only what
+// train_config.h lets it.
+bool PrepareRunFolder(const TrainConfig& c, const fs::path& run_dir, bool resume_requested, const World& world) {
   // A run stopped before its first checkpoint has only its config: it starts again from step 0.
-  const bool resume = resume_requested && fs::exists(CheckpointPath(run_dir));
+  const fs::path checkpoint = CheckpointPath(run_dir);
+  const bool resume = resume_requested && fs::exists(checkpoint);
   if (resume_requested && !resume) {
     spdlog::warn("{}: no checkpoint yet (stopped before the first one): training from the start with its config.json",
                  run_dir.string());
   }
-  if (!resume_requested && fs::exists(CheckpointPath(run_dir))) {
+  if (!resume_requested && fs::exists(checkpoint)) {
     throw ConfigError(run_dir.string() + ": already holds a training run; use --resume " +
                       run_dir.string() + " or another --out");
   }
   if (c.data.flights.empty()) throw ConfigError("data.flights: no flights to train on (--data)");
   CheckGlobalBatch(c.train.batch_size, world);
-  const fs::path checkpoint = CheckpointPath(run_dir);
   if (resume_requested && world.writer()) {  // temporaries of a writer killed with kill -9
     const int stale = RemoveStaleTemporaries(run_dir) + RemoveStaleTemporaries(checkpoint.parent_path());
     if (stale > 0) spdlog::info("{}: removed {} temporary files left by a killed run", run_dir.string(), stale);
@@ -429,18 +429,72 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
     CheckResumeChanges(config::Parse<TrainConfig>(saved), checkpoint.string(), c,
                        config::Origin{(run_dir / "config.json").string(), {}});
   }
+  return resume;
+}
+
+// Fails unless `sampler` yields at least one batch of the training windows.
+void CheckBatchesFit(const TrainConfig& c, const WindowSampler& sampler) {
+  if (sampler.batches() > 0) return;
+  std::string flights;
+  for (const auto& f : c.data.flights) flights += (flights.empty() ? "" : ", ") + f;
+  throw ConfigError("train.batch_size: " + std::to_string(c.train.batch_size) + " windows of " +
+                    std::to_string(c.train.sequence_length) + " frames (train.sequence_length) do not fit in the " +
+                    std::to_string(sampler.windows()) + " training windows of " + flights +
+                    " (after the validation split); lower train.batch_size or train.sequence_length, or add flights");
+}
+
+// A checkpoint's progress, checked against this run's batches per epoch (step = epoch x batches +
+// batch), loaded into `model` and `optimizer`.
+Progress ResumeFrom(const fs::path& checkpoint, const fs::path& run_dir, int64_t per_epoch, StateSpaceModel& model,
+                    torch::optim::Adam& optimizer) {
+  const Progress progress = LoadCheckpoint(checkpoint, model, &optimizer);
+  if (!(progress.batch < per_epoch && progress.epoch <= progress.step / per_epoch &&
+        progress.step - progress.epoch * per_epoch == progress.batch)) {
+    throw DataError(fmt::format("{}: progress: step {} (epoch {}, batch {}) does not fit this run's {} batches per "
+                                "epoch (step = epoch x {} + batch)",
+                                checkpoint.string(), progress.step, progress.epoch, progress.batch, per_epoch,
+                                per_epoch));
+  }
+  spdlog::info("resuming {} at step {} (epoch {}, batch {})", run_dir.string(), progress.step, progress.epoch + 1,
+               progress.batch);
+  return progress;
+}
+
+// Every rank checks that it runs rank 0's training (config, checkpoint step, metrics rows), then
+// takes rank 0's parameters and buffers.
+void JoinRanks(const TrainConfig& c, const World& world, const Progress& progress, size_t metrics_rows,
+               StateSpaceModel& model, Communicator& comm) {
+  const std::string config_json = config::ToJson(c).dump();
+  const std::vector<int64_t> mine = {
+      int64_t(std::stoull(Fnv1a64().Add(config_json.data(), config_json.size()).hex(), nullptr, 16)),
+      progress.step, int64_t(metrics_rows)};
+  const std::vector<int64_t> rank0 = comm.BroadcastValues(mine);
+  if (comm.Sum({rank0 != mine ? 1.0 : 0.0})[0] > 0) {
+    throw ConfigError(fmt::format(
+        "{}: the ranks run different trainings (config checksum, checkpoint step {} vs rank 0's {}, metrics rows "
+        "{} vs {}): every rank needs the same command line and, to resume, the run folder on storage every rank "
+        "sees",
+        world.name(), mine[1], rank0[1], mine[2], rank0[2]));
+  }
+  std::vector<torch::Tensor> state = model->parameters();
+  for (const auto& b : model->buffers()) state.push_back(b);
+  comm.Broadcast(state);
+  spdlog::info("distributed: {} ranks, {} windows each per step (global batch {})", world.size,
+               c.train.batch_size / world.size, c.train.batch_size);
+  comm.ResetTraffic();
+}
+
+}  // namespace
+
+TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_requested, const World& world,
+                   std::chrono::milliseconds timeout) {
+  const auto t_start = Clock::now();
+  const bool resume = PrepareRunFolder(c, run_dir, resume_requested, world);
   torch::manual_seed(c.train.seed);  // the same on every rank: the ranks draw the same noise
 
   const Split data = LoadFlights(c);
   WindowSampler sampler(data.train, c.train.sequence_length, c.train.batch_size, c.train.seed);
-  if (sampler.batches() == 0) {
-    std::string flights;
-    for (const auto& f : c.data.flights) flights += (flights.empty() ? "" : ", ") + f;
-    throw ConfigError("train.batch_size: " + std::to_string(c.train.batch_size) + " windows of " +
-                      std::to_string(c.train.sequence_length) + " frames (train.sequence_length) do not fit in the " +
-                      std::to_string(sampler.windows()) + " training windows of " + flights +
-                      " (after the validation split); lower train.batch_size or train.sequence_length, or add flights");
-  }
+  CheckBatchesFit(c, sampler);
   WindowSampler val_sampler(data.validation, c.train.sequence_length, c.train.batch_size, c.train.seed);
   const std::vector<Batch> val_batches = val_sampler.FixedBatches(c.train.val_windows);
   if (val_batches.empty()) throw ConfigError("validation flights shorter than train.sequence_length");
@@ -455,50 +509,18 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
   torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(o.lr)
                                                         .betas({o.beta1, o.beta2})
                                                         .amsgrad(o.amsgrad));
-  Progress progress;
-  if (resume) {
-    progress = LoadCheckpoint(checkpoint, model, &optimizer);
-    // Every epoch has the same number of batches, so the progress is one count.
-    const int64_t per_epoch = int64_t(sampler.batches());
-    if (!(progress.batch < per_epoch && progress.epoch <= progress.step / per_epoch &&
-          progress.step - progress.epoch * per_epoch == progress.batch)) {
-      throw DataError(fmt::format("{}: progress: step {} (epoch {}, batch {}) does not fit this run's {} batches per "
-                                  "epoch (step = epoch x {} + batch)",
-                                  checkpoint.string(), progress.step, progress.epoch, progress.batch, per_epoch,
-                                  per_epoch));
-    }
-    spdlog::info("resuming {} at step {} (epoch {}, batch {})", run_dir.string(), progress.step,
-                 progress.epoch + 1, progress.batch);
-  }
+  // Every epoch has the same number of batches, so the progress is one count.
+  Progress progress =
+      resume ? ResumeFrom(CheckpointPath(run_dir), run_dir, int64_t(sampler.batches()), model, optimizer) : Progress{};
   ApplyMemoryFormat(model, c.train.memory_format);
   std::vector<Json> kept = ReadMetrics(run_dir / "metrics.jsonl", resume ? progress.step : -1);
   // Every input is known to be good: the run folder's config, then its metrics.
   if (world.writer()) config::WriteResolved(run_dir.string(), config::ToJson(c));
   MetricsLog metrics(run_dir / "metrics.jsonl", std::move(kept), world.writer(), resume ? progress.step + 1 : 0);
 
-  // The process group, once every input is known to be good; then every rank checks that it
-  // runs rank 0's training, and takes rank 0's parameters.
+  // The process group, once every input is known to be good.
   Communicator comm(world, timeout);
-  if (world.distributed()) {
-    const std::string config_json = config::ToJson(c).dump();
-    const std::vector<int64_t> mine = {
-        int64_t(std::stoull(Fnv1a64().Add(config_json.data(), config_json.size()).hex(), nullptr, 16)),
-        progress.step, int64_t(metrics.rows().size())};
-    const std::vector<int64_t> rank0 = comm.BroadcastValues(mine);
-    if (comm.Sum({rank0 != mine ? 1.0 : 0.0})[0] > 0) {
-      throw ConfigError(fmt::format(
-          "{}: the ranks run different trainings (config checksum, checkpoint step {} vs rank 0's {}, metrics rows "
-          "{} vs {}): every rank needs the same command line and, to resume, the run folder on storage every rank "
-          "sees",
-          world.name(), mine[1], rank0[1], mine[2], rank0[2]));
-    }
-    std::vector<torch::Tensor> state = model->parameters();
-    for (const auto& b : model->buffers()) state.push_back(b);
-    comm.Broadcast(state);
-    spdlog::info("distributed: {} ranks, {} windows each per step (global batch {})", world.size,
-                 c.train.batch_size / world.size, c.train.batch_size);
-    comm.ResetTraffic();
-  }
+  if (world.distributed()) JoinRanks(c, world, progress, metrics.rows().size(), model, comm);
   TrainSummary summary;
   TrainingLoop loop(c, run_dir, model, optimizer, sampler, val_batches, metrics, progress, summary, comm);
   int64_t val_windows = 0;
