@@ -131,6 +131,10 @@ find_package(Python3 COMPONENTS Interpreter)
 add_test(NAME architecture_doc COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_architecture_doc.py
                                        ${PROJECT_SOURCE_DIR})
 set_tests_properties(architecture_doc PROPERTIES LABELS unit)
+# No function of the project's own over 80 lines (issue 28).
+add_test(NAME function_length COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/check_function_length.py
+                                      ${PROJECT_SOURCE_DIR})
+set_tests_properties(function_length PROPERTIES LABELS unit)
 
 # The shell scripts pass shellcheck (Debian shellcheck; tools/install-deps.sh installs it).
 find_program(SHELLCHECK shellcheck)
