@@ -33,6 +33,7 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Ceres 2 REQUIRED)  # the robust back end (lib/latentslam/slam/robust_pose_graph.h)
 
 if(LSLAM_FUZZ)
   # The readers of untrusted input under libFuzzer and AddressSanitizer (docs/robustness.md):

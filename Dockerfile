@@ -14,7 +14,7 @@ FROM debian:bookworm-slim AS runtime
 RUN apt-get update -q \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
       libtorch1.13 libopenblas0-openmp libhdf5-cpp-103-1 libspdlog1.10 libopencv-core406 libopencv-imgproc406 \
-      libopencv-imgcodecs406 libopencv-videoio406 \
+      libopencv-imgcodecs406 libopencv-videoio406 libceres3 \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /opt/latentslam /opt/latentslam
 # No ROS in the runtime image: lslam-ros needs the ROS 1 libraries, so it stays in the build stage

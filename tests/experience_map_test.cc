@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -103,12 +104,63 @@ TEST(ExperienceMapTest, SameViewAndPlaceKeepsTheCurrentExperience) {
   EXPECT_NEAR(map.experiences()[1].pose.x, 2.5, 1e-12);
 }
 
+// The view and the pose cells can stay on one experience while the platform flies on (after a
+// closure, the attractor and the view keep recalling the old place): RatSLAM then makes no node
+// along the way. With new_experience_m / _deg the map makes one, linked by odometry, each time the
+// platform has left the current one by more than that: 5 m in 0.25 m steps with a 1 m limit make
+// a node every 1.25 m; turning 90 degrees on the spot in 10 degree steps with a 25 degree limit
+// makes one every 30 degrees.
+TEST(ExperienceMapTest, ExperiencesFollowThePlatform) {
+  for (const bool follow : {false, true}) {
+    ExperienceMapOptions options;
+    options.new_experience_m = follow ? 1.0 : 0.0;
+    options.new_experience_deg = follow ? 25.0 : 0.0;
+    ExperienceMap map(options, PoseCellGrid{});
+    map.Step({}, 0, Cells({}));
+    double worst_offset = 0;
+    for (int i = 1; i <= 20; ++i) {
+      const ExperienceStep s = map.Step({0.25, 0, 0}, 0, Cells({}));
+      EXPECT_EQ(s.created, follow && i % 5 == 0) << i;
+      worst_offset = std::max(worst_offset, std::hypot(map.since_current().x, map.since_current().y));
+    }
+    EXPECT_NEAR(worst_offset, follow ? 1.0 : 5.0, 1e-9);
+    ASSERT_EQ(map.experiences().size(), follow ? 5u : 1u);
+    EXPECT_NEAR(map.experiences().back().pose.x, follow ? 5.0 : 0.0, 1e-12);
+    EXPECT_NEAR(map.pose().x, 5.0, 1e-12);
+    for (int i = 1; i <= 9; ++i) map.Step({0, 0, 10 * kPi / 180}, 0, Cells({}));
+    EXPECT_EQ(map.experiences().size(), follow ? 8u : 1u);
+    EXPECT_NEAR(map.experiences().back().pose.yaw, follow ? kPi / 2 : 0.0, 1e-12);
+    EXPECT_EQ(map.links().size(), map.experiences().size() - 1) << "each linked by odometry";
+  }
+}
+
+// Frames without a view (the uncertainty limit refused them) decide nothing, but with
+// new_experience_m the platform still gets a node every so often: view cell -1, which no view
+// recalls; the next view goes on from it. A restored map keeps such nodes.
+TEST(ExperienceMapTest, FramesWithoutAViewGetNodesThatNoViewRecalls) {
+  ExperienceMapOptions options;
+  options.new_experience_m = 1.0;
+  ExperienceMap map(options, PoseCellGrid{});
+  map.Step({}, 0, Cells({}));
+  for (int i = 1; i <= 12; ++i) EXPECT_EQ(map.Step({0.25, 0, 0}, -1, Cells({})).created, i % 5 == 0) << i;
+  ASSERT_EQ(map.experiences().size(), 3u);
+  EXPECT_EQ(map.experiences()[2].view_cell, -1);
+  EXPECT_NEAR(map.experiences()[2].pose.x, 2.5, 1e-12);
+  const ExperienceStep s = map.Step({0.25, 0, 0}, 1, Cells({3.25, 0, 0}));
+  EXPECT_TRUE(s.created);
+  EXPECT_EQ(map.links().back().from, 2) << "linked on from the last node";
+  ExperienceMap restored(options, PoseCellGrid{});
+  restored.Restore(map.experiences(), map.links());
+  EXPECT_EQ(restored.experiences()[2].view_cell, -1);
+  EXPECT_EQ(restored.experiences().size(), 4u);
+}
+
 // The square with drifted odometry: the start's view cell recurs at the start's pose-cell
 // position, the map links back and relaxation closes the gap that the drift left.
 TEST(ExperienceMapTest, ClosingASquareLoopPullsTheEndBackToTheStart) {
   const Square sq;
   ExperienceMapOptions options;
-  options.closure_gate_m = 0;  // RatSLAM's closure, without the odometry gate
+  options.gate.closure_gate_m = 0;  // RatSLAM's closure, without the odometry gate
   ExperienceMap map(options, PoseCellGrid{});
   Pose2 odometry;
   for (int i = 0; i < 40; ++i) {
@@ -188,10 +240,10 @@ TEST(ExperienceMapTest, OdometryGateRefusesClosuresThatOdometryContradicts) {
   const Square sq;
   for (const double per_m : {0.0, 0.2}) {
     ExperienceMapOptions options;
-    options.closure_gate_m = 1.0;
-    options.closure_gate_per_m = per_m;
-    options.closure_sequence = 1;  // the wider gate alone
-    options.closure_sequence_turn_deg = 0;
+    options.gate.closure_gate_m = 1.0;
+    options.gate.closure_gate_per_m = per_m;
+    options.gate.closure_sequence = 1;  // the wider gate alone
+    options.gate.closure_sequence_turn_deg = 0;
     ExperienceMap map(options, PoseCellGrid{});
     for (int i = 0; i < 40; ++i) map.Step(Drifted(sq.motion[i]), i, Cells(sq.truth[i]));
     const ExperienceStep s = map.Step(Drifted(sq.motion[40]), 0, Cells(sq.truth[40]));
@@ -206,7 +258,7 @@ TEST(ExperienceMapTest, OdometryGateRefusesClosuresThatOdometryContradicts) {
 TEST(ExperienceMapTest, LeastSquaresClosesTheSquareOnTheClosingFrame) {
   const Square sq;
   ExperienceMapOptions options;
-  options.closure_gate_m = 0;
+  options.gate.closure_gate_m = 0;
   options.least_squares_iterations = 10;
   ExperienceMap map(options, PoseCellGrid{});
   for (int i = 0; i < 40; ++i) map.Step(Drifted(sq.motion[i]), i, Cells(sq.truth[i]));
@@ -250,7 +302,7 @@ TEST(ExperienceMapTest, AClosureWeighedAsPreciseKeepsLessOfTheMisfit) {
   for (const int weighed : {0, 1}) {
     const Square sq;
     ExperienceMapOptions options;
-    options.closure_gate_m = 0;
+    options.gate.closure_gate_m = 0;
     options.least_squares_iterations = 10;
     options.least_squares_closure_m = weighed ? 0.1 : 0.0;
     ExperienceMap map(options, PoseCellGrid{});
@@ -304,11 +356,11 @@ TEST(ExperienceMapTest, ShortLoopsAreNoClosures) {
 // that has flown the first lap of the square with drifted odometry.
 ExperienceMap AfterADriftedLap(const Square& sq, double turn_deg, double window_m = 0) {
   ExperienceMapOptions options;
-  options.closure_sequence_window_m = window_m;
-  options.closure_gate_m = 1.0;
-  options.closure_gate_per_m = 0.2;
-  options.closure_sequence = 3;
-  options.closure_sequence_turn_deg = turn_deg;
+  options.gate.closure_sequence_window_m = window_m;
+  options.gate.closure_gate_m = 1.0;
+  options.gate.closure_gate_per_m = 0.2;
+  options.gate.closure_sequence = 3;
+  options.gate.closure_sequence_turn_deg = turn_deg;
   ExperienceMap map(options, PoseCellGrid{});
   for (int i = 0; i < 40; ++i) map.Step(Drifted(sq.motion[i]), i, Cells(sq.truth[i]));
   return map;

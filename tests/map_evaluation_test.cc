@@ -278,9 +278,9 @@ TEST(MapEvaluationTest, TheTumExportGivesAnIndependentEvaluatorTheSameMapError) 
   const Json report = Json::parse(in);
   const auto& e = report["runs"][0];
   ASSERT_GT(e["counts"]["loop_closures"].get<int>(), 0) << "a map that differs from its odometry";
-  const auto ape = [&](const std::string& estimate) {
+  const auto ape = [&](const std::string& estimate, const std::string& kind = "rigid") {
     const auto a = testing::RunCommand(python + " " + LSLAM_SOURCE_DIR + "/tests/python/ape2d.py " +
-                                       (run / estimate).string() + " " + (run / "groundtruth.tum").string());
+                                       (run / estimate).string() + " " + (run / "groundtruth.tum").string() + " " + kind);
     EXPECT_EQ(a.status, 0) << a.output;
     double rms = NAN, max = NAN;
     std::istringstream(a.output) >> rms >> max;
@@ -291,6 +291,10 @@ TEST(MapEvaluationTest, TheTumExportGivesAnIndependentEvaluatorTheSameMapError) 
   EXPECT_NEAR(rms, expected, 1e-5 + 1e-5 * expected);
   EXPECT_NEAR(max, e["map_error_m"]["max"].get<double>(), 1e-5);
   EXPECT_NEAR(ape("odometry.tum").first, e["odometry_error_m"]["rms"].get<double>(), 1e-5);
+  // The shape (the best similarity, whatever the alignment) from the same file, independently.
+  const double shape = e["shape_error_m"]["map"];
+  EXPECT_NEAR(ape("trajectory_map.tum", "similarity").first, shape, 1e-5 + 1e-5 * shape);
+  EXPECT_LE(shape, expected) << "a similarity fits at least as well as a rigid motion";
   EXPECT_NE(ape("trajectory_online.tum").first, rms) << "online estimates are not the final map's";
   const auto lines = [&](const std::string& file, const std::string& prefix) {
     std::ifstream f(run / file);
@@ -305,6 +309,14 @@ TEST(MapEvaluationTest, TheTumExportGivesAnIndependentEvaluatorTheSameMapError) 
   const Json summary = Json::parse(sin);
   EXPECT_EQ(lines("map.g2o", "VERTEX_SE2 "), summary["experiences"].get<int>());
   EXPECT_EQ(lines("map.g2o", "EDGE_SE2 "), summary["links"].get<int>());
+  // Every experience of this run is a node, made where the frame that made it was.
+  EXPECT_EQ(e["node_error_m"]["nodes"].get<int>(), summary["experiences"].get<int>());
+  EXPECT_GT(e["node_error_m"]["rms"].get<double>(), 0.0);
+  EXPECT_LE(e["node_error_m"]["rms"].get<double>(), e["node_error_m"]["max"].get<double>());
+  const auto& offset = e["offset_m"];
+  EXPECT_LE(offset["p50"].get<double>(), offset["p95"].get<double>());
+  EXPECT_LE(offset["p95"].get<double>(), offset["max"].get<double>());
+  EXPECT_GT(offset["max"].get<double>(), 0.0);
 }
 
 // A real template run, and a copy with one false loop closure planted in its frame log: the frame

@@ -50,6 +50,26 @@ TEST(MapFileTest, RoundTripsEverything) {
   EXPECT_DOUBLE_EQ(ReadMapParameters(p.string())["view_cells"]["latent_threshold"].get<double>(), 0.05);
 }
 
+// A node made on a frame without a view (experience_map.new_experience_m) has view cell -1: it
+// is written and read back as such; -2, or a cell past the last, is refused.
+TEST(MapFileTest, ANodeWithoutAViewRoundTrips) {
+  const fs::path dir = testing::TestDir("mapfile-node");
+  for (const int cell : {-1, -2, 2}) {
+    MapSnapshot m = TwoCellMap();
+    Experience node = m.experiences[1];
+    node.view_cell = cell;
+    m.experiences.push_back(node);
+    const fs::path p = dir / ("map" + std::to_string(cell) + ".json");
+    WriteMapFile(p, m, nlohmann::json::object());
+    if (cell == -1) {
+      ASSERT_EQ(ReadMapFile(p.string()).experiences.at(2).view_cell, -1);
+    } else {
+      const std::string msg = testing::ErrorOf<DataError>([&] { ReadMapFile(p.string()); });
+      EXPECT_NE(msg.find(p.string() + ": experiences[2]"), std::string::npos) << msg;
+    }
+  }
+}
+
 TEST(MapFileTest, BadMapsNameTheFileAndTheField) {
   const fs::path dir = testing::TestDir("mapfile-bad");
   const fs::path p = dir / "map.json";

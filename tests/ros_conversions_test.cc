@@ -90,7 +90,7 @@ TEST(RosConversionsTest, MapToOdomPutsTheOdometryFrameWhereTheMapSays) {
 // Every experience is a point; links to a new experience and links back (closures) are split.
 TEST(RosConversionsTest, MarkersShowExperiencesLinksAndClosures) {
   ExperienceMapOptions options;
-  options.closure_gate_m = 0;
+  options.gate.closure_gate_m = 0;
   options.closure_min_loop_m = 0;
   ExperienceMap map(options, PoseCellGrid{});
   auto cells = [](double x) { return PoseCellPosition{10 + x, 10, 0}; };

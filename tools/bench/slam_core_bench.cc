@@ -1,6 +1,7 @@
 // The SLAM core's per-frame costs against their sizes: one pose-cell step (attractor dynamics,
 // path integration, a view cell's injection) against the grid size, and one experience-map
-// relaxation iteration (RatSLAM's, and least squares) against the number of experiences.
+// relaxation iteration (RatSLAM's, least squares by Gauss-Newton and by Ceres) against the number
+// of experiences.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -33,7 +34,7 @@ BENCHMARK(BM_PoseCellsStep)->Arg(11)->Arg(21)->Arg(31)->Arg(41)->Unit(benchmark:
 // `iterate` (one relaxation iteration) timed on a map of a chain of state.range(0) experiences
 // 0.5 m apart with a loop link back every 100.
 template <class Iterate>
-void OnALoopedChain(benchmark::State& state, Iterate iterate) {
+void OnALoopedChain(benchmark::State& state, Iterate iterate, const ExperienceMapOptions& options = {}) {
   const int n = int(state.range(0));
   std::vector<Experience> exps(static_cast<size_t>(n));
   std::vector<ExperienceLink> links;
@@ -43,7 +44,7 @@ void OnALoopedChain(benchmark::State& state, Iterate iterate) {
     if (i > 0) links.push_back({i - 1, i, 0.5, 0.0, 0.0, false});
     if (i >= 100 && i % 100 == 0) links.push_back({i, i - 100, 50.0, 3.14159, 0.0, true});
   }
-  ExperienceMap map(ExperienceMapOptions{}, PoseCellGrid{});
+  ExperienceMap map(options, PoseCellGrid{});
   map.Restore(exps, links);
   for (auto _ : state) iterate(map);
   state.counters["us_per_experience"] =
@@ -63,6 +64,16 @@ void BM_ExperienceMapLeastSquares(benchmark::State& state) {
   OnALoopedChain(state, [](ExperienceMap& map) { map.SolveLeastSquares(1); });
 }
 BENCHMARK(BM_ExperienceMapLeastSquares)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+
+// One Levenberg-Marquardt iteration of the same fit with Ceres, closures under Cauchy's loss
+// (least_squares_solver "ceres"; the problem is built afresh each time, as a closing frame does).
+void BM_ExperienceMapCeres(benchmark::State& state) {
+  ExperienceMapOptions options;
+  options.least_squares_solver = "ceres";
+  options.least_squares_closure_loss_m = 0.3;
+  OnALoopedChain(state, [](ExperienceMap& map) { map.SolveLeastSquares(1); }, options);
+}
+BENCHMARK(BM_ExperienceMapCeres)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace lslam

@@ -1,5 +1,7 @@
 #include "latentslam/eval/map_evaluation.h"
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 
 #include "latentslam/util/alignment.h"
@@ -140,8 +142,30 @@ LoggedFrames ReadLoggedFrames(const fs::path& dir, const FlightReader& flight, i
   return out;
 }
 
+// The experiences made in this run against the ground truth where they were made (under the
+// map's alignment `to_gt`), and the frames' offsets from their experience.
+void ScoreNodes(const MapSnapshot& map, const LoggedFrames& logged, const Similarity2& to_gt, MapEvaluation& r) {
+  std::vector<double> offsets;
+  double sum = 0;
+  for (size_t i = 0; i < logged.rows.size(); ++i) {
+    const FrameLogRow& row = logged.rows[i];
+    offsets.push_back(std::hypot(row.offset.x, row.offset.y));
+    if (!row.new_experience) continue;
+    const Pose2& p = map.experiences[size_t(row.experience)].pose;
+    const double d = (to_gt.Apply(Eigen::Vector2d(p.x, p.y)) - r.groundtruth[i]).norm();
+    sum += d * d;
+    r.node_max = std::max(r.node_max, d);
+    ++r.nodes;
+  }
+  r.node_rms = r.nodes > 0 ? std::sqrt(sum / r.nodes) : 0.0;
+  std::sort(offsets.begin(), offsets.end());
+  const auto at = [&](double q) { return offsets[size_t(std::lround(q * double(offsets.size() - 1)))]; };
+  r.offset_p50 = at(0.5), r.offset_p95 = at(0.95), r.offset_max = offsets.back();
+}
+
 // The map's, the raw odometry's and dead reckoning's error after the best alignment to the ground
-// truth, with the aligned tracks; each frame where the relaxed map finally put it.
+// truth (and after the best similarity, for the shapes), with the aligned tracks; each frame where
+// the relaxed map finally put it; the nodes.
 void ScoreTracks(const fs::path& dir, const MapSnapshot& map, const FlightTracks& t, const LoggedFrames& logged,
                  const SlamConfig& made_with, const EvalOptions& config, MapEvaluation& r) {
   const auto& exps = map.experiences;
@@ -163,12 +187,15 @@ void ScoreTracks(const fs::path& dir, const MapSnapshot& map, const FlightTracks
   const AlignmentError oe = ResidualError(Align(odometry, r.groundtruth, kind), odometry, r.groundtruth);
   r.map_rms = me.rms, r.map_max = me.max, r.odometry_rms = oe.rms, r.odometry_max = oe.max;
   for (const auto& p : mapped) r.map_aligned.push_back(to_gt.Apply(p));
+  r.map_shape_rms = ResidualError(Align(mapped, r.groundtruth, Alignment::kSimilarity), mapped, r.groundtruth).rms;
+  ScoreNodes(map, logged, to_gt, r);
 
   const std::vector<Eigen::Vector2d> dr = DeadReckoningTrack(t, rows, made_with.odometry);
   const Similarity2 dr_to_gt = Align(dr, r.groundtruth, kind);
   const AlignmentError de = ResidualError(dr_to_gt, dr, r.groundtruth);
   r.dead_reckoning_rms = de.rms, r.dead_reckoning_max = de.max;
   for (const auto& p : dr) r.dead_reckoning_aligned.push_back(dr_to_gt.Apply(p));
+  r.dead_reckoning_shape_rms = ResidualError(Align(dr, r.groundtruth, Alignment::kSimilarity), dr, r.groundtruth).rms;
 }
 
 }  // namespace
@@ -232,6 +259,10 @@ Json MapEvaluation::ToJson() const {
           {"odometry_error_m", {{"rms", odometry_rms}, {"max", odometry_max}}},
           {"dead_reckoning_error_m", {{"rms", dead_reckoning_rms}, {"max", dead_reckoning_max}}},
           {"map_rms_vs_dead_reckoning", RatioToDeadReckoning() ? Json(*RatioToDeadReckoning()) : Json()},
+          {"shape_error_m", {{"map", map_shape_rms}, {"dead_reckoning", dead_reckoning_shape_rms}}},
+          {"node_error_m", {{"nodes", nodes}, {"rms", node_rms}, {"max", node_max},
+                            {"vs_map", map_rms > 0 ? Json(node_rms / map_rms) : Json()}}},
+          {"offset_m", {{"p50", offset_p50}, {"p95", offset_p95}, {"max", offset_max}}},
           {"accepted_closures", {{"true", true_closures}, {"false", false_closures}, {"unclear", unclear_closures},
                                  {"list", closure_list}}},
           {"counts", {{"view_cells", summary.value("view_cells", Json(0))}, {"experiences", summary.value("experiences", Json(0))},

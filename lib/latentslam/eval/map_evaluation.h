@@ -43,6 +43,17 @@ struct MapEvaluation {
   // (a dataset whose odometry is its ground truth, as TUM's and EuRoC's imports: the ratio would
   // divide by rounding).
   std::optional<double> RatioToDeadReckoning() const;
+  // The shapes: the map's and dead reckoning's RMS error after the best similarity (scaled too),
+  // whatever `alignment` says. Closures cannot observe the odometry's scale error, so a rigid
+  // error mixes scale and shape; this one is the shape alone.
+  double map_shape_rms = 0, dead_reckoning_shape_rms = 0;
+  // The nodes: each experience made in this run where the map finally put it, under the map's
+  // alignment, against the ground truth of the frame it was made at.
+  int nodes = 0;
+  double node_rms = 0, node_max = 0;
+  // How far each frame lay from the experience it was reckoned from (|offset| in frames.jsonl):
+  // a long stretch flown on one old experience has no node of its own.
+  double offset_p50 = 0, offset_p95 = 0, offset_max = 0;
   std::vector<ClosureCheck> closures;
   int true_closures = 0, false_closures = 0, unclear_closures = 0;
   std::vector<Eigen::Vector2d> groundtruth, map_aligned, dead_reckoning_aligned;  // per frame, for the overlay

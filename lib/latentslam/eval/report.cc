@@ -126,6 +126,14 @@ void WriteReport(const fs::path& out, const std::vector<MapEvaluation>& evaluate
        << "| raw odometry (with its resets) | | | | | | | | " << r.odometry_rms << " / " << r.odometry_max
        << " | | | | | |\n";
   }
+  md << "\n| run | map RMS (m) | shape RMS: map / dead reckoning (m, similarity) | nodes | node RMS / max (m) |"
+        " node RMS / map RMS | offset from its experience p50 / p95 / max (m) |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& r : runs) {
+    md << "| " << r.name << " | " << r.map_rms << " | " << r.map_shape_rms << " / " << r.dead_reckoning_shape_rms
+       << " | " << r.nodes << " | " << r.node_rms << " / " << r.node_max << " | "
+       << (r.map_rms > 0 ? Fixed(r.node_rms / r.map_rms, 2) : "-") << " | " << r.offset_p50 << " / " << r.offset_p95
+       << " / " << r.offset_max << " |\n";
+  }
   for (const auto& r : runs) {
     if (r.false_closures == 0) continue;
     md << "\n**" << r.name << " accepted " << r.false_closures << " false loop closure(s)** (ground truth more than "

@@ -174,8 +174,9 @@ MapSnapshot ReadMapFile(const std::string& path, const PoseCellGrid* run_grid) {
       Experience e;
       e.pose = {Number(exps[i].at("x"), "x (m)", -kMaxMapPositionM, kMaxMapPositionM),
                 Number(exps[i].at("y"), "y (m)", -kMaxMapPositionM, kMaxMapPositionM), Angle(exps[i].at("yaw"), "yaw")};
-      e.view_cell = int(JsonInteger(exps[i].at("view_cell"), 0, std::numeric_limits<int>::max()));
-      if (e.view_cell < 0 || e.view_cell >= m.view_cells()) throw std::runtime_error("view_cell refers to no view cell");
+      // -1: a node made on a frame without a view (experience_map.new_experience_m).
+      e.view_cell = int(JsonInteger(exps[i].at("view_cell"), -1, std::numeric_limits<int>::max()));
+      if (e.view_cell >= m.view_cells()) throw std::runtime_error("view_cell refers to no view cell");
       e.pose_cells = PoseCell(exps[i].at("pose_cell"), grid);
       m.experiences.push_back(e);
     }

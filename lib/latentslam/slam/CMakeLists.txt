@@ -1,6 +1,7 @@
 # The onboard core: no file I/O, no plotting.
 lslam_layer(slam
   action_motion_model.cc
+  closure_gate.cc
   dead_reckoning.cc
   experience_map.cc
   frame_loop.cc
@@ -9,9 +10,10 @@ lslam_layer(slam
   pose_cell_position.cc
   pose_cells.cc
   pose_graph.cc
+  robust_pose_graph.cc
   slam_runtime.cc
   stamp_sync.cc
   template_view_cells.cc
   visual_odometry.cc
 )
-target_link_libraries(latentslam_slam PUBLIC latentslam_util PRIVATE opencv_imgproc)
+target_link_libraries(latentslam_slam PUBLIC latentslam_util PRIVATE opencv_imgproc Ceres::ceres)

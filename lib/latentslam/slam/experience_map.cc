@@ -6,10 +6,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "latentslam/slam/robust_pose_graph.h"
+
 namespace lslam {
 
 ExperienceMap::ExperienceMap(const ExperienceMapOptions& options, const PoseCellGrid& grid)
-    : options_(options), dim_xy_(grid.dim_xy), dim_th_(grid.dim_th) {}
+    : options_(options), dim_xy_(grid.dim_xy), dim_th_(grid.dim_th), gate_(options.gate) {}
 
 Pose2 ExperienceMap::pose() const {
   if (current_ < 0) return since_current_;
@@ -20,13 +22,16 @@ Pose2 ExperienceMap::pose() const {
 ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell,
                                    const PoseCellPosition& peak) {
   since_current_ = Apply(since_current_, motion);
-  odometry_ = Apply(odometry_, motion);
-  const double flown = std::hypot(motion.forward_m, motion.left_m);
-  flown_m_ += flown;
-  flown_since_closure_m_ += flown;
+  gate_.Fly(motion);
+  flown_m_ += std::hypot(motion.forward_m, motion.left_m);
   ExperienceStep step;
   if (view_cell < 0) {
-    // No view, no decision: keep accumulating odometry.
+    // No view, no decision but one: a node of its own once the platform has left the current
+    // experience (new_experience_m / _deg), which no view will recall.
+    if (current_ >= 0 && LeftCurrent()) {
+      Create(-1, peak);
+      step.created = true;
+    }
     last_view_ = -1;
     step.experience = current_;
     return step;
@@ -55,15 +60,15 @@ ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell,
         }
       }
       const bool found = best >= 0 && best_distance < options_.delta_pc_threshold;
-      step.refused_closure = found && !Linked(current_, best) && !Plausible(best);
+      step.refused_closure = found && !Linked(current_, best) && best >= restored_ &&
+                             !gate_.Plausible(best, pose(), experiences_);
       if (found && !step.refused_closure) {
         const Pose2 here = pose();
         step.loop_closure = Link(best);
         has_loop_ = has_loop_ || step.loop_closure;
         if (step.loop_closure) {
           links_.back().loop_closure = true;
-          flown_since_closure_m_ = 0;
-          candidates_.clear();
+          gate_.Accepted();
         }
         current_ = best;
         // A closure puts the platform at the experience (the correction the new link then
@@ -75,6 +80,10 @@ ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell,
         Create(view_cell, peak);
         step.created = true;
       }
+    }
+    if (!step.created && !step.loop_closure && LeftCurrent()) {
+      Create(view_cell, peak);
+      step.created = true;
     }
   }
   last_view_ = view_cell;
@@ -92,11 +101,13 @@ int ExperienceMap::Create(int view_cell, const PoseCellPosition& peak) {
   e.pose_cells = peak;
   e.view_cell = view_cell;
   e.pose = current_ >= 0 ? pose() : Pose2{};
-  e.next_of_view = first_of_view_[view_cell];
   const int id = static_cast<int>(experiences_.size());
+  if (view_cell >= 0) {
+    e.next_of_view = first_of_view_[view_cell];
+    first_of_view_[view_cell] = id;
+  }
   experiences_.push_back(e);
   made_at_m_.push_back(flown_m_);
-  first_of_view_[view_cell] = id;
   if (current_ >= 0) Link(id);
   current_ = id;
   since_current_ = {};
@@ -113,44 +124,10 @@ bool ExperienceMap::Linked(int a, int b) const {
   return false;
 }
 
-bool ExperienceMap::Plausible(int to) {
-  if (options_.closure_gate_m <= 0 || to < restored_) return true;
-  candidates_.push_back({to, odometry_, flown_m_});
-  size_t drop = 0;
-  while (candidates_.size() - drop > static_cast<size_t>(options_.closure_sequence) &&
-         (candidates_.size() - drop > kMaxCandidates ||
-          flown_m_ - candidates_[drop].flown_m > options_.closure_sequence_window_m)) {
-    ++drop;
-  }
-  candidates_.erase(candidates_.begin(), candidates_.begin() + drop);
-  const Pose2 here = pose();
-  const Pose2& there = experiences_[to].pose;
-  if (std::abs(WrapAngle(here.yaw - there.yaw)) > options_.closure_gate_yaw_deg * kPi / 180.0) return false;
-  const double off = std::hypot(here.x - there.x, here.y - there.y);
-  if (off <= options_.closure_gate_m) return true;
-  return off <= options_.closure_gate_m + options_.closure_gate_per_m * flown_since_closure_m_ && SequenceAgrees();
-}
-
-bool ExperienceMap::SequenceAgrees() const {
-  if (static_cast<int>(candidates_.size()) < options_.closure_sequence) return false;
-  const Candidate* chain = &candidates_.back();  // the chain's oldest member so far
-  int length = 1;
-  double turn_min = 0, turn_max = 0;  // headings relative to the newest candidate's
-  for (auto c = candidates_.rbegin() + 1; c != candidates_.rend(); ++c) {
-    if (c->experience == chain->experience) continue;
-    const Motion mapped = Between(experiences_[c->experience].pose, experiences_[chain->experience].pose);
-    const Motion flown = Between(c->odometry, chain->odometry);
-    if (std::hypot(mapped.forward_m - flown.forward_m, mapped.left_m - flown.left_m) > options_.closure_sequence_m) {
-      continue;
-    }
-    const double turn = WrapAngle(c->odometry.yaw - candidates_.back().odometry.yaw);
-    turn_min = std::min(turn_min, turn);
-    turn_max = std::max(turn_max, turn);
-    ++length;
-    chain = &*c;
-  }
-  return length >= options_.closure_sequence &&
-         turn_max - turn_min >= options_.closure_sequence_turn_deg * kPi / 180.0;
+bool ExperienceMap::LeftCurrent() const {
+  return (options_.new_experience_m > 0 &&
+          std::hypot(since_current_.x, since_current_.y) > options_.new_experience_m) ||
+         (options_.new_experience_deg > 0 && std::abs(since_current_.yaw) > options_.new_experience_deg * kPi / 180.0);
 }
 
 bool ExperienceMap::Link(int to) {
@@ -174,18 +151,20 @@ void ExperienceMap::Restore(const std::vector<Experience>& experiences,
                             const std::vector<ExperienceLink>& links) {
   experiences_.clear();
   made_at_m_.clear();
-  candidates_.clear();
+  gate_.Reset();
   links_.clear();
   first_of_view_.clear();
   for (const Experience& saved : experiences) {
-    if (saved.view_cell < 0) throw std::invalid_argument("experience without a view cell");
+    if (saved.view_cell < -1) throw std::invalid_argument("experience with view cell " + std::to_string(saved.view_cell));
     Experience e;
     e.pose_cells = saved.pose_cells;
     e.view_cell = saved.view_cell;
     e.pose = saved.pose;
-    if (e.view_cell >= static_cast<int>(first_of_view_.size())) first_of_view_.resize(e.view_cell + 1, -1);
-    e.next_of_view = first_of_view_[e.view_cell];
-    first_of_view_[e.view_cell] = static_cast<int>(experiences_.size());
+    if (e.view_cell >= 0) {  // -1: a node made without a view, which no view recalls
+      if (e.view_cell >= static_cast<int>(first_of_view_.size())) first_of_view_.resize(e.view_cell + 1, -1);
+      e.next_of_view = first_of_view_[e.view_cell];
+      first_of_view_[e.view_cell] = static_cast<int>(experiences_.size());
+    }
     experiences_.push_back(e);
     made_at_m_.push_back(-std::numeric_limits<double>::infinity());
   }
@@ -207,7 +186,6 @@ void ExperienceMap::Restore(const std::vector<Experience>& experiences,
   last_view_ = -1;
   since_current_ = {};
   has_loop_ = false;
-  flown_since_closure_m_ = 0;
   restored_ = static_cast<int>(experiences_.size());
 }
 
@@ -235,8 +213,14 @@ void ExperienceMap::SolveLeastSquares(int iterations) {
   poses_.clear();
   graph_.clear();
   for (const Experience& e : experiences_) poses_.push_back(e.pose);
-  for (const ExperienceLink& l : links_) graph_.push_back({l.from, l.to, LinkStep(l), LinkWeight(l)});
-  OptimisePoseGraph(poses_, graph_, iterations);
+  for (const ExperienceLink& l : links_) {
+    graph_.push_back({l.from, l.to, LinkStep(l), LinkWeight(l), l.loop_closure ? options_.least_squares_closure_loss_m : 0});
+  }
+  if (options_.least_squares_solver == "ceres") {
+    OptimisePoseGraphRobust(poses_, graph_, iterations);
+  } else {
+    OptimisePoseGraph(poses_, graph_, iterations);
+  }
   for (size_t i = 0; i < experiences_.size(); ++i) experiences_[i].pose = poses_[i];
 }
 

@@ -8,9 +8,11 @@
 // (but for a closing frame's least-squares solve, which builds its sparse system).
 #pragma once
 
-#include <cmath>
+#include <string>
 #include <vector>
 
+#include "latentslam/slam/closure_gate.h"
+#include "latentslam/slam/experience_graph.h"
 #include "latentslam/slam/motion.h"
 #include "latentslam/slam/pose_graph.h"
 #include "latentslam/slam/pose_cell_position.h"
@@ -37,32 +39,21 @@ struct ExperienceMapOptions {
   // least_squares_closure_m. 0 weighs every link alike.
   double least_squares_closure_m = 0.1;
   static constexpr double kShortestLink = 0.05;
-  // Odometry gate on loop closures (not in OpenRatSLAM). A closure to an experience the current
-  // one is not yet linked to is accepted when that experience's map pose lies within
-  // closure_gate_m of the pose odometry gives and faces within closure_gate_yaw_deg of it. Up to
-  // closure_gate_m + closure_gate_per_m x the distance flown since the last accepted closure
-  // (drift grows with distance), it is accepted only when the last closure_sequence candidate
-  // closures agree with odometry: each step from one matched experience to the next is the step
-  // odometry flew between the two frames, within closure_sequence_m (1 = one frame is enough),
-  // and whose headings in odometry span at least closure_sequence_turn_deg (0: any): look-alike
-  // aisles agree with each other along their length, not through the turn at their ends.
-  // With closure_sequence_window_m, the sequence is a chain through the candidates of that many
-  // metres of flight (at least the last closure_sequence): from the newest back, a candidate joins
-  // when its step to the chain's oldest member agrees, and one that does not (a look-alike seen
-  // on the way, a candidate of the neighbouring aisle) is passed over instead of breaking the
-  // chain. A turn takes tens of frames, so three candidates in a row rarely span one.
-  // The default's 10 m per metre bounds nothing past the first few centimetres flown: the chain
-  // alone decides, however far odometry has drifted (true candidates on the drift tuning flights
-  // lay up to 19 m from where odometry put the platform).
-  // A refused closure makes a new experience instead. 0 for closure_gate_m turns the gate off.
-  // Closures onto experiences of a map restored with --load-map are not gated.
-  double closure_gate_m = 1.0;
-  double closure_gate_per_m = 10.0;
-  double closure_gate_yaw_deg = 180.0;
-  int closure_sequence = 3;
-  double closure_sequence_m = 0.5;
-  double closure_sequence_turn_deg = 90.0;
-  double closure_sequence_window_m = 10.0;
+  // Which solver fits the graph: "gauss_newton" (pose_graph.h: squares only, the reference) or
+  // "ceres" (robust_pose_graph.h), where a closure link disagreeing with the rest of the graph by
+  // more than about least_squares_closure_loss_m metres counts less and less (Cauchy's loss; 0:
+  // squares, as Gauss-Newton), so that the solve, not only the gate, turns down a wrong closure.
+  std::string least_squares_solver = "gauss_newton";
+  double least_squares_closure_loss_m = 0;
+  // Experiences follow the platform: a new experience (linked by odometry) once the odometry since
+  // the current one exceeds new_experience_m metres or new_experience_deg degrees of turn, so every
+  // stretch flown has nodes even while the view and the pose cells recall one old experience (as
+  // after a closure). 0 turns each off (RatSLAM: only a new view or pose-cell place makes one).
+  double new_experience_m = 0;
+  double new_experience_deg = 0;
+  // The odometry gate on loop closures (closure_gate.h). A refused closure makes a new experience
+  // instead. Closures onto experiences of a map restored with --load-map are not gated.
+  ClosureGateOptions gate;
   // A closure onto an experience made less than this many metres of flight ago closes no loop
   // (hovering, turning on the spot, a view seen again a few frames later): its link would only
   // say that the last few frames of odometry did not happen, so it is refused. 0 turns it off.
@@ -78,43 +69,12 @@ void VisitFields(V& v, ExperienceMapOptions& o) {
   v("relax_every_frame", o.relax_every_frame);
   v("least_squares_iterations", o.least_squares_iterations, config::Between(0, 1000));
   v("least_squares_closure_m", o.least_squares_closure_m, config::Between(0, 100));
-  v("closure_gate_m", o.closure_gate_m, config::Between(0, 1000));
-  v("closure_gate_per_m", o.closure_gate_per_m, config::Between(0, 10));
-  v("closure_gate_yaw_deg", o.closure_gate_yaw_deg, config::Between(0, 180));
-  v("closure_sequence", o.closure_sequence, config::Between(1, 1000));
-  v("closure_sequence_m", o.closure_sequence_m, config::Between(0, 1000));
-  v("closure_sequence_turn_deg", o.closure_sequence_turn_deg, config::Between(0, 180));
-  v("closure_sequence_window_m", o.closure_sequence_window_m, config::Between(0, 1000));
+  v("least_squares_solver", o.least_squares_solver, config::OneOf{{"gauss_newton", "ceres"}});
+  v("least_squares_closure_loss_m", o.least_squares_closure_loss_m, config::Between(0, 100));
+  v("new_experience_m", o.new_experience_m, config::Between(0, 1000));
+  v("new_experience_deg", o.new_experience_deg, config::Between(0, 360));
+  VisitFields(v, o.gate);  // its keys sit beside these (experience_map.closure_gate_m, ...)
   v("closure_min_loop_m", o.closure_min_loop_m, config::Between(0, 1000));
-}
-
-struct Experience {
-  PoseCellPosition pose_cells;   // where the pose-cell peak was when it was made
-  int view_cell = -1;
-  Pose2 pose;                    // map pose, moved by relaxation
-  // Intrusive lists (indices, -1 ends): links out of / into this experience, and the next
-  // experience of the same view cell.
-  int first_link_out = -1;
-  int first_link_in = -1;
-  int next_of_view = -1;
-};
-
-// Odometry from one experience to another, in the frame of `from` (OpenRatSLAM's d, heading,
-// facing): `to` lies `distance_m` away in direction `heading_rad` and faces `facing_rad`.
-struct ExperienceLink {
-  int from = -1;
-  int to = -1;
-  double distance_m = 0;
-  double heading_rad = 0;
-  double facing_rad = 0;
-  bool loop_closure = false;  // made by a loop closure, not by flying from `from` to `to`
-  int next_out = -1;   // next link out of `from`
-  int next_in = -1;    // next link into `to`
-};
-
-// The link's odometry as a motion in the frame of `from` (forward, left, turn).
-inline Motion LinkStep(const ExperienceLink& l) {
-  return {l.distance_m * std::cos(l.heading_rad), l.distance_m * std::sin(l.heading_rad), l.facing_rad};
 }
 
 // What one frame did to the map.
@@ -138,10 +98,11 @@ class ExperienceMap {
   // `loops` passes of relaxation over every link (OpenRatSLAM's iterate).
   void Relax(int loops);
   // The least-squares fit of every experience's pose to the links (the first stays put), up to
-  // `iterations` Gauss-Newton steps.
+  // `iterations` iterations of least_squares_solver.
   void SolveLeastSquares(int iterations);
   // The weight of `link` in that fit (least_squares_closure_m).
   double LinkWeight(const ExperienceLink& link) const;
+  const ClosureGate& gate() const { return gate_; }
 
   // Continues from a saved map (--load-map): its experiences (pose, view cell, pose-cell
   // position) and links (from, to, distance, heading, facing). There is no current experience
@@ -162,12 +123,8 @@ class ExperienceMap {
   // Adds a link current_ -> to from the odometry since current_; false if the two were linked.
   bool Link(int to);
   bool Linked(int a, int b) const;
-  // The odometry gate: may the platform, now at pose(), be at experience `to`? Records `to` as a
-  // closure candidate.
-  bool Plausible(int to);
-  // Is there a chain of closure_sequence candidates, ending at the newest, that steps through the
-  // map as odometry stepped, through a turn of closure_sequence_turn_deg?
-  bool SequenceAgrees() const;
+  // Has the platform flown past new_experience_m or new_experience_deg since current_?
+  bool LeftCurrent() const;
 
   ExperienceMapOptions options_;
   int dim_xy_ = 0;
@@ -180,19 +137,8 @@ class ExperienceMap {
   Pose2 since_current_;               // odometry since current_, in its frame
   bool has_loop_ = false;
   double flown_m_ = 0;                // distance flown in this session
-  double flown_since_closure_m_ = 0;
   std::vector<double> made_at_m_;     // per experience: flown_m_ when it was made
-  Pose2 odometry_;                    // this session's odometry alone, never corrected
-  // Recent closure candidates (oldest first: the last closure_sequence, and those of the last
-  // closure_sequence_window_m metres, at most kMaxCandidates): the experience matched, where
-  // odometry was then and how far the platform had flown. Cleared by an accepted closure.
-  struct Candidate {
-    int experience;
-    Pose2 odometry;
-    double flown_m;
-  };
-  static constexpr size_t kMaxCandidates = 64;  // bounds the chain search while hovering
-  std::vector<Candidate> candidates_;
+  ClosureGate gate_;
   // SolveLeastSquares's copies of the graph, kept to reuse their memory.
   std::vector<Pose2> poses_;
   std::vector<PoseGraphLink> graph_;

@@ -13,12 +13,14 @@
 namespace lslam {
 
 // A link of the graph: `to` seen from `from` lies at `step` (in `from`'s frame); its squared
-// disagreement counts `weight` times.
+// disagreement counts `weight` times. `robust_m` > 0 gives it a robust loss in
+// OptimisePoseGraphRobust (robust_pose_graph.h); OptimisePoseGraph counts every link as squares.
 struct PoseGraphLink {
   int from = -1;
   int to = -1;
   Motion step;
   double weight = 1.0;
+  double robust_m = 0;
 };
 
 // Moves `poses` to the least-squares fit of `links`, up to `iterations` Gauss-Newton steps (it
