@@ -65,6 +65,15 @@ double ShapeError(const std::vector<Experience>& e, const std::vector<Pose2>& tr
   return std::sqrt(sum / n);
 }
 
+// RatSLAM's rule alone for making experiences (a new view or pose-cell place), without
+// new_experience_m / _deg, for the tests of that rule.
+ExperienceMapOptions RatSlamExperiences() {
+  ExperienceMapOptions o;
+  o.new_experience_m = 0;
+  o.new_experience_deg = 0;
+  return o;
+}
+
 // Odometry that overstates distance by 5% and drifts 1.5 degrees per step to the left.
 Motion Drifted(const Motion& m) { return {m.forward_m * 1.05, m.left_m, m.yaw_rad + 0.026}; }
 
@@ -91,7 +100,7 @@ TEST(ExperienceMapTest, ExperiencesArePlacedByOdometry) {
 }
 
 TEST(ExperienceMapTest, SameViewAndPlaceKeepsTheCurrentExperience) {
-  ExperienceMap map(ExperienceMapOptions{}, PoseCellGrid{});
+  ExperienceMap map(RatSlamExperiences(), PoseCellGrid{});
   map.Step({}, 0, Cells({}));
   // Creeping forward with the same view: no new experience until the pose cells move > 2 cells.
   for (int i = 1; i <= 4; ++i) {
@@ -112,7 +121,7 @@ TEST(ExperienceMapTest, SameViewAndPlaceKeepsTheCurrentExperience) {
 // makes one every 30 degrees.
 TEST(ExperienceMapTest, ExperiencesFollowThePlatform) {
   for (const bool follow : {false, true}) {
-    ExperienceMapOptions options;
+    ExperienceMapOptions options = RatSlamExperiences();
     options.new_experience_m = follow ? 1.0 : 0.0;
     options.new_experience_deg = follow ? 25.0 : 0.0;
     ExperienceMap map(options, PoseCellGrid{});
@@ -321,7 +330,7 @@ TEST(ExperienceMapTest, AClosureWeighedAsPreciseKeepsLessOfTheMisfit) {
 // Back on an experience it is already linked to (no new link, no closure): the platform's map
 // pose must not jump to that experience; only the experience it is reckoned from changes.
 TEST(ExperienceMapTest, MovingOntoALinkedExperienceKeepsThePose) {
-  ExperienceMap map(ExperienceMapOptions{}, PoseCellGrid{});
+  ExperienceMap map(RatSlamExperiences(), PoseCellGrid{});
   map.Step({}, 0, Cells({}));                            // A at the origin, view 0
   map.Step({1.0, 0, 0}, 1, Cells({1.0, 0, 0}));          // B, 1 m on, view 1 (linked A -> B)
   const ExperienceStep s = map.Step({0.5, 0, 0}, 0, Cells({0.3, 0, 0}));  // view 0 again, near A's cells

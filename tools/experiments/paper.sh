@@ -56,22 +56,25 @@ done
 python3 - "$out" $flights > "$out/heldout.md" <<'PY'
 import json, sys
 out, flights = sys.argv[1], sys.argv[2:]
-print("| flight | map | RMS / max (m) | RMS / dead reckoning | accepted closures true / false / unclear | "
-      "precision / recall | PR-AUC | P>=0.98 recall |")
-print("|---|---|---|---|---|---|---|---|")
+print("| flight | map | RMS / max (m) | RMS / dead reckoning | shape RMS (m) | nodes RMS (m) / vs map | "
+      "offsets p95 (m) | accepted closures true / false / unclear | precision / recall | PR-AUC | P>=0.98 recall |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 for f in flights:
     runs = json.load(open(f"{out}/{f}/report/report.json"))["runs"]
     dr = runs[0]["dead_reckoning_error_m"]
     # Frames with an earlier view of the same place and heading: where a loop can close at all.
     revisits = 100 * runs[0]["revisits"] / runs[0]["frames"]
-    print(f"| {f} | dead reckoning (revisits {revisits:.0f} %) | {dr['rms']:.2f} / {dr['max']:.2f} | 1 | | | | |")
+    print(f"| {f} | dead reckoning (revisits {revisits:.0f} %) | {dr['rms']:.2f} / {dr['max']:.2f} | 1 | "
+          f"{runs[0]['shape_error_m']['dead_reckoning']:.2f} | | | | | | |")
     for r in runs:
         c = r["accepted_closures"]
         flag = " **(false loop closure)**" if c["false"] else ""
         # The highest recall at which the precision-recall curve still has precision >= 0.98.
         safe = max([rec for _, prec, rec in r["pr_curve"] if prec >= 0.98], default=0.0)
         print(f"| {f} | {r['view_cells']}{flag} | {r['map_error_m']['rms']:.2f} / {r['map_error_m']['max']:.2f} | "
-              f"{r['map_rms_vs_dead_reckoning']:.2f} | {c['true']} / {c['false']} / {c['unclear']} | "
+              f"{r['map_rms_vs_dead_reckoning']:.2f} | {r['shape_error_m']['map']:.2f} | "
+              f"{r['node_error_m']['rms']:.2f} / {r['node_error_m']['vs_map']:.2f} | {r['offset_m']['p95']:.2f} | "
+              f"{c['true']} / {c['false']} / {c['unclear']} | "
               f"{r['precision']:.3f} / {r['recall']:.3f} | {r['pr_auc']:.3f} | {safe:.3f} |")
 PY
 cat "$out/heldout.md"

@@ -43,14 +43,14 @@ struct ExperienceMapOptions {
   // "ceres" (robust_pose_graph.h), where a closure link disagreeing with the rest of the graph by
   // more than about least_squares_closure_loss_m metres counts less and less (Cauchy's loss; 0:
   // squares, as Gauss-Newton), so that the solve, not only the gate, turns down a wrong closure.
-  std::string least_squares_solver = "gauss_newton";
-  double least_squares_closure_loss_m = 0;
+  std::string least_squares_solver = "ceres";
+  double least_squares_closure_loss_m = 0.3;
   // Experiences follow the platform: a new experience (linked by odometry) once the odometry since
   // the current one exceeds new_experience_m metres or new_experience_deg degrees of turn, so every
   // stretch flown has nodes even while the view and the pose cells recall one old experience (as
   // after a closure). 0 turns each off (RatSLAM: only a new view or pose-cell place makes one).
-  double new_experience_m = 0;
-  double new_experience_deg = 0;
+  double new_experience_m = 1.0;
+  double new_experience_deg = 30.0;
   // The odometry gate on loop closures (closure_gate.h). A refused closure makes a new experience
   // instead. Closures onto experiences of a map restored with --load-map are not gated.
   ClosureGateOptions gate;
