@@ -6,6 +6,7 @@
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 
 #include <charconv>
+#include <csignal>
 
 #include "latentslam/util/errors.h"
 
@@ -121,6 +122,10 @@ std::vector<int64_t> Bytes(const std::vector<torch::Tensor>& tensors) {
 class Communicator::Group {
  public:
   Group(const World& w, std::chrono::milliseconds timeout) : world_(w), timeout_(timeout) {
+    // A rank that dies closes its sockets. Writing to one must fail with EPIPE, which Gloo throws
+    // and Failure below names, not kill this rank with SIGPIPE (exit 141, no message), as it does
+    // by default; Python, torchrun's home, ignores SIGPIPE from its start.
+    std::signal(SIGPIPE, SIG_IGN);
     try {
       c10d::TCPStoreOptions o;
       o.port = uint16_t(w.master_port);
