@@ -28,8 +28,8 @@ struct ExperienceMapOptions {
   // (once the graph has a loop); false relaxes only on the frames that close a loop.
   bool relax_every_frame = true;
   // Above 0, a frame that closes a loop solves the whole graph by least squares instead (up to
-  // this many Gauss-Newton iterations, pose_graph.h), and no other frame relaxes: a new
-  // experience made from odometry agrees with its link already.
+  // this many iterations of least_squares_solver), and no other frame relaxes: a new experience
+  // made from odometry agrees with its link already.
   int least_squares_iterations = 10;
   // The links' weights in that fit. Odometry drifts with the distance flown, so an odometry link
   // weighs 1 / its length in metres (at most 1 / kShortestLink): a correction goes into the long
@@ -39,10 +39,12 @@ struct ExperienceMapOptions {
   // least_squares_closure_m. 0 weighs every link alike.
   double least_squares_closure_m = 0.1;
   static constexpr double kShortestLink = 0.05;
-  // Which solver fits the graph: "gauss_newton" (pose_graph.h: squares only, the reference) or
-  // "ceres" (robust_pose_graph.h), where a closure link disagreeing with the rest of the graph by
-  // more than about least_squares_closure_loss_m metres counts less and less (Cauchy's loss; 0:
-  // squares, as Gauss-Newton), so that the solve, not only the gate, turns down a wrong closure.
+  // Which solver fits the graph: "ceres" (robust_pose_graph.h), where a closure link disagreeing
+  // with the rest of the graph by more than about least_squares_closure_loss_m metres counts less
+  // and less (Cauchy's loss; 0: squares), so that the solve, not only the gate, turns down a
+  // closure the graph contradicts; or "gauss_newton" (pose_graph.h: squares only, the reference).
+  // The defaults (0.3 m; following the platform past 1 m or 30 degrees, below) were chosen by
+  // tools/experiments/tune.sh --back-end on the tuning flights (docs/RESULTS.md).
   std::string least_squares_solver = "ceres";
   double least_squares_closure_loss_m = 0.3;
   // Experiences follow the platform: a new experience (linked by odometry) once the odometry since
