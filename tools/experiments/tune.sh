@@ -96,8 +96,8 @@ view_cells_grid() {
   # degrees, in a row (window 0) or chained through the last 10 m; and 10 m per metre, chained
   # (no bound: the chain alone decides, however far odometry has drifted). The heading gate (45
   # degrees, or 180: off) only acts where the gate is on. Each with RatSLAM's relaxation (least
-  # squares 0) and with 10 least-squares iterations (Ceres, Cauchy's loss at 0.3 m on closures),
-  # experiences following the platform (1 m, 30 degrees): the back end's defaults.
+  # squares 0) and with 10 least-squares iterations (Gauss-Newton; the back end's other parts at
+  # their defaults, off).
   for g in 0,0,1,0,0,180 1,0,1,0,0,180 1,0,1,0,0,45 2,0,1,0,0,180 2,0,1,0,0,45 1,0.1,3,0,0,180 \
            1,0.1,3,45,0,180 1,0.1,3,90,0,180 1,0.2,3,45,0,180 1,0.2,3,90,0,180 \
            1,0.1,3,45,10,180 1,0.1,3,90,10,180 1,0.2,3,45,10,180 1,0.2,3,90,10,180 \
@@ -106,9 +106,9 @@ view_cells_grid() {
     for ls in 0 10; do
       for f in $flights; do
         for t in 0.04 0.05; do
-          for u in 0 0.125; do echo "latent $t $gate $per $seq $turn $window $ls $u $yaw ceres 0.3 1 30 $f"; done
+          for u in 0 0.125; do echo "latent $t $gate $per $seq $turn $window $ls $u $yaw gauss_newton 0 0 0 $f"; done
         done
-        echo "template 0.01 $gate $per $seq $turn $window $ls 0 $yaw ceres 0.3 1 30 $f"
+        echo "template 0.01 $gate $per $seq $turn $window $ls 0 $yaw gauss_newton 0 0 0 $f"
       done
     done
   done

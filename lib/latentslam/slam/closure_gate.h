@@ -33,7 +33,7 @@ struct ClosureGateOptions {
   double closure_gate_yaw_deg = 180.0;
   int closure_sequence = 3;
   double closure_sequence_m = 0.5;
-  double closure_sequence_turn_deg = 45.0;
+  double closure_sequence_turn_deg = 90.0;
   double closure_sequence_window_m = 10.0;
 };
 

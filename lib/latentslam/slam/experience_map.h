@@ -39,20 +39,21 @@ struct ExperienceMapOptions {
   // least_squares_closure_m. 0 weighs every link alike.
   double least_squares_closure_m = 0.1;
   static constexpr double kShortestLink = 0.05;
-  // Which solver fits the graph: "ceres" (robust_pose_graph.h), where a closure link disagreeing
-  // with the rest of the graph by more than about least_squares_closure_loss_m metres counts less
-  // and less (Cauchy's loss; 0: squares), so that the solve, not only the gate, turns down a
-  // closure the graph contradicts; or "gauss_newton" (pose_graph.h: squares only, the reference).
-  // The defaults (0.3 m; following the platform past 1 m or 30 degrees, below) were chosen by
-  // tools/experiments/tune.sh --back-end on the tuning flights (docs/RESULTS.md).
-  std::string least_squares_solver = "ceres";
-  double least_squares_closure_loss_m = 0.3;
+  // Which solver fits the graph: "gauss_newton" (pose_graph.h: squares only, the reference) or
+  // "ceres" (robust_pose_graph.h), where a closure link disagreeing with the rest of the graph by
+  // more than about least_squares_closure_loss_m metres counts less and less (Cauchy's loss; 0:
+  // squares), so that the solve, not only the gate, turns down a closure the graph contradicts.
+  // tools/experiments/tune.sh --back-end's pick (Ceres at 0.3 m, following the platform past 1 m
+  // or 30 degrees, the chain through 45 degrees) failed its held-out look, so the defaults stay
+  // those of the fourth session (docs/RESULTS.md, ninth session).
+  std::string least_squares_solver = "gauss_newton";
+  double least_squares_closure_loss_m = 0;
   // Experiences follow the platform: a new experience (linked by odometry) once the odometry since
   // the current one exceeds new_experience_m metres or new_experience_deg degrees of turn, so every
   // stretch flown has nodes even while the view and the pose cells recall one old experience (as
   // after a closure). 0 turns each off (RatSLAM: only a new view or pose-cell place makes one).
-  double new_experience_m = 1.0;
-  double new_experience_deg = 30.0;
+  double new_experience_m = 0;
+  double new_experience_deg = 0;
   // The odometry gate on loop closures (closure_gate.h). A refused closure makes a new experience
   // instead. Closures onto experiences of a map restored with --load-map are not gated.
   ClosureGateOptions gate;
