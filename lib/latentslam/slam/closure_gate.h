@@ -62,7 +62,6 @@ class ClosureGate {
   // Forgets the candidates and the drift (a restored map starts a new session).
   void Reset();
 
-  const ClosureGateOptions& options() const { return options_; }
   // Candidates kept now (tests and the bound below).
   size_t candidates() const { return candidates_.size(); }
   static constexpr size_t kMaxCandidates = 64;  // bounds the chain search while hovering

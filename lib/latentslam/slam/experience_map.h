@@ -105,7 +105,6 @@ class ExperienceMap {
   void SolveLeastSquares(int iterations);
   // The weight of `link` in that fit (least_squares_closure_m).
   double LinkWeight(const ExperienceLink& link) const;
-  const ClosureGate& gate() const { return gate_; }
 
   // Continues from a saved map (--load-map): its experiences (pose, view cell, pose-cell
   // position) and links (from, to, distance, heading, facing). There is no current experience
