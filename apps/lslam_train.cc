@@ -59,6 +59,14 @@ void AddTrainFlags(CLI::App& app, lslam::app::CommonFlags& flags, TrainFlags& f)
                               "tuning flights (it maximises F1 above it)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
+  f.calibrate_cmd->add_option("--threshold", f.rule.given_threshold, "write this match threshold (a cosine distance) "
+                              "instead of choosing it, e.g. tools/experiments/tune.sh's pick; the flights measure it")
+      ->check(CLI::Range(0.0, 2.0))
+      ->excludes("--precision");
+  f.calibrate_cmd->add_option("--max-uncertainty", f.rule.given_max_uncertainty, "write this uncertainty limit "
+                              "instead of choosing it; the flights measure it")
+      ->check(CLI::PositiveNumber)
+      ->excludes("--refused");
   app.add_option("--dist-timeout", f.dist_timeout_s,
                  "distributed runs (under torchrun): seconds a rank waits for the others before it stops "
                  "with an error")

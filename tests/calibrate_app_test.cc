@@ -49,7 +49,7 @@ TEST(CalibrateAppTest, TheModelCarriesItsThresholdsAndLslamRunUsesThem) {
   const auto own = Resolved(run + calibrated.string())["view_cells"];
   EXPECT_NEAR(own["latent_threshold"].get<double>(), threshold, 5e-5) << "printed to 4 decimals";
   EXPECT_NEAR(own["latent_max_uncertainty"].get<double>(), limit, 5e-5);
-  EXPECT_NE(own["latent_threshold"], defaults["latent_threshold"]) << "an uncalibrated model keeps the config's";
+  EXPECT_NE(own["latent_threshold"], defaults["latent_threshold"]) << "the shipped model's own calibration is another";
   // The config's own value wins, key by key.
   const auto set = Resolved(run + calibrated.string() + " --set view_cells.latent_threshold=0.3")["view_cells"];
   EXPECT_EQ(set["latent_threshold"].get<double>(), 0.3);
@@ -58,6 +58,26 @@ TEST(CalibrateAppTest, TheModelCarriesItsThresholdsAndLslamRunUsesThem) {
   const auto mapped = testing::RunCommand(App("run") + " --log-level warn " + run + calibrated.string() + " --max-frames 50 --out " +
                                           (dir / "map").string());
   EXPECT_EQ(mapped.status, 0) << mapped.output;
+}
+
+// Values chosen elsewhere (tools/experiments/tune.sh) are written as given, and the flights
+// measure them; a given value and the rule's parameter for it cannot both be set.
+TEST(CalibrateAppTest, GivenValuesAreWrittenAsGiven) {
+  const fs::path dir = testing::TestDir("calibrate-app-given");
+  const fs::path flight = testing::TinyLabFlight(testing::kTinyLabTwoLaps);
+  const std::string calibrate = App("train") + " calibrate --model " + std::string(LSLAM_SOURCE_DIR) +
+                                "/data/models/lab/model.pt --flights " + flight.string() + " --out ";
+  const auto r = testing::RunCommand(calibrate + (dir / "given.pt").string() + " --threshold 0.0625 --max-uncertainty 0.25 2>&1");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("latent_threshold 0.0625 (precision"), std::string::npos) << r.output;
+  const auto own = Resolved("--view-cells latent --flight " + flight.string() + " --model " + (dir / "given.pt").string())["view_cells"];
+  EXPECT_EQ(own["latent_threshold"].get<double>(), 0.0625);
+  EXPECT_EQ(own["latent_max_uncertainty"].get<double>(), 0.25);
+
+  const auto both = testing::RunCommand(calibrate + (dir / "both.pt").string() + " --threshold 0.0625 --precision 0.9 2>&1");
+  EXPECT_NE(both.status, 0);
+  EXPECT_NE(both.output.find("excludes"), std::string::npos) << both.output;
+  EXPECT_FALSE(fs::exists(dir / "both.pt"));
 }
 
 // No ground truth with a revisit: there is nothing to choose the threshold on (exit 3, one line,

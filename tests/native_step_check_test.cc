@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <torch/script.h>
 
+#include <cmath>
+#include <cstring>
 #include <functional>
 
 #include "flight_fixtures.h"
@@ -61,13 +63,30 @@ TEST(NativeStepCheckTest, TheShippedModelsNativeStepIsWithinFp32Rounding) {
 }
 
 // A native step that computes something else fails the same rule: a slope, a kernel flipped, two
-// LSTM gates swapped, a layer 1 % off, a bias dropped, one weight of the head 0.001 off (4 % of
-// it; 30 times the limit here). Each must be caught on the first eight frames.
+// LSTM gates swapped, a layer 1 % off, a bias dropped, one weight of the head 0.001 off. Each must
+// be caught on the first eight frames. The one weight is the first mean's, on the state input
+// that holds the largest value over those frames (so its error, 0.001 times that value, does not
+// depend on which model ships: a weight on an input near zero would change nothing).
 TEST(NativeStepCheckTest, ANativeStepThatComputesSomethingElseFails) {
   ShippedModel m;
   const auto [frames, actions] = SampleSteps(m.filter, 8);
   const PosteriorWeights right = m.weights();
   const int R = right.recurrent_size;
+  const int D = int(right.head_b.size()) / 2, A = int(actions.size(1));
+  const int inputs = int(right.head_w.size()) / (2 * D), features = inputs - R - D - A;  // [features, h, s, a]
+  int largest = 0;  // the state component of largest magnitude fed to the head over the frames
+  {
+    NativePosterior filter(right);
+    float most = 0;
+    for (int64_t k = 0; k + 1 < frames.size(0); ++k) {
+      std::memcpy(filter.input(), frames[k].data_ptr<float>(), sizeof(float) * size_t(frames[k].numel()));
+      const float* mean = filter.Step(k > 0 ? actions[k].data_ptr<float>() : nullptr);
+      for (int j = 0; j < D; ++j) {
+        if (std::abs(mean[j]) > most) most = std::abs(mean[j]), largest = j;
+      }
+    }
+    ASSERT_GT(most, 1.0f) << "a state this small would hide a weight 0.001 off";
+  }
   const std::vector<std::pair<std::string, std::function<void(PosteriorWeights&)>>> wrongs = {
       {"leaky slope 0.2 for 0.02", [](PosteriorWeights& w) { w.leaky_slope = 0.2; }},
       {"conv2's kernels flipped left to right",
@@ -86,7 +105,8 @@ TEST(NativeStepCheckTest, ANativeStepThatComputesSomethingElseFails) {
          for (float& v : w.features_w) v *= 1.01f;
        }},
       {"the head's bias dropped", [](PosteriorWeights& w) { std::fill(w.head_b.begin(), w.head_b.end(), 0.0f); }},
-      {"one of the head's 27,904 weights 0.001 off", [](PosteriorWeights& w) { w.head_w[3] += 1e-3f; }},
+      {"one of the head's weights 0.001 off",
+       [=](PosteriorWeights& w) { w.head_w[size_t(features + R + largest)] += 1e-3f; }},
   };
   for (const auto& [what, change] : wrongs) {
     PosteriorWeights w = right;

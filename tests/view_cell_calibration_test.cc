@@ -80,6 +80,34 @@ TEST(ViewCellCalibrationTest, TheUncertaintyLimitRefusesTheLeastCertainFraction)
   EXPECT_EQ(c.revisits, 20) << "still places the run could have recognised";
 }
 
+// Given values are kept as given and measured on the recordings: at the widest threshold (2, the
+// largest cosine distance) every scored match is accepted, 20 true of 30; with the limit between
+// lap 1's uncertainties (0.01 ... 0.20) and lap 2's (0.21 ... 0.40), lap 2 is no view, and only
+// lap 1's 10 false matches are scored.
+TEST(ViewCellCalibrationTest, GivenValuesAreKeptAndMeasured) {
+  CalibrationRule rule = NothingRefused();
+  rule.given_threshold = 2.0;
+  rule.given_max_uncertainty = 0.405;
+  const ViewCellCalibration all = CalibrateViewCells({TwoLaps(0.05, 0)}, rule, EvalOptions{});
+  EXPECT_DOUBLE_EQ(all.latent_threshold, 2.0);
+  EXPECT_DOUBLE_EQ(all.latent_max_uncertainty, 0.405);
+  EXPECT_EQ(all.scored, 30);
+  EXPECT_DOUBLE_EQ(all.precision, 20.0 / 30.0);
+  EXPECT_DOUBLE_EQ(all.recall, 1.0);
+
+  rule.given_max_uncertainty = 0.205;
+  const ViewCellCalibration lap1 = CalibrateViewCells({TwoLaps(0.05, 0)}, rule, EvalOptions{});
+  EXPECT_DOUBLE_EQ(lap1.latent_max_uncertainty, 0.205);
+  EXPECT_EQ(lap1.scored, 10);
+  EXPECT_EQ(lap1.revisits, 20);
+  EXPECT_DOUBLE_EQ(lap1.recall, 0.0);
+
+  rule.given_threshold = 0.0;  // below every distance: nothing matches
+  const ViewCellCalibration none = CalibrateViewCells({TwoLaps(0.05, 0)}, rule, EvalOptions{});
+  EXPECT_DOUBLE_EQ(none.latent_threshold, 0.0);
+  EXPECT_DOUBLE_EQ(none.recall, 0.0);
+}
+
 TEST(ViewCellCalibrationTest, WithoutGroundTruthThereIsNoThreshold) {
   CalibrationRecording r = TwoLaps(0.05, 0);
   r.groundtruth.clear();

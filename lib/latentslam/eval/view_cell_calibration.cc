@@ -33,7 +33,8 @@ ViewCellCalibration CalibrateViewCells(const std::vector<CalibrationRecording>& 
   }
   if (all.empty()) throw std::invalid_argument("calibration: no frames");
   c.frames = int(all.size());
-  c.latent_max_uncertainty = UncertaintyLimit(std::move(all), rule.refused_fraction);
+  c.latent_max_uncertainty = rule.given_max_uncertainty ? *rule.given_max_uncertainty
+                                                        : UncertaintyLimit(std::move(all), rule.refused_fraction);
 
   std::vector<std::pair<double, bool>> scored;  // (distance to the nearest earlier view, true)
   for (const CalibrationRecording& r : recordings) {
@@ -65,6 +66,14 @@ ViewCellCalibration CalibrateViewCells(const std::vector<CalibrationRecording>& 
   std::vector<PrPoint>& curve = c.curve;
   PrecisionRecallCurve(scored, c.revisits, curve);
   const PrPoint* best = nullptr;
+  if (rule.given_threshold) {  // the curve's point at it: the matches at most that far apart
+    c.latent_threshold = *rule.given_threshold;
+    for (const PrPoint& p : curve) {
+      if (p.threshold <= c.latent_threshold) best = &p;
+    }
+    c.precision = best ? best->precision : 1, c.recall = best ? best->recall : 0;
+    return c;
+  }
   const auto f1 = [](const PrPoint& p) {
     return p.precision + p.recall > 0 ? 2 * p.precision * p.recall / (p.precision + p.recall) : 0.0;
   };

@@ -39,6 +39,10 @@ struct CalibrationRecording {
 struct CalibrationRule {
   double refused_fraction = 0.05;  // of the tuning frames, the least certain: no view
   double min_precision = 0.5;      // of the nearest-earlier-frame matches at the threshold
+  // Given values, used instead of the two choices above (a wider search chose them, such as
+  // tools/experiments/tune.sh with the back end behind the view cells); the recordings still
+  // measure the precision and recall at the given threshold and limit.
+  std::optional<double> given_threshold, given_max_uncertainty;
 };
 
 struct ViewCellCalibration {
