@@ -94,7 +94,7 @@ set_target_properties(lslam_test_torch_pch PROPERTIES POSITION_INDEPENDENT_CODE 
 target_compile_options(lslam_test_torch_pch PRIVATE -fPIE)
 lslam_warnings(lslam_test_torch_pch)
 target_precompile_headers(lslam_test_torch_pch PRIVATE <torch/torch.h>)
-foreach(t training_plots_test free_energy_test sequence_data_test export_test trainer_test posterior_filter_test
+foreach(t training_plots_test free_energy_test sequence_data_test place_loss_test export_test trainer_test posterior_filter_test
           native_step_check_test checkpoint_test networks_test distributed_test compute_format_test)
   lslam_test(${t} latentslam_train)
   target_precompile_headers(${t} REUSE_FROM lslam_test_torch_pch)

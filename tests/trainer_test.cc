@@ -638,5 +638,26 @@ TEST_F(TrainerTest, AFlightWithoutCommandsTrainsOnZeroCommands) {
   EXPECT_EQ(Json::parse(extra["metadata.json"])["action_names"], Json(DefaultActionNames()));
 }
 
+// train.place.weight > 0: the place loss trains beside the free energy on the tiny flights' own
+// odometry (pairs seen 5 s apart), logged per row as "place"; the run exports a model.
+TEST_F(TrainerTest, ThePlaceLossTrainsBesideTheFreeEnergy) {
+  const fs::path run = dir_ / "run";
+  const auto r = testing::RunCommand(Train("--set train.epochs=2 --set train.place.weight=10 --set train.place.gap_s=5 "
+                                           "--out " + run.string() + " 2>&1"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto rows = Metrics(run);
+  ASSERT_FALSE(rows.empty());
+  double most = 0;
+  for (const Json& row : rows) {
+    if (row.contains("val_free_energy") && !row.contains("free_energy")) continue;  // validation before training
+    ASSERT_TRUE(row.contains("place")) << row.dump();
+    ASSERT_TRUE(std::isfinite(row["place"].get<double>())) << row.dump();
+    EXPECT_GE(row["place"].get<double>(), 0) << row.dump();
+    most = std::max(most, row["place"].get<double>());
+  }
+  EXPECT_GT(most, 0) << "the tiny flights have frames apart that start closer than the margin";
+  EXPECT_TRUE(fs::exists(run / "model.pt"));
+}
+
 }  // namespace
 }  // namespace lslam::train

@@ -8,6 +8,7 @@ add_library(latentslam_train SHARED
   latentslam/train/initial_weights.cc
   latentslam/train/free_energy.cc
   latentslam/train/networks.cc
+  latentslam/train/place_loss.cc
   latentslam/train/sequence_data.cc
   latentslam/train/train_config.cc
   latentslam/train/trainer.cc

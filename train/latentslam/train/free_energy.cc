@@ -28,12 +28,14 @@ FreeEnergy SequenceFreeEnergy(StateSpaceModel& model, const torch::Tensor& frame
   torch::Tensor state = torch::zeros({batch, model->options.latent_size});
   torch::Tensor kl = torch::zeros({batch}), nll = torch::zeros({batch});
   std::vector<torch::Tensor> recon;
+  FreeEnergy f;
   for (int64_t t = 0; t < steps; ++t) {
     const torch::Tensor action = prev_actions.select(1, t);
     const torch::Tensor frame = frames.select(1, t);
     auto [next_rec, prior] = model->prior->forward(state, action, rec);
     const Gaussian post = model->posterior->forward(frame, state, action, next_rec.h);
     state = post.mean + post.std * noise[t];  // reparameterised sample
+    if (t + 1 == steps) f.last_mean = post.mean;
     const torch::Tensor mean_frame = model->likelihood->forward(state);
     kl = kl + GaussianKl(post, prior);
     nll = nll + GaussianNll(frame, mean_frame, o.observation_std);
@@ -41,7 +43,6 @@ FreeEnergy SequenceFreeEnergy(StateSpaceModel& model, const torch::Tensor& frame
     rec = next_rec;
   }
   if (reconstructions != nullptr) *reconstructions = torch::stack(recon, 1);
-  FreeEnergy f;
   f.kl = kl.mean();
   f.nll = nll.mean();
   f.total = o.kl_weight * f.kl + f.nll;

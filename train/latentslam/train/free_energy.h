@@ -19,6 +19,7 @@ struct FreeEnergy {
   torch::Tensor total;  // scalar: kl_weight * kl + nll, mean over the batch of sums over time
   torch::Tensor kl;     // scalar
   torch::Tensor nll;    // scalar
+  torch::Tensor last_mean;  // [B, D]: the posterior mean at the last step (the place loss's)
 };
 
 struct SequenceOptions {

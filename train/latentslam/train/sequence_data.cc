@@ -14,7 +14,7 @@ torch::Tensor PreprocessFrames(const torch::Tensor& rgb_bhwc, const ModelOptions
   return resized.sub(m.pixel_mean).div(m.pixel_std).contiguous();
 }
 
-FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& m) {
+FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& m, size_t index) {
   const FlightReader flight(path);
   CheckFlightActions(flight, m);
   const auto& tracks = flight.tracks();
@@ -35,6 +35,8 @@ FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& m) {
                                           {n, int64_t(m.action_size)}, torch::kFloat32);
     out.prev_actions.narrow(0, 1, n - 1).copy_(actions.narrow(0, 0, n - 1));
   }
+  out.place = DeadReckonedTrack(index, tracks.timestamps, tracks.odometry.size() > 0 ? tracks.odometry.data() : nullptr,
+                                size_t(n));
   return out;
 }
 
@@ -44,7 +46,13 @@ WindowSampler::WindowSampler(const std::vector<FlightFrames>& flights, int lengt
   StartEpoch(0);
 }
 
+void WindowSampler::PairPlaces(const PlaceOptions& options) {
+  same_place_.clear();
+  for (const FlightFrames& f : flights_) same_place_.push_back(SamePlaceFrames(f.place, options));
+}
+
 void WindowSampler::StartEpoch(int epoch) {
+  epoch_ = epoch;
   Random rng(seed_ * 0x100000001B3ull + uint64_t(epoch));
   plan_.clear();
   for (size_t f = 0; f < flights_.size(); ++f) {
@@ -65,7 +73,9 @@ Batch WindowSampler::Assemble(const std::vector<std::pair<size_t, int64_t>>& win
     frames.push_back(flights_[f].images.narrow(0, start, length_));
     actions.push_back(flights_[f].prev_actions.narrow(0, start, length_));
   }
-  return {torch::stack(frames), torch::stack(actions)};
+  Batch b{torch::stack(frames), torch::stack(actions), {}};
+  for (const auto& [f, start] : windows) b.ends.push_back(flights_[f].place.frame(size_t(start + length_ - 1)));
+  return b;
 }
 
 Batch WindowSampler::Get(size_t index) const { return Get(index, 0, size_t(batch_size_)); }
@@ -73,7 +83,19 @@ Batch WindowSampler::Get(size_t index) const { return Get(index, 0, size_t(batch
 Batch WindowSampler::Get(size_t index, size_t first, size_t count) const {
   if (plan_.empty()) throw std::logic_error("WindowSampler::Get: no windows in this epoch");
   std::vector<std::pair<size_t, int64_t>> windows;
-  for (size_t k = 0; k < count; ++k) windows.push_back(plan_[(index * size_t(batch_size_) + first + k) % plan_.size()]);
+  const auto planned = [&](size_t slot) { return plan_[(index * size_t(batch_size_) + slot) % plan_.size()]; };
+  for (size_t slot = first; slot < first + count; ++slot) {
+    windows.push_back(planned(slot));
+    if (same_place_.empty() || slot % 2 == 0) continue;
+    const auto [f, start] = planned(slot - 1);  // the partner of window slot - 1
+    std::vector<int32_t> ends;  // its last frame's places that end a whole window
+    for (const int32_t j : same_place_[f][size_t(start + length_ - 1)]) {
+      if (j >= length_ - 1) ends.push_back(j);
+    }
+    if (ends.empty()) continue;
+    Random rng(seed_ * 0x100000001B3ull + uint64_t(epoch_) * 0x9E3779B97F4A7C15ull + index * 4099 + slot);
+    windows.back() = {f, int64_t(ends[size_t(rng.Next() % ends.size())]) - length_ + 1};
+  }
   return Assemble(windows);
 }
 

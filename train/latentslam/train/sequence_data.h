@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "latentslam/train/place_loss.h"
 #include "latentslam/train/train_config.h"
 
 namespace lslam::train {
@@ -16,12 +17,14 @@ struct FlightFrames {
   std::string path;
   torch::Tensor images;        // [N, 3, S, S] float, normalised
   torch::Tensor prev_actions;  // [N, A]: row t holds a_{t-1}, row 0 zeros
+  PlaceTrack place;            // stamps and dead-reckoned poses, for the place loss
 };
 
 // Reads a flight (validated by FlightReader), resizes every frame to S x S by area averaging
 // (the same as the exported model's preprocessing) and normalises it. Throws DataError when
-// the flight's action count differs from the model's.
-FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& model);
+// the flight's action count differs from the model's. `index` numbers the flight for the place
+// loss (flights are paired only with themselves).
+FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& model, size_t index = 0);
 
 // The same transformation for a batch of raw frames [B, H, W, 3] uint8 -> [B, 3, S, S].
 torch::Tensor PreprocessFrames(const torch::Tensor& rgb_bhwc, const ModelOptions& model);
@@ -29,6 +32,7 @@ torch::Tensor PreprocessFrames(const torch::Tensor& rgb_bhwc, const ModelOptions
 struct Batch {
   torch::Tensor frames;        // [B, L, 3, S, S]
   torch::Tensor prev_actions;  // [B, L, A]
+  std::vector<PlaceFrame> ends;  // each window's last frame, for the place loss
 };
 
 // Windows of `length` steps over a set of flights. An epoch covers every flight once, cut into
@@ -37,6 +41,12 @@ struct Batch {
 class WindowSampler {
  public:
   WindowSampler(const std::vector<FlightFrames>& flights, int length, int batch_size, uint64_t seed);
+
+  // For the place loss: every odd window of a batch becomes a partner of the window before it,
+  // ending at a frame that is one place with that window's last frame (place_loss.h), where the
+  // flight has one; otherwise it stays the plan's. Windows 2k and 2k+1 of a batch are a pair, so a
+  // rank's shard keeps its pairs when it starts at an even window.
+  void PairPlaces(const PlaceOptions& options);
 
   void StartEpoch(int epoch);
   size_t batches() const;  // in the current epoch (the last partial batch is dropped)
@@ -57,7 +67,9 @@ class WindowSampler {
   const std::vector<FlightFrames>& flights_;
   int length_, batch_size_;
   uint64_t seed_;
+  int epoch_ = 0;
   std::vector<std::pair<size_t, int64_t>> plan_;  // (flight, first frame)
+  std::vector<std::vector<std::vector<int32_t>>> same_place_;  // per flight, per frame (PairPlaces)
 };
 
 }  // namespace lslam::train

@@ -36,6 +36,17 @@ struct OptimizerOptions {
   double grad_clip = 10.0;             // max global gradient norm; 0 disables clipping
 };
 
+// The place loss beside the free energy (place_loss.h): which frames of a flight its dead
+// reckoning calls one place and which apart, and the loss's weight (0: off) and margin.
+struct PlaceOptions {
+  double weight = 0;        // added to the free energy as weight x loss; 0: no place loss
+  double radius_m = 0.5;    // one place: within this distance ...
+  double heading_deg = 30;  // ... and this heading of each other,
+  double gap_s = 10;        // ... seen at least this long apart
+  double far_m = 3;         // apart: further than this
+  double margin = 0.5;      // the cosine distance pairs apart are pushed to
+};
+
 struct TrainOptions {
   int epochs = 500;
   // Early stop: end when the validation free energy has not improved on its best for this many
@@ -63,6 +74,7 @@ struct TrainOptions {
   // exported model.pt; empty: random weights.
   std::string init;
   OptimizerOptions optimizer;
+  PlaceOptions place;
 };
 
 struct DataOptions {
@@ -100,6 +112,16 @@ void VisitFields(V& v, OptimizerOptions& o) {
 }
 
 template <class V>
+void VisitFields(V& v, PlaceOptions& o) {
+  v("weight", o.weight, config::Between(0, 1e9));
+  v("radius_m", o.radius_m, config::Between(0, 100));
+  v("heading_deg", o.heading_deg, config::Between(0, 180));
+  v("gap_s", o.gap_s, config::Between(0, 1e6));
+  v("far_m", o.far_m, config::Between(0, 1e6));
+  v("margin", o.margin, config::Between(0, 2));
+}
+
+template <class V>
 void VisitFields(V& v, TrainOptions& o) {
   v("epochs", o.epochs, config::Between(1, 1000000));
   v("patience", o.patience, config::Between(0, 1000000));
@@ -118,6 +140,7 @@ void VisitFields(V& v, TrainOptions& o) {
   v("memory_budget_gib", o.memory_budget_gib, config::Between(0.01, 1e6));
   v("init", o.init);
   v("optimizer", o.optimizer);
+  v("place", o.place);
 }
 
 template <class V>

@@ -25,6 +25,7 @@
 #include "latentslam/train/export.h"
 #include "latentslam/train/initial_weights.h"
 #include "latentslam/train/free_energy.h"
+#include "latentslam/train/place_loss.h"
 #include "latentslam/train/sequence_data.h"
 #include "latentslam/train/training_plots.h"
 
@@ -142,7 +143,7 @@ Split LoadFlights(const TrainConfig& c) {
   val = std::min(val, n - 1);
   Split s;
   for (size_t i = 0; i < n; ++i) {
-    (i + val < n ? s.train : s.validation).push_back(LoadFlightFrames(c.data.flights[i], c.model));
+    (i + val < n ? s.train : s.validation).push_back(LoadFlightFrames(c.data.flights[i], c.model, i));
     spdlog::info("{} {}: {} frames", i + val < n ? "train" : "validate", c.data.flights[i],
                  (i + val < n ? s.train : s.validation).back().images.size(0));
   }
@@ -157,9 +158,10 @@ Split LoadFlights(const TrainConfig& c) {
     }
     const int64_t cut = total - std::max<int64_t>(c.train.sequence_length, total * 15 / 100);
     s.validation.push_back({f.path + " (last frames)", f.images.narrow(0, cut, total - cut),
-                            f.prev_actions.narrow(0, cut, total - cut)});
+                            f.prev_actions.narrow(0, cut, total - cut), PlaceTrack{}});
     f.images = f.images.narrow(0, 0, cut);
     f.prev_actions = f.prev_actions.narrow(0, 0, cut);
+    f.place.Truncate(size_t(cut));
     spdlog::warn("one flight only: validating on its last {} frames", total - cut);
   }
   return s;
@@ -196,16 +198,17 @@ FreeEnergy Evaluate(StateSpaceModel& model, const std::vector<Batch>& batches, c
 // Sums of the training steps' losses and times over a stretch of steps: the log window and
 // the epoch.
 struct RunningMeans {
-  double free_energy = 0, kl = 0, nll = 0, seconds = 0;
+  double free_energy = 0, kl = 0, nll = 0, place = 0, seconds = 0;
   int count = 0;
 
-  void Add(double fe, double k, double n, double s) {
-    free_energy += fe, kl += k, nll += n, seconds += s, ++count;
+  void Add(double fe, double k, double n, double p, double s) {
+    free_energy += fe, kl += k, nll += n, place += p, seconds += s, ++count;
   }
   void Reset() { *this = RunningMeans{}; }
   double mean_free_energy() const { return free_energy / count; }
   double mean_kl() const { return kl / count; }
   double mean_nll() const { return nll / count; }
+  double mean_place() const { return place / count; }
   double frames_per_s(int64_t frames_per_step) const { return double(count * frames_per_step) / seconds; }
 };
 
@@ -280,6 +283,7 @@ class TrainingLoop {
       row["free_energy"] = epoch_.mean_free_energy();
       row["kl"] = epoch_.mean_kl();
       row["nll"] = epoch_.mean_nll();
+      if (c_.train.place.weight > 0) row["place"] = epoch_.mean_place();
       row["frames_per_s"] = epoch_.frames_per_s(frames_per_step_);
     }
     metrics_.Add(row);
@@ -311,8 +315,8 @@ class TrainingLoop {
       ++progress_.batch;
       wait_seconds_ += Seconds(t0, t1);
       step_seconds_ += Seconds(t0, t2);
-      window_.Add(fe_, kl_, nll_, Seconds(t0, t2));
-      epoch_.Add(fe_, kl_, nll_, Seconds(t0, t2));
+      window_.Add(fe_, kl_, nll_, place_, Seconds(t0, t2));
+      epoch_.Add(fe_, kl_, nll_, place_, Seconds(t0, t2));
       if (progress_.step % c_.train.log_every == 0 || progress_.step == total_steps_) Log(Seconds(t0, t1));
       if (progress_.step % c_.train.checkpoint_every == 0) Checkpoint();
     }
@@ -338,10 +342,14 @@ class TrainingLoop {
       return SequenceFreeEnergy(model_, batch.frames, batch.prev_actions, noise.narrow(1, shard_.begin, shard_.size()),
                                 so_);
     }();
-    f.total.backward();
-    std::vector<double> losses = {f.total.item<double>(), f.kl.item<double>(), f.nll.item<double>()};
+    // The place loss, on this rank's windows only (its pairs: sequence_data.h, PairPlaces).
+    const PlaceLoss place = c_.train.place.weight > 0 ? WindowPlaceLoss(f.last_mean, batch.ends, c_.train.place)
+                                                      : PlaceLoss{torch::zeros({})};
+    (f.total + c_.train.place.weight * place.loss).backward();
+    std::vector<double> losses = {f.total.item<double>(), f.kl.item<double>(), f.nll.item<double>(),
+                                  place.loss.item<double>()};
     comm_.AverageGradients(model_->parameters(), losses);
-    fe_ = losses[0], kl_ = losses[1], nll_ = losses[2];
+    fe_ = losses[0], kl_ = losses[1], nll_ = losses[2], place_ = losses[3];
     if (!std::isfinite(fe_)) {
       if (next.valid()) next.wait();
       throw std::runtime_error(fmt::format(
@@ -366,6 +374,7 @@ class TrainingLoop {
       row["allreduce_bytes"] = comm_.traffic().bytes / window_.count;
       comm_.ResetTraffic();
     }
+    if (c_.train.place.weight > 0) row["place"] = window_.mean_place();
     metrics_.Add(row);
     const double eta = double(total_steps_ - progress_.step) * window_.seconds / window_.count;
     const std::string line = fmt::format(
@@ -395,7 +404,7 @@ class TrainingLoop {
   const bool tty_;
   RunningMeans window_, epoch_;
   double step_seconds_ = 0, wait_seconds_ = 0;
-  double fe_ = 0, kl_ = 0, nll_ = 0;  // the last step's
+  double fe_ = 0, kl_ = 0, nll_ = 0, place_ = 0;  // the last step's
   bool first_val_ = true;
 };
 
@@ -494,6 +503,7 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
 
   const Split data = LoadFlights(c);
   WindowSampler sampler(data.train, c.train.sequence_length, c.train.batch_size, c.train.seed);
+  if (c.train.place.weight > 0) sampler.PairPlaces(c.train.place);
   CheckBatchesFit(c, sampler);
   WindowSampler val_sampler(data.validation, c.train.sequence_length, c.train.batch_size, c.train.seed);
   const std::vector<Batch> val_batches = val_sampler.FixedBatches(c.train.val_windows);
