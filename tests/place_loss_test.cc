@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "latentslam/train/sequence_data.h"
 
 namespace lslam::train {
@@ -66,6 +68,20 @@ TEST(PlaceLossTest, SamePlaceFramesAreTheOtherLaps) {
     EXPECT_EQ(same[size_t(k)], std::vector<int32_t>{k + 30});
     EXPECT_EQ(same[size_t(k + 30)], std::vector<int32_t>{k});
   }
+}
+
+// Hovering: 300 frames at one pose, one a second. Each frame is one place with every frame 10 s or
+// more away from it (at least 280 of them), of which 64 are kept, spread from the first to the last.
+TEST(PlaceLossTest, AHoverKeepsAtMostSixtyFourPlacesPerFrame) {
+  PlaceTrack t;
+  for (int i = 0; i < 300; ++i) t.timestamps.push_back(i), t.poses.push_back({1, 2, 0});
+  const auto same = SamePlaceFrames(t, PlaceOptions{});
+  for (const auto& frames : same) ASSERT_EQ(frames.size(), kMostSamePlaceFrames);
+  EXPECT_EQ(same[0].front(), 10);
+  EXPECT_EQ(same[150].front(), 0);
+  EXPECT_LT(same[150].back(), 300);
+  EXPECT_GT(same[150].back(), 280);
+  EXPECT_TRUE(std::is_sorted(same[150].begin(), same[150].end()));
 }
 
 // Frames 0 and 1 are one place, 2 is apart from both, 3 has no odometry. Orthogonal unit

@@ -47,13 +47,15 @@ PlacePair Classify(const PlaceFrame& a, const PlaceFrame& b, const PlaceOptions&
 
 std::vector<std::vector<int32_t>> SamePlaceFrames(const PlaceTrack& t, const PlaceOptions& o) {
   std::vector<std::vector<int32_t>> out(t.timestamps.size());
+  std::vector<int32_t> all;
   for (size_t i = 0; i < t.poses.size(); ++i) {
     const PlaceFrame a = t.frame(i);
-    for (size_t j = i + 1; j < t.poses.size(); ++j) {
-      if (Classify(a, t.frame(j), o) != PlacePair::kSame) continue;
-      out[i].push_back(int32_t(j));  // j ascending
-      out[j].push_back(int32_t(i));  // i ascending, and before j's later ones
+    all.clear();
+    for (size_t j = 0; j < t.poses.size(); ++j) {
+      if (Classify(a, t.frame(j), o) == PlacePair::kSame) all.push_back(int32_t(j));
     }
+    const size_t keep = std::min(all.size(), kMostSamePlaceFrames);  // spread over all of them
+    for (size_t k = 0; k < keep; ++k) out[i].push_back(all[k * all.size() / keep]);
   }
   return out;
 }

@@ -46,7 +46,10 @@ PlaceTrack DeadReckonedTrack(size_t flight, const std::vector<double>& timestamp
 enum class PlacePair { kNone, kSame, kApart };
 PlacePair Classify(const PlaceFrame& a, const PlaceFrame& b, const PlaceOptions& o);
 
-// For each frame of a track, the frames that are one place with it (kSame), ascending.
+// For each frame of a track, the frames that are one place with it (kSame), ascending: all of
+// them, or kMostSamePlaceFrames spread evenly over them (a platform hovering for minutes would
+// otherwise pair every frame with every other).
+inline constexpr size_t kMostSamePlaceFrames = 64;
 std::vector<std::vector<int32_t>> SamePlaceFrames(const PlaceTrack& track, const PlaceOptions& o);
 
 struct PlaceLoss {
