@@ -22,7 +22,6 @@ TEST(PosteriorFilterTest, MatchesTheExportedModuleStepByStep) {
   const std::string model = DefaultModelPath();
   ASSERT_TRUE(fs::exists(model)) << model;
   PosteriorFilter filter(model);
-  EXPECT_EQ(filter.size(), 32);
   auto reference = torch::jit::load(model);
   reference.eval();
   auto state = reference.get_method("initial_state")({});
@@ -38,7 +37,8 @@ TEST(PosteriorFilterTest, MatchesTheExportedModuleStepByStep) {
     const auto out = reference.get_method("step")({frame, action, state}).toTuple();
     state = out->elements()[2];
     const auto mean = out->elements()[0].toTensor();
-    for (int k = 0; k < 32; ++k) worst = std::max(worst, std::abs(double(d[k]) - mean[0][k].item<double>()));
+    ASSERT_EQ(filter.size(), mean.size(1)) << "the module's own step says how long a descriptor is";
+    for (int k = 0; k < filter.size(); ++k) worst = std::max(worst, std::abs(double(d[k]) - mean[0][k].item<double>()));
     for (int k = 0; k < 4; ++k) prev[size_t(k)] = sample.tracks.actions(long(n), k);
   }
   EXPECT_LE(worst, 1e-4);
@@ -57,9 +57,9 @@ TEST(PosteriorFilterTest, ResetStartsTheFilterAgain) {
       std::vector<float> prev(4, 0.0f);
       for (size_t n = 0; n < sample.size(); ++n) {
         const float* d = filter.Encode(FrameView{sample.rgb.data() + n * 120 * 160 * 3, 160, 120, prev.data(), 4});
-        pass.emplace_back(d, d + 32);
-        pass.back().insert(pass.back().end(), filter.uncertainty(), filter.uncertainty() + 32);
-        for (int k = 0; k < 32; ++k) EXPECT_GT(filter.uncertainty()[k], 0.0f);
+        pass.emplace_back(d, d + filter.size());
+        pass.back().insert(pass.back().end(), filter.uncertainty(), filter.uncertainty() + filter.size());
+        for (int k = 0; k < filter.size(); ++k) EXPECT_GT(filter.uncertainty()[k], 0.0f);
         for (int k = 0; k < 4; ++k) prev[size_t(k)] = sample.tracks.actions(long(n), k);
       }
       filter.Reset();

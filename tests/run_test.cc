@@ -73,7 +73,9 @@ TEST_F(RunTest, LatentViewCellsCloseTheLoops) {
   }
   EXPECT_EQ(rows, 1500);
   const Json map = ReadJson(*dir_ / "latent" / "map.json");
-  EXPECT_EQ(map["view_cells"]["descriptor_size"], 32);
+  // As long as the shipped model's latent (its training config, beside it).
+  EXPECT_EQ(map["view_cells"]["descriptor_size"],
+            ReadJson(fs::path(LSLAM_SOURCE_DIR) / "data/models/lab/config.json")["model"]["latent_size"]);
   EXPECT_EQ(map["view_cells"]["cells"].size(), s["view_cells"].get<size_t>());
   EXPECT_EQ(map["experiences"].size(), s["experiences"].get<size_t>());
 }
