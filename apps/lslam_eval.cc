@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
       results.push_back(lslam::EvaluateMap(r, flight, config));
       const auto& e = results.back();
       spdlog::info("{} ({}): precision {:.3f}, recall {:.3f} at threshold {}, PR-AUC {:.3f}, {} far merges; map RMS "
-                   "{:.2f} m (raw odometry {:.2f} m)", e.name, e.kind, e.loops.precision, e.loops.recall, e.threshold,
+                   "{:.2f} m (raw odometry {:.2f} m)", e.name, lslam::Name(e.kind), e.loops.precision, e.loops.recall, e.threshold,
                    e.loops.pr_auc, e.loops.far_merges, e.map_rms, e.odometry_rms);
       progress.Update(int64_t(results.size()));
     }

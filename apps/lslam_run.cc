@@ -97,10 +97,10 @@ std::unique_ptr<lslam::FrameSource> OpenSource(const RunFlags& f) {
 // The run in a few lines: counts, frames without a view and why, latency, map error.
 void LogSummary(const nlohmann::json& s, const lslam::SlamConfig& config) {
   // Frames with no view: the latent view cells' uncertainty limit refused them (0: off).
-  const double limit = config.view_cells.kind == "latent" ? config.view_cells.latent.max_uncertainty : 0.0;
+  const double limit = config.view_cells.kind == lslam::ViewCellKind::kLatent ? config.view_cells.latent.max_uncertainty : 0.0;
   const std::string no_view_why =
       limit > 0 ? fmt::format("uncertainty above the limit {}", limit)
-                : config.view_cells.kind == "latent" ? "no uncertainty limit" : "template view cells: no uncertainty limit";
+                : config.view_cells.kind == lslam::ViewCellKind::kLatent ? "no uncertainty limit" : "template view cells: no uncertainty limit";
   spdlog::info("{} frames: {} view cells, {} experiences, {} links, {} loop closures; {} of {} frames had no view ({})",
                s["frames"].get<int>(), s["view_cells"].get<int>(), s["experiences"].get<int>(), s["links"].get<int>(),
                s["loop_closures"].get<int>(), s["frames_without_view"].get<int>(), s["frames"].get<int>(), no_view_why);

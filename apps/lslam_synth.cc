@@ -31,7 +31,6 @@ int main(int argc, char** argv) {
     if (seed >= 0) sets.push_back("seed=" + std::to_string(seed));
     const auto doc = lslam::config::LoadDocument(file, sets);
     const auto config = lslam::config::Parse<SynthConfig>(doc);
-    CheckLayout(config.scene, doc.origin.Where("scene"));
     const Scene scene = BuildScene(config.scene, config.scene_seed);
     CheckSynthConfig(config, scene, doc.origin.Where("route"));
     if (flags.check) {

@@ -48,7 +48,7 @@ void Mapper::SaveMap() {
 
 nlohmann::json Mapper::Finish(nlohmann::json extra) {
   if (!output_) throw ConfigError("no output folder to write the run into");
-  extra["view_cells_kind"] = config_.view_cells.kind;
+  extra["view_cells_kind"] = Name(config_.view_cells.kind);
   extra["inference_threads"] = infer::TorchThreads();
   if (saved_) {  // the cells and experiences the run started with (lslam-eval)
     extra["loaded_map"] = {{"path", load_map_}, {"view_cells", saved_->view_cells()},

@@ -38,7 +38,7 @@ ViewCellsSetup MakeViewCells(SlamConfig& config, const config::Document& doc, co
                              int64_t frames) {
   const config::Origin& origin = doc.origin;
   ViewCellsSetup s;
-  if (config.view_cells.kind != "latent") {
+  if (config.view_cells.kind != ViewCellKind::kLatent) {
     if (frames > 0) {
       const std::string width = origin.Where("view_cells.template_width");
       const std::string height = origin.Where("view_cells.template_height");
@@ -50,7 +50,7 @@ ViewCellsSetup MakeViewCells(SlamConfig& config, const config::Document& doc, co
   }
   s.model = model.empty() ? infer::DefaultModelPath() : model;
   s.posterior = std::make_unique<infer::PosteriorFilter>(
-      s.model, config.view_cells.posterior == "libtorch" ? infer::PosteriorBackend::kLibtorch
+      s.model, config.view_cells.posterior == PosteriorStep::kLibtorch ? infer::PosteriorBackend::kLibtorch
                                                          : infer::PosteriorBackend::kNative);
   if (!action_names.empty()) {
     try {

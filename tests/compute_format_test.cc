@@ -17,7 +17,7 @@ struct Step {
 
 // One forward and backward pass of the small model on a fixed batch, with the given layout and
 // precision; the model's parameters start from seed 0 every time.
-Step RunStep(const std::string& memory_format, const std::string& precision) {
+Step RunStep(ConvLayout memory_format, ForwardPrecision precision) {
   torch::manual_seed(0);
   StateSpaceModel model(testing::SmallModel());
   ApplyMemoryFormat(model, memory_format);
@@ -50,7 +50,7 @@ TEST(ComputeFormatTest, ChannelsLastStoresTheConvolutionsNhwcAndKeepsTheParamete
   std::vector<const void*> identity;
   for (const auto& p : model->parameters()) identity.push_back(p.unsafeGetTensorImpl());
   const auto before = model->posterior->parameters()[0].clone();
-  ApplyMemoryFormat(model, "channels_last");
+  ApplyMemoryFormat(model, ConvLayout::kChannelsLast);
   int convs = 0;
   const auto params = model->parameters();
   for (size_t i = 0; i < params.size(); ++i) {
@@ -62,13 +62,13 @@ TEST(ComputeFormatTest, ChannelsLastStoresTheConvolutionsNhwcAndKeepsTheParamete
   }
   EXPECT_EQ(convs, int(model->posterior->convs->size() + model->likelihood->convs->size()));
   EXPECT_TRUE(torch::equal(model->posterior->parameters()[0], before));
-  ApplyMemoryFormat(model, "contiguous");
+  ApplyMemoryFormat(model, ConvLayout::kContiguous);
   for (const auto& p : model->parameters()) EXPECT_TRUE(p.is_contiguous());
 }
 
 TEST(ComputeFormatTest, ChannelsLastComputesTheSameFreeEnergyAndGradients) {
-  const Step nchw = RunStep("contiguous", "fp32");
-  const Step nhwc = RunStep("channels_last", "fp32");
+  const Step nchw = RunStep(ConvLayout::kContiguous, ForwardPrecision::kFp32);
+  const Step nhwc = RunStep(ConvLayout::kChannelsLast, ForwardPrecision::kFp32);
   EXPECT_NEAR(nhwc.total, nchw.total, 1e-5 * std::abs(nchw.total));
   EXPECT_LT(RelativeError(nhwc, nchw), 1e-4);
 }
@@ -77,20 +77,20 @@ TEST(ComputeFormatTest, Bf16RunsTheLayersInBfloat16AndTheLossInFloat) {
   const auto x = torch::randn({2, 3, 8, 8});
   auto conv = torch::nn::Conv2d(torch::nn::Conv2dOptions(3, 4, 3));
   {
-    const PrecisionScope scope("bf16");
+    const PrecisionScope scope(ForwardPrecision::kBf16);
     EXPECT_TRUE(at::autocast::is_cpu_enabled());
     EXPECT_EQ(conv->forward(x).scalar_type(), torch::kBFloat16);
   }
   EXPECT_FALSE(at::autocast::is_cpu_enabled());
   EXPECT_EQ(conv->forward(x).scalar_type(), torch::kFloat);
   {
-    const PrecisionScope scope("fp32");
+    const PrecisionScope scope(ForwardPrecision::kFp32);
     EXPECT_EQ(conv->forward(x).scalar_type(), torch::kFloat);
   }
   // The whole step: the loss is float32 and close to the float32 step's; the gradients point the
   // same way (bfloat16 keeps 8 bits of mantissa: about 0.4 % per rounding).
-  const Step fp32 = RunStep("channels_last", "fp32");
-  const Step bf16 = RunStep("channels_last", "bf16");
+  const Step fp32 = RunStep(ConvLayout::kChannelsLast, ForwardPrecision::kFp32);
+  const Step bf16 = RunStep(ConvLayout::kChannelsLast, ForwardPrecision::kBf16);
   EXPECT_NE(bf16.total, fp32.total);
   EXPECT_NEAR(bf16.total, fp32.total, 1e-2 * std::abs(fp32.total));
   EXPECT_LT(RelativeError(bf16, fp32), 0.1);

@@ -89,13 +89,13 @@ TEST(ConfigTest, SetOverridesFileValues) {
   const std::string file = WriteConfig("set", R"({"train": {"batch_size": 8}})");
   const auto c = config::Load<train::TrainConfig>(
       file, {"train.batch_size=16", "train.optimizer.lr=3e-4", "model.encoder_channels=[8,16]",
-             "train.optimizer.amsgrad=true"});
+             "model.decoder_channels=[8]", "train.optimizer.amsgrad=true"});
   EXPECT_EQ(c.train.batch_size, 16);
   EXPECT_DOUBLE_EQ(c.train.optimizer.lr, 3e-4);
   EXPECT_EQ(c.model.encoder_channels, (std::vector<int>{8, 16}));
   EXPECT_TRUE(c.train.optimizer.amsgrad);
   const auto r = config::Load<SlamConfig>("", {"view_cells.kind=template"});  // bare word: string
-  EXPECT_EQ(r.view_cells.kind, "template");
+  EXPECT_EQ(r.view_cells.kind, ViewCellKind::kTemplate);
 }
 
 TEST(ConfigTest, BadSetNamesTheOverride) {

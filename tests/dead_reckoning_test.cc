@@ -20,7 +20,7 @@ TEST(DeadReckoningTest, IntegratesEstimatesAndBridgesAResetToTheOrigin) {
 
 TEST(DeadReckoningTest, ActionsBridgePredictsTheMotionOfAFailedFrame) {
   OdometryOptions o;
-  o.bridge = "actions";
+  o.bridge = OdometryBridge::kActions;
   DeadReckoning dr(o);
   const float forward[4] = {0, 0.5f, 0, 0.5f};
   for (int i = 0; i <= 200; ++i) dr.Step({0.05 * i, 0.0, 0.0}, forward, 4);  // 0.05 m per frame

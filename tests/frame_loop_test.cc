@@ -15,7 +15,7 @@ namespace {
 struct Rig {
   SlamConfig config = [] {
     SlamConfig c;
-    c.view_cells.kind = "template";
+    c.view_cells.kind = ViewCellKind::kTemplate;
     c.odometry.max_step_m = 0;  // no plausibility limit: the test's motions are exact
     return c;
   }();

@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 
 MapSnapshot TwoCellMap() {
   MapSnapshot m;
-  m.kind = "latent";
+  m.kind = ViewCellKind::kLatent;
   m.descriptor_size = 3;
   m.descriptors = {1, 0, 0, 0, 0.6f, 0.8f};
   m.view_cell_poses = {{1, 2, 3}, {4.5, 5, 6}};
@@ -36,7 +36,7 @@ TEST(MapFileTest, RoundTripsEverything) {
   WriteMapFile(p, TwoCellMap(), {{"view_cells", {{"latent_threshold", 0.05}}}});
   const MapSnapshot m = ReadMapFile(p.string());
   EXPECT_EQ(m.source, p.string());
-  EXPECT_EQ(m.kind, "latent");
+  EXPECT_EQ(m.kind, ViewCellKind::kLatent);
   EXPECT_EQ(m.descriptors, TwoCellMap().descriptors);
   ASSERT_EQ(m.view_cells(), 2);
   EXPECT_DOUBLE_EQ(m.view_cell_poses[1].x, 4.5);
@@ -164,7 +164,7 @@ TEST(MapFileTest, AbsurdValuesAreRefusedNamingTheFileAndTheField) {
   EXPECT_NO_THROW(ReadMapFile(p.string(), &same));
   // Templates are intensities in [0, 1]; a latent descriptor's length may round a little.
   MapSnapshot t = TwoCellMap();
-  t.kind = "template";
+  t.kind = ViewCellKind::kTemplate;
   t.descriptors[0] = 1.5f;
   WriteMapFile(dir / "template.json", t, Json::object());
   testing::ExpectOneLineWith(testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "template.json").string()); }),

@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 struct Mapped {
   SlamConfig config = [] {
     SlamConfig c;
-    c.view_cells.kind = "template";
+    c.view_cells.kind = ViewCellKind::kTemplate;
     return c;
   }();
   SlamRuntime runtime{config, std::make_unique<TemplateViewCells>(config.view_cells.templates)};

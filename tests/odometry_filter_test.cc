@@ -88,7 +88,7 @@ TEST(OdometryFilterTest, TwoResetsAreBridgedNotTeleported) {
     EXPECT_GT(Error(a.path.back(), truth.back()), 1e-3) << zero_yaw;
 
     OdometryOptions actions;
-    actions.bridge = "actions";
+    actions.bridge = OdometryBridge::kActions;
     const Filtered b = Integrate(actions, estimates, truth);   // predicted = the true motion here
     for (size_t i = 0; i < truth.size(); ++i) EXPECT_LT(Error(b.path[i], truth[i]), 1e-9) << i;
   }

@@ -25,7 +25,7 @@ namespace {
 
 SlamConfig TemplateConfig() {
   SlamConfig c;
-  c.view_cells.kind = "template";
+  c.view_cells.kind = ViewCellKind::kTemplate;
   return c;
 }
 

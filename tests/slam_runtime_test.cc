@@ -20,7 +20,7 @@ SlamRuntime TemplateRuntime(const SlamConfig& c) {
 
 SlamConfig TemplateConfig() {
   SlamConfig c;
-  c.view_cells.kind = "template";
+  c.view_cells.kind = ViewCellKind::kTemplate;
   return c;
 }
 
@@ -82,7 +82,7 @@ TEST(SlamRuntimeTest, SnapshotRestoresIntoAFreshRuntime) {
 TEST(SlamRuntimeTest, RestoreRejectsAnotherKindNamingTheSource) {
   MapSnapshot s;
   s.source = "saved/map.json";
-  s.kind = "latent";
+  s.kind = ViewCellKind::kLatent;
   SlamRuntime rt = TemplateRuntime(TemplateConfig());
   const std::string msg = testing::ErrorOf<DataError>([&] { rt.Restore(s); });
   EXPECT_NE(msg.find("saved/map.json: view_cells.kind: the map has latent view cells"), std::string::npos) << msg;

@@ -4,6 +4,7 @@
 
 #include <set>
 
+#include "flight_fixtures.h"
 #include "latentslam/util/errors.h"
 
 namespace lslam::synth {
@@ -22,6 +23,11 @@ SynthConfig WithRoute(std::vector<std::vector<double>> waypoints) {
   SynthConfig c;
   c.route.waypoints = std::move(waypoints);
   return c;
+}
+
+TEST(SynthConfigTest, EveryParseChecksTheLayout) {  // scene.h's CheckFields: lslam-synth --check runs it
+  const std::string e = testing::ErrorOf<ConfigError>([] { config::Load<SynthConfig>("", {"scene.open_area.y_max=90"}); });
+  EXPECT_EQ(e, "--set scene.open_area.y_max=90: scene.open_area.y_max: beyond the hall's length");
 }
 
 TEST(SynthConfigTest, EveryPresetIsValidAndTheTestRouteIsNotATrainingRoute) {

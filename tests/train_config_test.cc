@@ -10,9 +10,13 @@
 namespace lslam::train {
 namespace {
 
+// The error of parsing `c` written out as run/config.json: its CheckFields run in every parse.
 std::string CheckError(const TrainConfig& c) {
+  config::Document doc;
+  doc.json = config::ToJson(c);
+  doc.origin.file = "run/config.json";
   try {
-    CheckTrainConfig(c, "run/config.json");
+    config::Parse<TrainConfig>(doc);
   } catch (const ConfigError& e) {
     return e.what();
   }
@@ -43,6 +47,16 @@ TEST(TrainConfigTest, TheDecoderNeedsOneStageFewerThanTheEncoder) {
   TrainConfig c;
   c.model.decoder_channels = {128, 64, 32};
   EXPECT_EQ(CheckError(c).rfind("run/config.json: model.decoder_channels: has 3 entries", 0), 0u) << CheckError(c);
+}
+
+// Every parse runs them, not only lslam-train's LoadTrainConfig: lslam-train export parses a
+// checkpoint's config with config::Parse alone.
+TEST(TrainConfigTest, EveryParseRunsTheCrossFieldChecks) {
+  EXPECT_EQ(testing::ErrorOf<ConfigError>([] { config::Load<TrainConfig>("", {"model.decoder_channels=[8]"}); }),
+            "--set model.decoder_channels=[8]: model.decoder_channels: has 1 entries; with 5 encoder layers it needs 4");
+  const std::string budget =
+      testing::ErrorOf<ConfigError>([] { config::Load<TrainConfig>("", {"train.memory_budget_gib=0.01"}); });
+  EXPECT_NE(budget.find("above train.memory_budget_gib 0.01"), std::string::npos) << budget;
 }
 
 TEST(TrainConfigTest, PatienceParses) {

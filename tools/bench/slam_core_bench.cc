@@ -66,10 +66,10 @@ void BM_ExperienceMapLeastSquares(benchmark::State& state) {
 BENCHMARK(BM_ExperienceMapLeastSquares)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 
 // One Levenberg-Marquardt iteration of the same fit with Ceres, closures under Cauchy's loss
-// (least_squares_solver "ceres"; the problem is built afresh each time, as a closing frame does).
+// (least_squares_solver ceres; the problem is built afresh each time, as a closing frame does).
 void BM_ExperienceMapCeres(benchmark::State& state) {
   ExperienceMapOptions options;
-  options.least_squares_solver = "ceres";
+  options.least_squares_solver = GraphSolver::kCeres;
   options.least_squares_closure_loss_m = 0.3;
   OnALoopedChain(state, [](ExperienceMap& map) { map.SolveLeastSquares(1); }, options);
 }

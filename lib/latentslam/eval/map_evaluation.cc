@@ -58,10 +58,10 @@ std::vector<ClosureCheck> CheckClosures(const std::vector<FrameLogRow>& log, con
     k.experience = e;
     const int j = e >= 0 ? made_at[size_t(e)] : -1;
     if (j >= 0) k.groundtruth_distance_m = (gt[i] - gt[size_t(j)]).norm();
-    k.verdict = j < 0 ? "unclear"
-                : k.groundtruth_distance_m <= c.match_radius_m ? "true"
-                : k.groundtruth_distance_m > c.far_merge_m   ? "false"
-                                                              : "unclear";
+    k.verdict = j < 0 ? ClosureVerdict::kUnclear
+                : k.groundtruth_distance_m <= c.match_radius_m ? ClosureVerdict::kTrue
+                : k.groundtruth_distance_m > c.far_merge_m   ? ClosureVerdict::kFalse
+                                                              : ClosureVerdict::kUnclear;
     out.push_back(k);
   }
   return out;
@@ -85,7 +85,7 @@ int LoadedViewCells(const fs::path& dir, const nlohmann::json& summary, const Ma
 }
 
 // The config the map was made with (map.json's parameters), of the map's view-cell kind.
-SlamConfig MadeWith(const std::string& map_path, const std::string& kind) {
+SlamConfig MadeWith(const std::string& map_path, ViewCellKind kind) {
   config::Document doc;
   doc.json = ReadMapParameters(map_path);
   doc.origin.file = map_path + " (parameters)";
@@ -181,7 +181,7 @@ void ScoreTracks(const fs::path& dir, const MapSnapshot& map, const FlightTracks
     odometry.emplace_back(t.odometry(row.frame, 0), t.odometry(row.frame, 1));
     rows.push_back(int(row.frame));
   }
-  const Alignment kind = config.alignment == "similarity" ? Alignment::kSimilarity : Alignment::kRigid;
+  const Alignment kind = config.alignment;
   const Similarity2 to_gt = Align(mapped, r.groundtruth, kind);
   const AlignmentError me = ResidualError(to_gt, mapped, r.groundtruth);
   const AlignmentError oe = ResidualError(Align(odometry, r.groundtruth, kind), odometry, r.groundtruth);
@@ -221,7 +221,9 @@ MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const
   ScoreTracks(dir, map, t, logged, made_with, config, r);
   r.closures = CheckClosures(logged.rows, r.groundtruth, config);
   for (const ClosureCheck& c : r.closures) {
-    (c.verdict == "true" ? r.true_closures : c.verdict == "false" ? r.false_closures : r.unclear_closures)++;
+    (c.verdict == ClosureVerdict::kTrue    ? r.true_closures
+     : c.verdict == ClosureVerdict::kFalse ? r.false_closures
+                                           : r.unclear_closures)++;
   }
   return r;
 }
@@ -237,10 +239,10 @@ Json MapEvaluation::ToJson() const {
   Json closure_list = Json::array();
   for (const auto& c : closures) {
     closure_list.push_back({{"frame", c.frame}, {"experience", c.experience},
-                            {"groundtruth_distance_m", c.groundtruth_distance_m}, {"verdict", c.verdict}});
+                            {"groundtruth_distance_m", c.groundtruth_distance_m}, {"verdict", Name(c.verdict)}});
   }
   return {{"name", name},
-          {"view_cells", kind},
+          {"view_cells", Name(kind)},
           {"threshold", threshold},
           {"frames", loops.frames},
           {"frames_without_view", frames_without_view},

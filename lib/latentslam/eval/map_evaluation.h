@@ -14,6 +14,7 @@
 #include "latentslam/eval/eval_options.h"
 #include "latentslam/io/flight.h"
 #include "latentslam/eval/loop_closure_metrics.h"
+#include "latentslam/slam/view_cell_kind.h"
 
 namespace lslam {
 
@@ -21,16 +22,21 @@ namespace lslam {
 // between where the platform was and where the experience it closed on was made. True within
 // match_radius_m, false beyond far_merge_m, unclear between (or when the experience was made
 // before this run, in a --load-map map).
+enum class ClosureVerdict { kTrue, kFalse, kUnclear };
+inline const config::Names<ClosureVerdict> kClosureVerdictNames = {
+    {ClosureVerdict::kTrue, "true"}, {ClosureVerdict::kFalse, "false"}, {ClosureVerdict::kUnclear, "unclear"}};
+inline const char* Name(ClosureVerdict v) { return config::NameOf(v, kClosureVerdictNames); }
+
 struct ClosureCheck {
   int64_t frame = 0;
   int experience = -1;
   double groundtruth_distance_m = -1;   // -1: unknown
-  std::string verdict;                  // true | false | unclear
+  ClosureVerdict verdict = ClosureVerdict::kUnclear;
 };
 
 struct MapEvaluation {
   std::string name;            // the run folder's name
-  std::string kind;            // latent | template
+  ViewCellKind kind = ViewCellKind::kLatent;
   double threshold = 0;
   LoopClosureMetrics loops;
   // Frames with no view (view_cell -1 in frames.jsonl: the uncertainty limit refused them).

@@ -40,7 +40,7 @@ void WritePrCurves(const fs::path& png, const std::vector<MapEvaluation>& runs) 
     std::vector<plot::Point> curve;
     for (const PrPoint& p : r.loops.curve) curve.push_back({p.recall, p.precision});
     ax.Line(curve, plot::Palette(k), 2,
-            r.name + " (" + r.kind + "): PR-AUC " + Fixed(r.loops.pr_auc, 3));
+            r.name + " (" + Name(r.kind) + "): PR-AUC " + Fixed(r.loops.pr_auc, 3));
     ax.Markers({{r.loops.recall, r.loops.precision}}, plot::Palette(k), plot::Marker::kCircle, 7);
   }
   ax.Markers({}, plot::kGray, plot::Marker::kCircle, 7, "each run's own threshold");
@@ -50,7 +50,7 @@ void WritePrCurves(const fs::path& png, const std::vector<MapEvaluation>& runs) 
 // One run's map, aligned, over the ground truth.
 void WriteMapOverlay(const fs::path& png, const MapEvaluation& r) {
   plot::Figure fig(760, 680);
-  fig.SetTitle(r.name + " (" + r.kind + " view cells): map aligned to ground truth, RMS " +
+  fig.SetTitle(r.name + " (" + Name(r.kind) + " view cells): map aligned to ground truth, RMS " +
                Fixed(r.map_rms, 2) + " m, max " + Fixed(r.map_max, 2) + " m");
   plot::Axes& ax = fig.AddAxes(plot::DataArea({0, 24, 760, 656}));
   ax.SetEqualAspect(true).SetXLabel("x (m)").SetYLabel("y (m)");
@@ -64,7 +64,7 @@ void WriteMapOverlay(const fs::path& png, const MapEvaluation& r) {
 // the aligned map, and each accepted closure marked with its verdict.
 MapViewerData EvaluationViewerData(const MapEvaluation& r) {
   MapViewerData d;
-  d.title = r.name + " (" + r.kind + " view cells): map aligned to ground truth";
+  d.title = r.name + " (" + Name(r.kind) + " view cells): map aligned to ground truth";
   d.note = "RMS " + Fixed(r.map_rms, 2) + " m, dead reckoning " + Fixed(r.dead_reckoning_rms, 2) + " m; closures " +
            std::to_string(r.true_closures) + " true (purple ring), " + std::to_string(r.false_closures) +
            " false (red), " + std::to_string(r.unclear_closures) + " unclear (orange)";
@@ -74,8 +74,10 @@ MapViewerData EvaluationViewerData(const MapEvaluation& r) {
   d.platform = r.map_aligned;
   for (const ClosureCheck& c : r.closures) {
     if (c.frame < 0 || size_t(c.frame) >= d.platform.size()) continue;
-    const std::string color = c.verdict == "true" ? "#8e24aa" : c.verdict == "false" ? "#d50000" : "#ff9800";
-    d.marks.push_back({size_t(c.frame), color, c.verdict + " closure at experience " + std::to_string(c.experience)});
+    const std::string color = c.verdict == ClosureVerdict::kTrue    ? "#8e24aa"
+                              : c.verdict == ClosureVerdict::kFalse ? "#d50000"
+                                                                    : "#ff9800";
+    d.marks.push_back({size_t(c.frame), color, std::string(Name(c.verdict)) + " closure at experience " + std::to_string(c.experience)});
   }
   return d;
 }
@@ -109,7 +111,7 @@ void WriteReport(const fs::path& out, const std::vector<MapEvaluation>& evaluate
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : runs) {
     const Json lat = r.summary.value("latency_ms", Json::object());
-    md << "| " << r.name << (r.false_closures > 0 ? " **(false loop closure)**" : "") << " | " << r.kind << " | "
+    md << "| " << r.name << (r.false_closures > 0 ? " **(false loop closure)**" : "") << " | " << Name(r.kind) << " | "
        << r.threshold << " | " << r.loops.precision << " | " << r.loops.recall << " | " << r.loops.pr_auc << " | "
        << r.loops.true_matches << " / " << r.loops.false_matches << " / " << r.loops.far_merges << " | "
        << r.loops.revisits << " | " << r.map_rms << " / " << r.map_max << " | "
@@ -139,7 +141,7 @@ void WriteReport(const fs::path& out, const std::vector<MapEvaluation>& evaluate
     md << "\n**" << r.name << " accepted " << r.false_closures << " false loop closure(s)** (ground truth more than "
        << context.value("config", Json::object()).value("far_merge_m", 2.0) << " m apart), at frames";
     for (const auto& c : r.closures) {
-      if (c.verdict == "false") md << " " << c.frame << " (" << c.groundtruth_distance_m << " m)";
+      if (c.verdict == ClosureVerdict::kFalse) md << " " << c.frame << " (" << c.groundtruth_distance_m << " m)";
     }
     md << ".\n";
   }

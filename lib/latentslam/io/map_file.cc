@@ -67,19 +67,19 @@ PoseCellGrid MapGrid(const Json& j) {
 // Cosine matching needs a direction: lslam-run stores latent descriptors as unit vectors
 // (docs/runtime.md), so a zero, huge or non-finite one is damage. Templates are intensities in
 // [0, 1] (slam/template_view_cells.h).
-void CheckDescriptor(const std::vector<float>& d, const std::string& kind) {
+void CheckDescriptor(const std::vector<float>& d, ViewCellKind kind) {
   double sum = 0;
   for (size_t k = 0; k < d.size(); ++k) {
     const double v = d[k];
     if (!std::isfinite(v)) throw std::runtime_error("descriptor[" + std::to_string(k) + "]: not a finite number");
     // A few ulps of slack: an area resize's float weights can add up to 1 + 2^-23 on a white block.
-    if (kind == "template" && !(v >= -1e-6 && v <= 1 + 1e-6)) {
+    if (kind == ViewCellKind::kTemplate && !(v >= -1e-6 && v <= 1 + 1e-6)) {
       throw std::runtime_error("descriptor[" + std::to_string(k) + "]: " + Json(d[k]).dump() +
                                " is not a template intensity in [0, 1]");
     }
     sum += v * v;
   }
-  if (kind == "latent" && !(std::abs(std::sqrt(sum) - 1) <= kUnitTolerance)) {
+  if (kind == ViewCellKind::kLatent && !(std::abs(std::sqrt(sum) - 1) <= kUnitTolerance)) {
     char length[32];
     std::snprintf(length, sizeof length, "%.6g", std::sqrt(sum));
     throw std::runtime_error(std::string("descriptor: length ") + length +
@@ -129,7 +129,7 @@ void WriteMapFile(const std::filesystem::path& path, const MapSnapshot& m, const
                      {"descriptor", std::vector<float>(d, d + m.descriptor_size)}});
   }
   const Json map = {{"format", "lslam-map"}, {"version", 1}, {"parameters", parameters},
-                    {"view_cells", {{"kind", m.kind}, {"descriptor_size", m.descriptor_size}, {"cells", cells}}},
+                    {"view_cells", {{"kind", Name(m.kind)}, {"descriptor_size", m.descriptor_size}, {"cells", cells}}},
                     {"experiences", experiences}, {"links", links}};
   WriteFileAtomically(path, map.dump() + "\n");
 }
@@ -154,8 +154,9 @@ MapSnapshot ReadMapFile(const std::string& path, const PoseCellGrid* run_grid) {
     }
     field = "view_cells";
     const Json& vc = j.at("view_cells");
-    m.kind = vc.at("kind").get<std::string>();
-    if (m.kind != "latent" && m.kind != "template") throw std::runtime_error("kind: expected latent or template");
+    if (!config::FromName(vc.at("kind").get<std::string>(), kViewCellKindNames, m.kind)) {
+      throw std::runtime_error("kind: expected latent or template");
+    }
     m.descriptor_size = int(JsonInteger(vc.at("descriptor_size"), 1, kMaxDescriptorSize));
     const Json& cells = vc.at("cells");
     for (size_t i = 0; i < cells.size(); ++i) {

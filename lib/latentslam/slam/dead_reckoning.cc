@@ -3,7 +3,7 @@
 namespace lslam {
 
 DeadReckoning::DeadReckoning(const OdometryOptions& options)
-    : bridge_actions_(options.bridge == "actions"), filter_(options) {}
+    : bridge_actions_(options.bridge == OdometryBridge::kActions), filter_(options) {}
 
 OdometryStep DeadReckoning::Step(const Pose2& estimate, const float* prev_action, int action_size) {
   const bool use_actions = bridge_actions_ && prev_action != nullptr;

@@ -216,7 +216,7 @@ void ExperienceMap::SolveLeastSquares(int iterations) {
   for (const ExperienceLink& l : links_) {
     graph_.push_back({l.from, l.to, LinkStep(l), LinkWeight(l), l.loop_closure ? options_.least_squares_closure_loss_m : 0});
   }
-  if (options_.least_squares_solver == "ceres") {
+  if (options_.least_squares_solver == GraphSolver::kCeres) {
     OptimisePoseGraphRobust(poses_, graph_, iterations);
   } else {
     OptimisePoseGraph(poses_, graph_, iterations);

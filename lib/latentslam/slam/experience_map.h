@@ -20,6 +20,10 @@
 
 namespace lslam {
 
+enum class GraphSolver { kGaussNewton, kCeres };
+inline const config::Names<GraphSolver> kGraphSolverNames = {{GraphSolver::kGaussNewton, "gauss_newton"},
+                                                             {GraphSolver::kCeres, "ceres"}};
+
 struct ExperienceMapOptions {
   double delta_pc_threshold = 2.0;
   double correction = 0.5;
@@ -39,14 +43,14 @@ struct ExperienceMapOptions {
   // least_squares_closure_m. 0 weighs every link alike.
   double least_squares_closure_m = 0.1;
   static constexpr double kShortestLink = 0.05;
-  // Which solver fits the graph: "gauss_newton" (pose_graph.h: squares only, the reference) or
-  // "ceres" (robust_pose_graph.h), where a closure link disagreeing with the rest of the graph by
+  // Which solver fits the graph: gauss_newton (pose_graph.h: squares only, the reference) or
+  // ceres (robust_pose_graph.h), where a closure link disagreeing with the rest of the graph by
   // more than about least_squares_closure_loss_m metres counts less and less (Cauchy's loss; 0:
   // squares), so that the solve, not only the gate, turns down a closure the graph contradicts.
   // tools/experiments/tune.sh --back-end's pick (Ceres at 0.3 m, following the platform past 1 m
   // or 30 degrees, the chain through 45 degrees) failed its held-out look, so the defaults stay
   // those of the fourth session (docs/RESULTS.md, ninth session).
-  std::string least_squares_solver = "gauss_newton";
+  GraphSolver least_squares_solver = GraphSolver::kGaussNewton;
   double least_squares_closure_loss_m = 0;
   // Experiences follow the platform: a new experience (linked by odometry) once the odometry since
   // the current one exceeds new_experience_m metres or new_experience_deg degrees of turn, so every
@@ -72,7 +76,7 @@ void VisitFields(V& v, ExperienceMapOptions& o) {
   v("relax_every_frame", o.relax_every_frame);
   v("least_squares_iterations", o.least_squares_iterations, config::Between(0, 1000));
   v("least_squares_closure_m", o.least_squares_closure_m, config::Between(0, 100));
-  v("least_squares_solver", o.least_squares_solver, config::OneOf{{"gauss_newton", "ceres"}});
+  v("least_squares_solver", o.least_squares_solver, kGraphSolverNames);
   v("least_squares_closure_loss_m", o.least_squares_closure_loss_m, config::Between(0, 100));
   v("new_experience_m", o.new_experience_m, config::Between(0, 1000));
   v("new_experience_deg", o.new_experience_deg, config::Between(0, 360));

@@ -8,12 +8,13 @@
 
 #include "latentslam/slam/experience_map.h"
 #include "latentslam/slam/pose_cell_position.h"
+#include "latentslam/slam/view_cell_kind.h"
 
 namespace lslam {
 
 struct MapSnapshot {
   std::string source;           // where it came from (a file name), for messages; may be empty
-  std::string kind;             // latent | template
+  ViewCellKind kind = ViewCellKind::kLatent;
   int descriptor_size = 0;
   std::vector<float> descriptors;                // view_cells() x descriptor_size
   std::vector<PoseCellPosition> view_cell_poses; // where each view cell sits in the pose cells

@@ -5,7 +5,7 @@
 namespace lslam {
 
 OdometryFilter::OdometryFilter(const OdometryOptions& options)
-    : options_(options), bridge_actions_(options.bridge == "actions") {}
+    : options_(options), bridge_actions_(options.bridge == OdometryBridge::kActions) {}
 
 bool OdometryFilter::Plausible(const Motion& m, int frames) const {
   return options_.max_step_m <= 0 ||

@@ -10,19 +10,25 @@
 
 namespace lslam {
 
+// What stands in for the odometry over a tracking reset: no motion (still), or the motion the
+// commands predict (actions: action_motion_model.h).
+enum class OdometryBridge { kStill, kActions };
+inline const config::Names<OdometryBridge> kOdometryBridgeNames = {{OdometryBridge::kStill, "still"},
+                                                                   {OdometryBridge::kActions, "actions"}};
+
 struct OdometryOptions {
   // A step longer than this (m) or a jump to within reset_radius of the origin from further
   // away is treated as a tracking reset and bridged rather than integrated.
   double max_step_m = 0.5;
   double reset_radius_m = 0.05;
-  std::string bridge = "still";   // still | actions
+  OdometryBridge bridge = OdometryBridge::kStill;
 };
 
 template <class V>
 void VisitFields(V& v, OdometryOptions& o) {
   v("max_step_m", o.max_step_m, config::Between(0, 100));
   v("reset_radius_m", o.reset_radius_m, config::Between(0, 100));
-  v("bridge", o.bridge, config::OneOf{{"still", "actions"}});
+  v("bridge", o.bridge, kOdometryBridgeNames);
 }
 
 struct OdometryStep {

@@ -10,6 +10,7 @@
 #include "latentslam/slam/odometry_filter.h"
 #include "latentslam/slam/pose_cells.h"
 #include "latentslam/slam/template_view_cells.h"
+#include "latentslam/slam/view_cell_kind.h"
 #include "latentslam/slam/visual_odometry.h"
 #include "latentslam/util/config.h"
 
@@ -17,11 +18,15 @@ namespace lslam {
 
 // Which view cells run, and the options of both kinds. The config keys stay flat under
 // view_cells (latent_threshold, template_threshold, template_width, ...).
+// How the latent cells' posterior step runs: native (oneDNN primitives from the archive's
+// weights, checked against libtorch at load) or libtorch (the archive's TorchScript code).
+enum class PosteriorStep { kNative, kLibtorch };
+inline const config::Names<PosteriorStep> kPosteriorStepNames = {{PosteriorStep::kNative, "native"},
+                                                                 {PosteriorStep::kLibtorch, "libtorch"}};
+
 struct ViewCellConfig {
-  std::string kind = "latent";   // latent | template
-  // How the latent cells' posterior step runs: "native" (oneDNN primitives from the archive's
-  // weights, checked against libtorch at load) or "libtorch" (the archive's TorchScript code).
-  std::string posterior = "native";
+  ViewCellKind kind = ViewCellKind::kLatent;
+  PosteriorStep posterior = PosteriorStep::kNative;
   LatentViewCellOptions latent;
   TemplateViewCellOptions templates;
 };
@@ -36,8 +41,8 @@ struct SlamConfig {
 
 template <class V>
 void VisitFields(V& v, ViewCellConfig& o) {
-  v("kind", o.kind, config::OneOf{{"latent", "template"}});
-  v("posterior", o.posterior, config::OneOf{{"native", "libtorch"}});
+  v("kind", o.kind, kViewCellKindNames);
+  v("posterior", o.posterior, kPosteriorStepNames);
   v("latent_threshold", o.latent.threshold, config::Between(0, 2));
   v("latent_max_uncertainty", o.latent.max_uncertainty, config::Between(0, 1e6));
   v("template_threshold", o.templates.threshold, config::Between(0, 1));
@@ -65,7 +70,7 @@ void VisitFields(V& v, SlamConfig& c) {
 
 // The match threshold of the configured kind.
 inline double MatchThreshold(const ViewCellConfig& c) {
-  return c.kind == "latent" ? c.latent.threshold : c.templates.threshold;
+  return c.kind == ViewCellKind::kLatent ? c.latent.threshold : c.templates.threshold;
 }
 
 }  // namespace lslam

@@ -23,8 +23,8 @@ SlamRuntime::SlamRuntime(const SlamConfig& config, std::unique_ptr<ViewCells> vi
 
 void SlamRuntime::Restore(const MapSnapshot& m) {
   if (m.kind != config_.view_cells.kind) {
-    throw DataError(m.source + ": view_cells.kind: the map has " + m.kind + " view cells, this run uses " +
-                    config_.view_cells.kind);
+    throw DataError(m.source + ": view_cells.kind: the map has " + Name(m.kind) + " view cells, this run uses " +
+                    Name(config_.view_cells.kind));
   }
   if (m.descriptor_size != view_cells_->descriptor_size()) {
     throw DataError(m.source + ": view_cells.descriptor_size: " + std::to_string(m.descriptor_size) +

@@ -120,6 +120,10 @@ inline constexpr double kMaxSceneLights = 2'000;
 // Checks the layout (its size within the budget, racks inside the hall, not overlapping);
 // throws ConfigError naming `origin` and the key paths.
 void CheckLayout(const LayoutOptions& layout, const std::string& origin);
+// CheckLayout, in every config::Parse of a config holding a layout.
+inline void CheckFields(const config::Reader& r, const LayoutOptions& layout) {
+  CheckLayout(layout, r.origin().Where(r.path()));
+}
 
 // Builds the scene. The same layout and seed give the same scene.
 Scene BuildScene(const LayoutOptions& layout, uint64_t seed);

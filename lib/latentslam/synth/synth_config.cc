@@ -39,7 +39,6 @@ std::string Point(const std::vector<double>& w) {
 }  // namespace
 
 void CheckSynthConfig(const SynthConfig& c, const Scene& scene, const std::string& origin) {
-  CheckLayout(c.scene, origin);
   const auto fail = [&](const std::string& key, const std::string& problem) {
     throw ConfigError(origin + ": " + key + ": " + problem);
   };

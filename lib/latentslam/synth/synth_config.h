@@ -46,9 +46,10 @@ void VisitFields(V& v, SynthConfig& c) {
 // The most waypoints a route may have (the presets have at most 8).
 inline constexpr size_t kMaxWaypoints = 1000;
 
-// Checks what single fields cannot: the layout (racks inside the hall), the route (two to
-// kMaxWaypoints [x, y] waypoints, inside the hall, heights below the ceiling, no leg through a
-// rack or an object). Throws ConfigError naming `origin` and the key path.
+// Checks the route against the scene built from the config (the layout itself was checked by
+// config::Parse, scene.h's CheckFields): two to kMaxWaypoints [x, y] waypoints, inside the hall,
+// heights below the ceiling, no leg through a rack or an object, and the camera effects' ranges.
+// Throws ConfigError naming `origin` and the key path.
 void CheckSynthConfig(const SynthConfig& c, const Scene& scene, const std::string& origin);
 
 // The folder holding the preset files: $LSLAM_SYNTH_PRESETS, else the installed

@@ -28,7 +28,9 @@
 #include <map>
 #include <set>
 #include <string>
+#include <stdexcept>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -54,6 +56,34 @@ struct OneOf {
   std::vector<std::string> values;
 };
 
+// An enum field's values and their names in JSON, declared once beside the enum:
+//
+//   enum class Bridge { kStill, kActions };
+//   inline const config::Names<Bridge> kBridgeNames = {{Bridge::kStill, "still"}, {Bridge::kActions, "actions"}};
+//   v("bridge", o.bridge, kBridgeNames);     // in VisitFields
+//   config::NameOf(o.bridge, kBridgeNames)   // "actions", for logs and files
+template <class E>
+using Names = std::vector<std::pair<E, const char*>>;
+
+template <class E>
+const char* NameOf(E value, const Names<E>& names) {
+  for (const auto& [e, name] : names) {
+    if (e == value) return name;
+  }
+  throw std::logic_error("config::NameOf: a value with no name");
+}
+// The value named `name`, or false when no value has that name.
+template <class E>
+bool FromName(const std::string& name, const Names<E>& names, E& value) {
+  for (const auto& [e, n] : names) {
+    if (name == n) {
+      value = e;
+      return true;
+    }
+  }
+  return false;
+}
+
 // Where each part of a config came from, for error messages: the file, or the --set override
 // that put a key there.
 struct Origin {
@@ -76,6 +106,14 @@ class Reader {
     if (j != nullptr) Read(*j, Child(key), value, range);
   }
   void operator()(const char* key, std::string& value, const OneOf& allowed);
+  template <class E, std::enable_if_t<std::is_enum_v<E>, int> = 0>
+  void operator()(const char* key, E& value, const Names<E>& names) {
+    OneOf allowed;
+    for (const auto& entry : names) allowed.values.emplace_back(entry.second);
+    std::string name = NameOf(value, names);
+    (*this)(key, name, allowed);
+    FromName(name, names, value);
+  }
 
   // Rejects every key of the object that no field claimed.
   void Finish() const;
@@ -83,6 +121,10 @@ class Reader {
   [[noreturn]] void Fail(const std::string& path, const std::string& problem) const;
   // The key path of this object's field `key`.
   std::string Child(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
+  // Where each key came from (for checks that name a key other than this object's fields).
+  const Origin& origin() const { return origin_; }
+  // This object's key path ("" at the top level).
+  const std::string& path() const { return path_; }
 
   // Runs T's CheckFields (see the top of this file) when it has one.
   template <class T>
@@ -96,9 +138,6 @@ class Reader {
   template <class T>
   static void RunFieldChecks(const Reader&, const T&, long) {}
 
- public:
-
- private:
   const Json* Claim(const char* key);
 
   void Read(const Json& j, const std::string& path, bool& v, Range) const;
@@ -155,6 +194,8 @@ class RangeAudit {
     Check(path_.empty() ? key : path_ + "." + key, value, range);
   }
   void operator()(const char*, std::string&, const OneOf&) {}
+  template <class E>
+  void operator()(const char*, E&, const Names<E>&) {}
 
  private:
   template <class T>
@@ -192,6 +233,8 @@ class Writer {
   template <class T>
   void operator()(const char* key, const T& value, Range = {}) { object_[key] = ToJson(value); }
   void operator()(const char* key, const std::string& value, const OneOf&) { object_[key] = value; }
+  template <class E>
+  void operator()(const char* key, const E& value, const Names<E>& names) { object_[key] = NameOf(value, names); }
 
  private:
   template <class T>

@@ -4,15 +4,15 @@
 
 namespace lslam::train {
 
-void ApplyMemoryFormat(StateSpaceModel& model, const std::string& memory_format) {
-  const auto format = memory_format == "channels_last" ? at::MemoryFormat::ChannelsLast : at::MemoryFormat::Contiguous;
+void ApplyMemoryFormat(StateSpaceModel& model, ConvLayout layout) {
+  const auto format = layout == ConvLayout::kChannelsLast ? at::MemoryFormat::ChannelsLast : at::MemoryFormat::Contiguous;
   torch::NoGradGuard no_grad;
   for (auto& p : model->parameters()) {
     if (p.dim() == 4) p.set_data(p.contiguous(format));
   }
 }
 
-PrecisionScope::PrecisionScope(const std::string& precision) : enabled_(precision == "bf16") {
+PrecisionScope::PrecisionScope(ForwardPrecision precision) : enabled_(precision == ForwardPrecision::kBf16) {
   if (!enabled_) return;
   was_enabled_ = at::autocast::is_cpu_enabled();
   was_dtype_ = at::autocast::get_autocast_cpu_dtype();

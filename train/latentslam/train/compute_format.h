@@ -8,22 +8,23 @@
 #include <ATen/core/ScalarType.h>
 
 #include "latentslam/train/networks.h"
+#include "latentslam/train/train_config.h"
 
 namespace lslam::train {
 
-// "channels_last" stores every convolution weight NHWC, so oneDNN runs the convolutions (and
+// kChannelsLast stores every convolution weight NHWC, so oneDNN runs the convolutions (and
 // their gradients) in its native layout instead of reordering NCHW tensors on every call;
-// "contiguous" keeps NCHW. Applied after a checkpoint is loaded: it keeps the parameters'
+// kContiguous keeps NCHW. Applied after a checkpoint is loaded: it keeps the parameters'
 // identity, so an optimiser built on them stays valid.
-void ApplyMemoryFormat(StateSpaceModel& model, const std::string& memory_format);
+void ApplyMemoryFormat(StateSpaceModel& model, ConvLayout layout);
 
-// While alive with "bf16", the forward pass runs under libtorch's CPU autocast: convolutions,
+// While alive with kBf16, the forward pass runs under libtorch's CPU autocast: convolutions,
 // linear layers and the LSTM cell in bfloat16, everything else (the Gaussians, the free energy)
-// in float32. "fp32" does nothing. For a training step's forward only: the backward pass follows
+// in float32. kFp32 does nothing. For a training step's forward only: the backward pass follows
 // the forward's types, and validation and export stay float32.
 class PrecisionScope {
  public:
-  explicit PrecisionScope(const std::string& precision);
+  explicit PrecisionScope(ForwardPrecision precision);
   ~PrecisionScope();
   PrecisionScope(const PrecisionScope&) = delete;
   PrecisionScope& operator=(const PrecisionScope&) = delete;

@@ -10,22 +10,25 @@
 
 namespace lslam::train {
 
-void CheckTrainConfig(const TrainConfig& c, const std::string& origin) {
-  const ModelOptions& m = c.model;
+void CheckFields(const config::Reader& r, const ModelOptions& m) {
+  // The three keys depend on each other: named with where the model's keys came from (a --set of
+  // one of them, else the file).
+  const auto fail = [&](const char* key, const std::string& problem) {
+    throw ConfigError(r.origin().Where(r.path()) + ": " + r.Child(key) + ": " + problem);
+  };
   const size_t layers = m.encoder_channels.size();
-  if (layers == 0) throw ConfigError(origin + ": model.encoder_channels: is empty (the encoder needs at least one layer)");
+  if (layers == 0) fail("encoder_channels", "is empty (the encoder needs at least one layer)");
   if (layers >= 31 || (m.image_size % (1 << layers)) != 0) {
-    throw ConfigError(origin + ": model.image_size: " + std::to_string(m.image_size) +
-                      " is not divisible by 2^" + std::to_string(layers) + " (one halving per " +
-                      "model.encoder_channels entry)");
+    fail("image_size", std::to_string(m.image_size) + " is not divisible by 2^" + std::to_string(layers) +
+                           " (one halving per model.encoder_channels entry)");
   }
   if (m.decoder_channels.size() + 1 != layers) {
-    throw ConfigError(origin + ": model.decoder_channels: has " +
-                      std::to_string(m.decoder_channels.size()) + " entries; with " +
-                      std::to_string(layers) + " encoder layers it needs " +
-                      std::to_string(layers - 1));
+    fail("decoder_channels", "has " + std::to_string(m.decoder_channels.size()) + " entries; with " +
+                                 std::to_string(layers) + " encoder layers it needs " + std::to_string(layers - 1));
   }
 }
+
+void CheckFields(const config::Reader& r, const TrainConfig& c) { CheckTrainingBudget(c, r.origin()); }
 
 void CheckFlightActions(const FlightReader& flight, const ModelOptions& m) {
   const auto columns = flight.tracks().actions.cols();
@@ -130,8 +133,6 @@ void CheckResumeChanges(const TrainConfig& run, const std::string& run_file, con
 TrainConfig LoadTrainConfig(const std::string& file, const std::vector<std::string>& sets, config::Origin* origin) {
   const config::Document doc = config::LoadDocument(file, sets);
   TrainConfig c = config::Parse<TrainConfig>(doc);
-  CheckTrainConfig(c, doc.origin.Where("model"));
-  CheckTrainingBudget(c, doc.origin);
   if (!c.train.init.empty() && !std::filesystem::exists(c.train.init)) {
     throw ConfigError(doc.origin.Where("train.init") + ": train.init: " + c.train.init +
                       ": no such run folder or model file");

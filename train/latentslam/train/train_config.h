@@ -47,6 +47,15 @@ struct PlaceOptions {
   double margin = 0.5;      // the cosine distance pairs apart are pushed to
 };
 
+// How a step computes (compute_format.h; docs/training.md "Speed"): convolution weights stored
+// channels_last or contiguous; the forward pass in fp32 or autocast to bf16.
+enum class ConvLayout { kChannelsLast, kContiguous };
+inline const config::Names<ConvLayout> kConvLayoutNames = {{ConvLayout::kChannelsLast, "channels_last"},
+                                                           {ConvLayout::kContiguous, "contiguous"}};
+enum class ForwardPrecision { kFp32, kBf16 };
+inline const config::Names<ForwardPrecision> kForwardPrecisionNames = {{ForwardPrecision::kFp32, "fp32"},
+                                                                       {ForwardPrecision::kBf16, "bf16"}};
+
 struct TrainOptions {
   int epochs = 500;
   // Early stop: end when the validation free energy has not improved on its best for this many
@@ -63,10 +72,8 @@ struct TrainOptions {
   long long checkpoint_every = 500;    // steps
   long long log_every = 10;            // steps
   unsigned long long seed = 1;
-  // How a step computes (compute_format.h; docs/training.md "Speed"): convolution weights
-  // "channels_last" or "contiguous"; the forward pass in "fp32" or autocast to "bf16".
-  std::string memory_format = "channels_last";
-  std::string precision = "fp32";
+  ConvLayout memory_format = ConvLayout::kChannelsLast;
+  ForwardPrecision precision = ForwardPrecision::kFp32;
   // The most memory the training may be estimated to need (EstimateTrainingMemory), in GiB: a
   // config above it is refused before anything is allocated.
   double memory_budget_gib = 4;
@@ -135,8 +142,8 @@ void VisitFields(V& v, TrainOptions& o) {
   v("checkpoint_every", o.checkpoint_every, config::Between(1, 1e12));
   v("log_every", o.log_every, config::Between(1, 1e12));
   v("seed", o.seed, config::Between(0, config::kMaxSeed));
-  v("memory_format", o.memory_format, config::OneOf{{"channels_last", "contiguous"}});
-  v("precision", o.precision, config::OneOf{{"fp32", "bf16"}});
+  v("memory_format", o.memory_format, kConvLayoutNames);
+  v("precision", o.precision, kForwardPrecisionNames);
   v("memory_budget_gib", o.memory_budget_gib, config::Between(0.01, 1e6));
   v("init", o.init);
   v("optimizer", o.optimizer);
@@ -155,11 +162,12 @@ void VisitFields(V& v, TrainConfig& c) {
   v("data", c.data);
 }
 
-// Checks what single fields cannot: the image size must halve cleanly through the encoder's
-// stride-2 convolutions, and the decoder needs one upsampling stage fewer than the encoder has
-// layers (its last stage makes the RGB output). Throws ConfigError naming the key path and
-// `origin`.
-void CheckTrainConfig(const TrainConfig& c, const std::string& origin);
+// Checks what single fields cannot (run by every config::Parse, util/config.h): the image size
+// must halve cleanly through the encoder's stride-2 convolutions, and the decoder needs one
+// upsampling stage fewer than the encoder has layers (its last stage makes the RGB output).
+void CheckFields(const config::Reader& r, const ModelOptions& m);
+// The whole config: CheckTrainingBudget.
+void CheckFields(const config::Reader& r, const TrainConfig& c);
 
 // Throws DataError "<file>: /action: has N columns but model.action_size is M" on a mismatch. A
 // flight without commands (the one kNoCommandsAction column: an imported public recording) is
@@ -194,7 +202,7 @@ const std::vector<std::string>& ResumableKeys();
 void CheckResumeChanges(const TrainConfig& run, const std::string& run_file, const TrainConfig& resumed,
                         const config::Origin& resumed_origin);
 
-// Load + Parse + CheckTrainConfig + CheckTrainingBudget; `origin`, when given, receives where
+// Load + Parse (which runs the CheckFields above) + train.init's existence; `origin`, when given, receives where
 // each key came from.
 TrainConfig LoadTrainConfig(const std::string& file, const std::vector<std::string>& sets,
                             config::Origin* origin = nullptr);
