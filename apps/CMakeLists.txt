@@ -17,6 +17,7 @@ lslam_warnings(lslam_mapper)
 target_link_libraries(lslam-run PRIVATE lslam_mapper)
 target_link_libraries(lslam-synth PRIVATE latentslam_synth)
 target_link_libraries(lslam-eval PRIVATE latentslam_eval)
+target_link_libraries(lslam-import PRIVATE latentslam_import)
 set_target_properties(lslam-train lslam-run lslam-synth lslam-eval lslam-import PROPERTIES
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS lslam-train lslam-run lslam-synth lslam-eval lslam-import RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -25,7 +26,7 @@ install(PROGRAMS ${PROJECT_SOURCE_DIR}/tools/lslam-torchrun DESTINATION ${CMAKE_
 
 # The ROS 1 node, where Debian's ROS packages are installed (ros/CMakeLists.txt).
 if(LSLAM_HAVE_ROS)
-  target_link_libraries(lslam-import PRIVATE latentslam_ros)  # lslam-import bag
+  target_link_libraries(lslam-import PRIVATE latentslam_ros_bag)  # lslam-import bag
   target_compile_definitions(lslam-import PRIVATE LSLAM_HAVE_ROS)
   add_executable(lslam-ros lslam_ros.cc)
   target_link_libraries(lslam-ros PRIVATE lslam_mapper latentslam_ros)

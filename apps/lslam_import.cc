@@ -5,13 +5,13 @@
 #include <spdlog/spdlog.h>
 
 #include "app.h"
-#include "latentslam/io/capture_source.h"
-#include "latentslam/io/euroc_dataset.h"
-#include "latentslam/io/flight_import.h"
-#include "latentslam/io/image_folder_source.h"
-#include "latentslam/io/px4_log.h"
-#include "latentslam/io/tum_rgbd_dataset.h"
-#include "latentslam/io/ulog.h"
+#include "latentslam/source/capture_source.h"
+#include "latentslam/import/euroc_dataset.h"
+#include "latentslam/import/flight_import.h"
+#include "latentslam/source/image_folder_source.h"
+#include "latentslam/import/px4_log.h"
+#include "latentslam/import/tum_rgbd_dataset.h"
+#include "latentslam/import/ulog.h"
 #include "latentslam/util/errors.h"
 #ifdef LSLAM_HAVE_ROS
 #include "latentslam/ros/bag_recording.h"

@@ -5,10 +5,10 @@
 #include "app.h"
 #include "mapper.h"
 #include "latentslam/util/errors.h"
-#include "latentslam/io/capture_source.h"
+#include "latentslam/source/capture_source.h"
 #include "latentslam/io/flight.h"
-#include "latentslam/io/flight_source.h"
-#include "latentslam/io/image_folder_source.h"
+#include "latentslam/source/flight_source.h"
+#include "latentslam/source/image_folder_source.h"
 #include "latentslam/infer/torch_threads.h"
 #include "latentslam/io/map_output.h"
 #include "latentslam/io/run_manifest.h"
@@ -139,7 +139,7 @@ int main(int argc, char** argv) {
     // The flight's identity for summary.json: its tracks' checksum (io/run_manifest.h). The source
     // has checked the file already, so it is read again without the probe (tracks only).
     const nlohmann::json flight = f.flight.empty() ? nlohmann::json() : lslam::FlightIdentity(f.flight,
-        lslam::FlightReader(f.flight, lslam::FlightReader::Probe::kNo).tracks());
+        lslam::FlightReader(f.flight, lslam::FlightReader::TrialRead::kSkip).tracks());
     // The frames the run may see (0: not known), for the progress line and the template budget.
     int64_t total = std::max<int64_t>(0, source->frame_count() - f.first_frame);
     if (f.max_frames > 0) total = total > 0 ? std::min<int64_t>(total, f.max_frames) : f.max_frames;

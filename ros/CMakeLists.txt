@@ -12,10 +12,13 @@ if(NOT ROSCPP_FOUND OR NOT ROSCORE_PROGRAM OR NOT ROSBAG_PROGRAM)
 endif()
 set(LSLAM_HAVE_ROS ON PARENT_SCOPE)
 
-add_library(latentslam_ros STATIC latentslam/ros/bag_recording.cc latentslam/ros/conversions.cc
-            latentslam/ros/frame_intake.cc latentslam/ros/map_markers.cc latentslam/ros/parameters.cc
-            latentslam/ros/slam_node.cc)
+add_library(latentslam_ros STATIC latentslam/ros/conversions.cc latentslam/ros/frame_intake.cc
+            latentslam/ros/map_markers.cc latentslam/ros/parameters.cc latentslam/ros/slam_node.cc)
 target_include_directories(latentslam_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(latentslam_ros PUBLIC PkgConfig::ROSCPP latentslam_core
                       PRIVATE opencv_imgcodecs opencv_imgproc spdlog::spdlog)
 lslam_warnings(latentslam_ros)
+# A bag as a recording for lslam-import (an importer: not in the node).
+add_library(latentslam_ros_bag STATIC latentslam/ros/bag_recording.cc)
+target_link_libraries(latentslam_ros_bag PUBLIC latentslam_ros latentslam_import)
+lslam_warnings(latentslam_ros_bag)

@@ -12,7 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "flight_fixtures.h"
-#include "latentslam/io/flight_import.h"
+#include "latentslam/import/flight_import.h"
 #include "latentslam/util/errors.h"
 
 namespace lslam {

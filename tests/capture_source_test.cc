@@ -1,4 +1,4 @@
-#include "latentslam/io/capture_source.h"
+#include "latentslam/source/capture_source.h"
 
 #include <gtest/gtest.h>
 

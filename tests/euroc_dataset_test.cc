@@ -2,7 +2,7 @@
 // cam0 extrinsics and a known ground-truth circle at 200 Hz: read, imported as a flight, mapped;
 // and broken copies. The real V1_01 and V1_02 ground truths (../shared) against the camera's
 // heading computed apart (tests/python/camera_heading.py).
-#include "latentslam/io/euroc_dataset.h"
+#include "latentslam/import/euroc_dataset.h"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -16,8 +16,8 @@
 #include <sstream>
 
 #include "flight_fixtures.h"
-#include "latentslam/io/flight_import.h"
-#include "latentslam/io/image_folder_source.h"
+#include "latentslam/import/flight_import.h"
+#include "latentslam/source/image_folder_source.h"
 #include "latentslam/util/errors.h"
 
 namespace lslam {

@@ -1,15 +1,15 @@
 // PX4 logs as tracks and recordings as flights: the real sample logs with real frames (the
 // corridor's JPEGs as an image folder, the drone clip as a video), through the library and
 // through lslam-import, then mapped by lslam-run.
-#include "latentslam/io/flight_import.h"
+#include "latentslam/import/flight_import.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "flight_fixtures.h"
-#include "latentslam/io/image_folder_source.h"
-#include "latentslam/io/px4_log.h"
+#include "latentslam/source/image_folder_source.h"
+#include "latentslam/import/px4_log.h"
 #include "latentslam/util/errors.h"
 
 namespace lslam {

@@ -1,4 +1,4 @@
-#include "latentslam/io/flight_source.h"
+#include "latentslam/source/flight_source.h"
 
 #include <gtest/gtest.h>
 

@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flight_fixtures.h"
-#include "latentslam/io/flight_probe.h"
+#include "latentslam/io/flight_trial_read.h"
 #include "latentslam/util/errors.h"
 
 namespace lslam {
@@ -229,9 +229,9 @@ TEST(FlightTest, DamageThatHangsLibhdf5IsRefusedWithinTheFilesLimit) {
   ASSERT_NE(heap, std::string::npos);
   bytes[heap + 24] = char(bytes[heap + 24] ^ 0xff);
   std::ofstream(dir / "hang.h5", std::ios::binary) << bytes;
-  const double limit = ProbeSeconds(double(bytes.size()));
+  const double limit = TrialReadSeconds(double(bytes.size()));
   EXPECT_LT(limit, 6.0) << "a " << bytes.size() << "-byte file waits seconds, not a minute";
-  EXPECT_GT(ProbeSeconds(1e9), 200.0) << "a big file gets the time to be read";
+  EXPECT_GT(TrialReadSeconds(1e9), 200.0) << "a big file gets the time to be read";
   char said[120];
   std::snprintf(said, sizeof said, "within %.1f s (the limit for its %.2f MB: 5 s + 1 s per 4 MB)", limit,
                 double(bytes.size()) / 1e6);

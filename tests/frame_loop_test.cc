@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "lab_fixture.h"
-#include "latentslam/io/flight_source.h"
+#include "latentslam/source/flight_source.h"
 #include "latentslam/slam/template_view_cells.h"
 
 namespace lslam {

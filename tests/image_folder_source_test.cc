@@ -1,4 +1,4 @@
-#include "latentslam/io/image_folder_source.h"
+#include "latentslam/source/image_folder_source.h"
 
 #include <gtest/gtest.h>
 

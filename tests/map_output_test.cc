@@ -13,7 +13,7 @@
 
 #include "flight_fixtures.h"
 #include "lab_fixture.h"
-#include "latentslam/io/flight_source.h"
+#include "latentslam/source/flight_source.h"
 #include "latentslam/io/map_file.h"
 #include "latentslam/io/run_manifest.h"
 #include "latentslam/slam/frame_loop.h"

@@ -1,4 +1,4 @@
-#include "latentslam/io/odometry_csv.h"
+#include "latentslam/source/odometry_csv.h"
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 // actuator_controls_0 republished as the newer topics, the way PX4's rate controller published
 // both); then imported with real frames and run by lslam-run with the shipped model, and a run
 // without commands asked for by name (lslam-run --actions none).
-#include "latentslam/io/px4_log.h"
+#include "latentslam/import/px4_log.h"
 
 #include <gtest/gtest.h>
 

@@ -14,7 +14,7 @@
 
 #include "lab_fixture.h"
 #include "latentslam/io/flight.h"
-#include "latentslam/io/flight_source.h"
+#include "latentslam/source/flight_source.h"
 #include "latentslam/slam/frame_loop.h"
 #include "latentslam/slam/slam_config.h"
 #include "latentslam/slam/template_view_cells.h"

@@ -3,7 +3,7 @@
 // broken copies. Known camera attitudes, the optical axis near vertical among them. The real
 // freiburg1_rpy ground truth (../shared) against the heading computed apart
 // (tests/python/camera_heading.py).
-#include "latentslam/io/tum_rgbd_dataset.h"
+#include "latentslam/import/tum_rgbd_dataset.h"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -17,8 +17,8 @@
 #include <sstream>
 
 #include "flight_fixtures.h"
-#include "latentslam/io/flight_import.h"
-#include "latentslam/io/image_folder_source.h"
+#include "latentslam/import/flight_import.h"
+#include "latentslam/source/image_folder_source.h"
 #include "latentslam/util/errors.h"
 
 namespace lslam {

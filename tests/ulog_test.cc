@@ -1,7 +1,7 @@
 // The ULog reader on PX4's two real sample logs (../shared/data/real/px4), against numbers read
 // from them by an independent parser (a few lines of Python struct unpacking), and on damaged
 // copies of them.
-#include "latentslam/io/ulog.h"
+#include "latentslam/import/ulog.h"
 
 #include <gtest/gtest.h>
 

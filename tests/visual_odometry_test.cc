@@ -8,9 +8,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "latentslam/util/errors.h"
-#include "latentslam/io/capture_source.h"
-#include "latentslam/io/flight_source.h"
-#include "latentslam/io/image_folder_source.h"
+#include "latentslam/source/capture_source.h"
+#include "latentslam/source/flight_source.h"
+#include "latentslam/source/image_folder_source.h"
 
 namespace lslam {
 namespace {

@@ -1,7 +1,7 @@
 // The odometry CSV reader (an image folder's odometry.csv) on arbitrary text; the first byte
 // says how many images the folder has.
 #include "fuzz_support.h"
-#include "latentslam/io/odometry_csv.h"
+#include "latentslam/source/odometry_csv.h"
 #include "latentslam/util/errors.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

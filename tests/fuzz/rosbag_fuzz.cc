@@ -1,7 +1,7 @@
 // The ROS 1 bag reader (lslam-import bag) on arbitrary bytes: the index, then every message
 // record through the chunks (plain, bz2 or lz4).
 #include "fuzz_support.h"
-#include "latentslam/io/rosbag_file.h"
+#include "latentslam/import/rosbag_file.h"
 #include "latentslam/util/errors.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -1,8 +1,8 @@
 // The ULog reader (lslam-import px4) on arbitrary bytes, then every topic read and the PX4
 // tracks built from what it accepted.
 #include "fuzz_support.h"
-#include "latentslam/io/px4_log.h"
-#include "latentslam/io/ulog.h"
+#include "latentslam/import/px4_log.h"
+#include "latentslam/import/ulog.h"
 #include "latentslam/util/errors.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -16,7 +16,7 @@ and compression), so the two containers can be compared on the same content. Deb
   tools/robustness/flip_bytes.py --app-dir build/apps --trials 300 [--as-v1-container] [--first-bytes 4096]
   tools/robustness/flip_bytes.py --app-dir build/apps --as-v1-container --sweep 2048:2400
 
-lslam-run reads a flight without checksums in a child process first (lib/latentslam/io/flight_probe.h);
+lslam-run reads a flight without checksums in a child process first (lib/latentslam/io/flight_trial_read.h);
 LSLAM_FLIGHT_PROBE_SECONDS shortens its time limit for a sweep over damage that hangs libhdf5.
 """
 import argparse

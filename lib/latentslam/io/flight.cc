@@ -9,7 +9,7 @@
 #include <sstream>
 #include <system_error>
 
-#include "latentslam/io/flight_probe.h"
+#include "latentslam/io/flight_trial_read.h"
 #include "latentslam/util/atomic_file.h"
 #include "latentslam/util/errors.h"
 #include "latentslam/util/utf8.h"
@@ -395,7 +395,7 @@ void ReadGroundTruth(const H5::H5File& file, const fs::path& path, hsize_t n, Fl
 
 }  // namespace
 
-FlightReader::FlightReader(const fs::path& path, Probe probe) try : impl_(std::make_unique<Impl>()) {
+FlightReader::FlightReader(const fs::path& path, TrialRead trial_read) try : impl_(std::make_unique<Impl>()) {
   SilenceHdf5();
   Impl& d = *impl_;
   d.path = path;
@@ -403,8 +403,8 @@ FlightReader::FlightReader(const fs::path& path, Probe probe) try : impl_(std::m
   if (!fs::exists(path, ec)) Fail(path, "", "does not exist");
   if (!fs::is_regular_file(path, ec)) Fail(path, "", "is not a regular file");
   if (H5Fis_hdf5(path.c_str()) <= 0) Fail(path, "", "not an HDF5 file");
-  if (probe == Probe::kIfUnchecksummed && !HasChecksummedSuperblock(path)) {
-    ProbeFlightInChildProcess(path, ProbeSeconds(double(fs::file_size(path, ec))));
+  if (trial_read == TrialRead::kIfUnchecksummed && !HasChecksummedSuperblock(path)) {
+    TrialReadInChildProcess(path, TrialReadSeconds(double(fs::file_size(path, ec))));
   }
   try {
     d.file.openFile(path.string(), H5F_ACC_RDONLY);

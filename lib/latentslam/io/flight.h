@@ -54,10 +54,10 @@ inline bool HasCommands(const FlightTracks& t) {
 class FlightReader {
  public:
   // kIfUnchecksummed: a file without HDF5's metadata checksums is first read whole in a child
-  // process (io/flight_probe.h), so that damage which crashes or hangs libhdf5 becomes a
-  // DataError; kNo opens it directly (what that child does).
-  enum class Probe { kIfUnchecksummed, kNo };
-  explicit FlightReader(const std::filesystem::path& path, Probe probe = Probe::kIfUnchecksummed);
+  // process (io/flight_trial_read.h), so that damage which crashes or hangs libhdf5 becomes a
+  // DataError (a trial read); kSkip opens it directly (what that child does).
+  enum class TrialRead { kIfUnchecksummed, kSkip };
+  explicit FlightReader(const std::filesystem::path& path, TrialRead trial_read = TrialRead::kIfUnchecksummed);
   ~FlightReader();
   FlightReader(FlightReader&&) noexcept;
   FlightReader& operator=(FlightReader&&) noexcept;

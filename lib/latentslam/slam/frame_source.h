@@ -1,5 +1,5 @@
 // Where the runtime's frames come from, behind one interface; the sources themselves (a flight
-// file, a video, a folder of images, a live camera) are in io/. Every source hands out RGB
+// file, a video, a folder of images, a live camera) are in source/. Every source hands out RGB
 // frames (never BGR) with whatever else it knows about each frame.
 #pragma once
 

@@ -7,6 +7,7 @@ lslam_layer(util
   png_file.cc
   progress.cc
   stop_signal.cc
+  text.cc
 )
 target_link_libraries(latentslam_util
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json opencv_core

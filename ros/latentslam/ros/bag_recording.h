@@ -1,4 +1,4 @@
-// A ROS 1 bag (read by io/rosbag_file.h) as a recording for lslam-import: the camera's
+// A ROS 1 bag (read by import/rosbag_file.h) as a recording for lslam-import: the camera's
 // sensor_msgs/Image or CompressedImage messages as frames, nav_msgs/Odometry or
 // geometry_msgs/PoseStamped messages as odometry and (optionally) ground truth, each stamped by
 // its message header. Times are seconds since the first image's stamp.
@@ -8,8 +8,8 @@
 #include <memory>
 #include <string>
 
-#include "latentslam/io/rosbag_file.h"
-#include "latentslam/io/timed_tracks.h"
+#include "latentslam/import/rosbag_file.h"
+#include "latentslam/import/timed_tracks.h"
 #include "latentslam/slam/frame_source.h"
 
 namespace lslam::ros1 {

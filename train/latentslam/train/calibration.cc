@@ -3,7 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "latentslam/infer/posterior_filter.h"
-#include "latentslam/io/flight_source.h"
+#include "latentslam/source/flight_source.h"
 #include "latentslam/train/export.h"
 
 namespace lslam::train {

@@ -1,4 +1,4 @@
-#include "latentslam/io/timed_tracks.h"
+#include "latentslam/import/timed_tracks.h"
 
 #include <cmath>
 #include <charconv>

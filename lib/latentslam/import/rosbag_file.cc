@@ -1,4 +1,4 @@
-#include "latentslam/io/rosbag_file.h"
+#include "latentslam/import/rosbag_file.h"
 
 #include <bzlib.h>
 #include <fmt/format.h>

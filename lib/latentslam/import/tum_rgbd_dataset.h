@@ -6,7 +6,7 @@
 
 #include <filesystem>
 
-#include "latentslam/io/timed_tracks.h"
+#include "latentslam/import/timed_tracks.h"
 
 namespace lslam {
 

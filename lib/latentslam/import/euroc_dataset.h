@@ -11,7 +11,7 @@
 
 #include <Eigen/Geometry>
 
-#include "latentslam/io/timed_tracks.h"
+#include "latentslam/import/timed_tracks.h"
 
 namespace lslam {
 

@@ -1,7 +1,8 @@
-#include "latentslam/io/flight_source.h"
+#include "latentslam/source/flight_source.h"
 
 #include "latentslam/io/flight.h"
-#include "latentslam/io/source_support.h"
+#include "latentslam/source/frame_buffer.h"
+#include "latentslam/source/frame_rate.h"
 #include "latentslam/util/errors.h"
 
 namespace lslam {
@@ -18,7 +19,7 @@ class FlightSource final : public FrameSource {
     if (next_ >= reader_.size()) return false;
     const FlightTracks& t = reader_.tracks();
     const size_t i = next_++;
-    Prepare(f.rgb, reader_.height(), reader_.width());
+    PrepareRgb(f.rgb, reader_.height(), reader_.width());
     reader_.ReadFrames(i, 1, f.rgb.data);
     f.index = static_cast<int64_t>(i);
     f.timestamp = t.timestamps[i];

@@ -1,6 +1,6 @@
 // What a recording says about the flight besides its images, each at its own times (a flight
 // controller's log, a dataset's pose files): odometry, commands and ground truth, before they
-// are resampled to the frames' times (io/flight_import.h).
+// are resampled to the frames' times (import/flight_import.h).
 #pragma once
 
 #include <cstdint>

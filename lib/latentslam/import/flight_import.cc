@@ -1,4 +1,4 @@
-#include "latentslam/io/flight_import.h"
+#include "latentslam/import/flight_import.h"
 
 #include <fmt/format.h>
 

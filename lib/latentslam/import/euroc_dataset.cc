@@ -1,4 +1,4 @@
-#include "latentslam/io/euroc_dataset.h"
+#include "latentslam/import/euroc_dataset.h"
 
 #include <fmt/format.h>
 

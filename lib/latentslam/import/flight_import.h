@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "latentslam/io/timed_tracks.h"
+#include "latentslam/import/timed_tracks.h"
 #include "latentslam/slam/frame_source.h"
 
 namespace lslam {

@@ -1,4 +1,4 @@
-#include "latentslam/io/px4_log.h"
+#include "latentslam/import/px4_log.h"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "latentslam/io/tum_rgbd_dataset.h"
+#include "latentslam/import/tum_rgbd_dataset.h"
 
 #include <fmt/format.h>
 

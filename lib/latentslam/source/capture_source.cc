@@ -1,4 +1,4 @@
-#include "latentslam/io/capture_source.h"
+#include "latentslam/source/capture_source.h"
 
 #include <cerrno>
 #include <filesystem>
@@ -11,12 +11,19 @@
 #include <opencv2/videoio/registry.hpp>
 
 #include "latentslam/io/flight.h"
-#include "latentslam/io/source_support.h"
+#include "latentslam/source/frame_buffer.h"
+#include "latentslam/source/frame_rate.h"
+#include "latentslam/util/text.h"
 #include "latentslam/util/errors.h"
 
 namespace lslam {
 namespace fs = std::filesystem;
 namespace {
+
+std::string RectText(const cv::Rect& r) {
+  return std::to_string(r.x) + "," + std::to_string(r.y) + "," + std::to_string(r.width) + "," +
+         std::to_string(r.height);
+}
 
 // ---------------------------------------------------------------------------------------------
 // Videos and cameras: OpenCV VideoCapture, the first frame read on open to check it works.
@@ -190,7 +197,7 @@ std::unique_ptr<FrameSource> OpenCameraSource(int device, std::optional<cv::Rect
 }
 
 cv::Rect ParseCrop(const std::string& text) {
-  const std::vector<std::string> parts = SplitCsv(text);
+  const std::vector<std::string> parts = SplitCsvFields(text);
   long v[4] = {0, 0, 0, 0};
   bool ok = parts.size() == 4;
   for (size_t i = 0; ok && i < 4; ++i) {

@@ -1,12 +1,12 @@
-// A PX4 flight controller's log (a ULog, io/ulog.h) as timed tracks: the EKF's position and
+// A PX4 flight controller's log (a ULog, import/ulog.h) as timed tracks: the EKF's position and
 // heading as odometry, the logged commands as actions, the EKF's position resets, and a
 // simulator's true position as ground truth.
 #pragma once
 
 #include <string>
 
-#include "latentslam/io/timed_tracks.h"
-#include "latentslam/io/ulog.h"
+#include "latentslam/import/timed_tracks.h"
+#include "latentslam/import/ulog.h"
 
 namespace lslam {
 

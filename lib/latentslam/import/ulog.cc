@@ -1,4 +1,4 @@
-#include "latentslam/io/ulog.h"
+#include "latentslam/import/ulog.h"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-// A first read of a flight without checksums in a child process. HDF5 files written before the
+// A trial read of a flight without checksums in a child process. HDF5 files written before the
 // format's checksums (superblock version 0 or 1: other tools' flights, and latentslam's before
 // docs/flight-format.md's "Checksums") can be damaged in ways that make Debian's libhdf5 1.10.8
 // itself crash or loop forever (docs/robustness.md). Reading such a file once in a child, with a
@@ -17,14 +17,14 @@ bool HasChecksummedSuperblock(const std::filesystem::path& path);
 // throws DataError naming the file with the child's own error, or saying that libhdf5 crashed or
 // did not finish within `seconds`. Meant for a process that is not yet running other threads
 // inside HDF5 (as the apps are when they open their inputs).
-void ProbeFlightInChildProcess(const std::filesystem::path& path, double seconds);
+void TrialReadInChildProcess(const std::filesystem::path& path, double seconds);
 
-// The probe's time limit for a file of `bytes`: kProbeBaseSeconds plus the time to read it at
-// kProbeSlowBytesPerSecond (a seventeenth of the 70 MB/s at which the probe read a 43 MB
+// The probe's time limit for a file of `bytes`: kTrialReadBaseSeconds plus the time to read it at
+// kTrialReadSlowBytesPerSecond (a seventeenth of the 70 MB/s at which the probe read a 43 MB
 // lab-test flight here, docs/robustness.md),
 // or the environment's LSLAM_FLIGHT_PROBE_SECONDS when set (for measurements).
-inline constexpr double kProbeBaseSeconds = 5.0;
-inline constexpr double kProbeSlowBytesPerSecond = 4e6;
-double ProbeSeconds(double bytes);
+inline constexpr double kTrialReadBaseSeconds = 5.0;
+inline constexpr double kTrialReadSlowBytesPerSecond = 4e6;
+double TrialReadSeconds(double bytes);
 
 }  // namespace lslam

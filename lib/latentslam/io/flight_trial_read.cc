@@ -1,4 +1,4 @@
-#include "latentslam/io/flight_probe.h"
+#include "latentslam/io/flight_trial_read.h"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -34,7 +34,7 @@ namespace {
   int code = 0;
   std::string message;
   try {
-    const FlightReader r(path, FlightReader::Probe::kNo);
+    const FlightReader r(path, FlightReader::TrialRead::kSkip);
     const size_t batch = std::max<size_t>(1, (16u << 20) / r.frame_bytes());
     std::vector<uint8_t> frames(batch * r.frame_bytes());
     for (size_t first = 0; first < r.size(); first += batch) r.ReadFrames(first, std::min(batch, r.size() - first), frames.data());
@@ -55,16 +55,16 @@ namespace {
 
 }  // namespace
 
-double ProbeSeconds(double bytes) {
+double TrialReadSeconds(double bytes) {
   if (const char* s = std::getenv("LSLAM_FLIGHT_PROBE_SECONDS")) {
     char* end = nullptr;
     const double v = std::strtod(s, &end);
     if (end != s && *end == '\0' && v > 0) return v;
   }
-  return kProbeBaseSeconds + bytes / kProbeSlowBytesPerSecond;
+  return kTrialReadBaseSeconds + bytes / kTrialReadSlowBytesPerSecond;
 }
 
-void ProbeFlightInChildProcess(const fs::path& path, double seconds) {
+void TrialReadInChildProcess(const fs::path& path, double seconds) {
   int fds[2];
   if (::pipe(fds) != 0) throw std::runtime_error(path.string() + ": cannot create a pipe to check the flight");
   const pid_t pid = ::fork();
@@ -108,7 +108,7 @@ void ProbeFlightInChildProcess(const fs::path& path, double seconds) {
       std::snprintf(limit, sizeof limit, "%.1f s (set by LSLAM_FLIGHT_PROBE_SECONDS)", seconds);
     } else {
       std::snprintf(limit, sizeof limit, "%.1f s (the limit for its %.2f MB: %.0f s + 1 s per %.0f MB)", seconds,
-                    ec ? 0.0 : megabytes, kProbeBaseSeconds, kProbeSlowBytesPerSecond / 1e6);
+                    ec ? 0.0 : megabytes, kTrialReadBaseSeconds, kTrialReadSlowBytesPerSecond / 1e6);
     }
     throw DataError(path.string() + ": libhdf5 did not finish reading it within " + limit +
                     ": its HDF5 structure is damaged (a flight without checksums)");

@@ -1,4 +1,4 @@
-#include "latentslam/io/image_folder_source.h"
+#include "latentslam/source/image_folder_source.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -18,8 +18,10 @@
 #include <png.h>
 
 #include "latentslam/io/flight.h"
-#include "latentslam/io/odometry_csv.h"
-#include "latentslam/io/source_support.h"
+#include "latentslam/source/odometry_csv.h"
+#include "latentslam/source/frame_buffer.h"
+#include "latentslam/source/frame_rate.h"
+#include "latentslam/util/text.h"
 #include "latentslam/util/errors.h"
 #include "latentslam/util/utf8.h"
 

@@ -1,4 +1,4 @@
-#include "latentslam/io/odometry_csv.h"
+#include "latentslam/source/odometry_csv.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "latentslam/io/source_support.h"
+#include "latentslam/util/text.h"
 #include "latentslam/util/errors.h"
 #include "latentslam/util/utf8.h"
 
@@ -39,7 +39,7 @@ class CsvReader {
       ++number_;
       if (number_ == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // UTF-8 BOM
       if (!Blank(line)) {
-        header_ = SplitCsv(line);
+        header_ = SplitCsvFields(line);
         break;
       }
     }
@@ -85,7 +85,7 @@ class CsvReader {
       ++number_;
       if (!line.empty() && line.back() == '\r') line.pop_back();
       if (Blank(line)) continue;
-      fields_ = SplitCsv(line);
+      fields_ = SplitCsvFields(line);
       return true;
     }
     return false;
