@@ -49,6 +49,20 @@ if(LSLAM_FUZZ)
   return()
 endif()
 
+# LSLAM_SANITIZE=address,undefined or =thread: the whole project under gcc's sanitizers
+# (tools/sanitize.sh; CI runs both). Dependencies are not instrumented; the Python module and the
+# benchmarks are not built, since Debian's python3 is not either.
+set(LSLAM_SANITIZE "" CACHE STRING "Sanitizers to build with: address,undefined or thread (empty: none)")
+if(LSLAM_SANITIZE)
+  if(NOT LSLAM_SANITIZE MATCHES "^(address,undefined|thread)$")
+    message(FATAL_ERROR "LSLAM_SANITIZE: expected address,undefined or thread, got ${LSLAM_SANITIZE}")
+  endif()
+  add_compile_options(-fsanitize=${LSLAM_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${LSLAM_SANITIZE})
+  set(LSLAM_BUILD_PYTHON OFF CACHE BOOL "" FORCE)
+  set(LSLAM_BUILD_BENCHMARKS OFF CACHE BOOL "" FORCE)
+endif()
+
 find_package(Torch REQUIRED)
 
 add_subdirectory(lib)
@@ -61,10 +75,10 @@ add_subdirectory(apps)
 # use, unless -DPython3_EXECUTABLE says otherwise.
 option(LSLAM_BUILD_PYTHON "Build the latentslam Python module" ON)
 set(LSLAM_HAVE_PYTHON OFF)
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)  # also the tests' interpreter, module or not
+endif()
 if(LSLAM_BUILD_PYTHON)
-  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
-    set(Python3_EXECUTABLE /usr/bin/python3)
-  endif()
   find_package(Python3 COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG QUIET)
   if(Python3_FOUND AND pybind11_FOUND)

@@ -20,15 +20,13 @@ void AddFlagOptions(CLI::App& app, CommonFlags& flags, int default_threads) {
       ->allow_extra_args(false)
       ->take_all();
   app.add_option("--threads", flags.threads,
-                 default_threads == 0 ? "compute threads (default: every core)"
-                                      : "compute threads")
+                 default_threads == 0 ? "compute threads (default: every core)" : "compute threads")
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
   app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error, off")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
-  app.add_flag("--check", flags.check,
-               "validate the config and every input, print the resolved config, write nothing");
+  app.add_flag("--check", flags.check, "validate the config and every input, print the resolved config, write nothing");
 }
 
 }  // namespace
@@ -44,8 +42,7 @@ CLI::App* AddSubcommand(CLI::App& app, CommonFlags& flags, const std::string& na
   return sub;
 }
 
-int Main(CLI::App& app, int argc, char** argv, const CommonFlags& flags,
-        const std::function<int()>& body) {
+int Main(CLI::App& app, int argc, char** argv, const CommonFlags& flags, const std::function<int()>& body) {
   const std::string name = app.get_name();
   try {
     app.parse(argc, argv);
@@ -55,8 +52,7 @@ int Main(CLI::App& app, int argc, char** argv, const CommonFlags& flags,
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // One line: CLI11's message quotes the argument as given (a newline, invalid UTF-8).
-    std::cerr << name << ": error: " << Printable(e.what(), 300) << " (run " << name
-              << " --help for usage)\n";
+    std::cerr << name << ": error: " << Printable(e.what(), 300) << " (run " << name << " --help for usage)\n";
     return kExitUsage;
   }
   auto logger = spdlog::stderr_color_mt(name);
@@ -79,6 +75,11 @@ int Main(CLI::App& app, int argc, char** argv, const CommonFlags& flags,
   } catch (...) {  // a library's own exception type (HDF5's is not a std::exception)
     return fail(kExitFailure, "an unexpected error that is not a std::exception");
   }
+}
+
+bool CheckOnly(const CommonFlags& flags, const nlohmann::json& resolved) {
+  if (flags.check) PrintConfig(resolved.dump(2));
+  return flags.check;
 }
 
 void PrintConfig(const std::string& json_text) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 namespace lslam::app {
 
@@ -33,10 +34,13 @@ CLI::App* AddSubcommand(CLI::App& app, CommonFlags& flags, const std::string& na
 // Parses the command line, sets up logging, runs `body` and maps what it throws to an exit code:
 // 0 ok, 2 usage or config error, 3 bad input data, 1 anything else. Messages go to stderr as one
 // line "<app>: error: <message>".
-int Main(CLI::App& app, int argc, char** argv, const CommonFlags& flags,
-        const std::function<int()>& body);
+int Main(CLI::App& app, int argc, char** argv, const CommonFlags& flags, const std::function<int()>& body);
 
 // Prints the resolved config (JSON) on stdout; used by --check.
 void PrintConfig(const std::string& json_text);
+
+// --check's end, the same in every app: when flags.check, prints `resolved` (the fully resolved
+// config) and returns true, and the app returns kExitOk having written nothing.
+bool CheckOnly(const CommonFlags& flags, const nlohmann::json& resolved);
 
 }  // namespace lslam::app

@@ -5,13 +5,13 @@
 #include <spdlog/spdlog.h>
 
 #include "app.h"
-#include "latentslam/source/capture_source.h"
 #include "latentslam/import/euroc_dataset.h"
 #include "latentslam/import/flight_import.h"
-#include "latentslam/source/image_folder_source.h"
 #include "latentslam/import/px4_log.h"
 #include "latentslam/import/tum_rgbd_dataset.h"
 #include "latentslam/import/ulog.h"
+#include "latentslam/source/capture_source.h"
+#include "latentslam/source/image_folder_source.h"
 #include "latentslam/util/errors.h"
 #ifdef LSLAM_HAVE_ROS
 #include "latentslam/ros/bag_recording.h"
@@ -34,7 +34,8 @@ struct ImportFlags {
 // Frames and tracks into the flight, with what was left out.
 int Import(lslam::FrameSource& source, const lslam::TimedTracks& tracks, double offset_s, const std::string& out) {
   const lslam::ImportSummary s = lslam::ImportFlight(source, tracks, offset_s, out);
-  if (s.before + s.after > 0) spdlog::warn("{} frames before and {} after the odometry were left out", s.before, s.after);
+  if (s.before + s.after > 0)
+    spdlog::warn("{} frames before and {} after the odometry were left out", s.before, s.after);
   spdlog::info("wrote {}: {} frames at {:.2f} ... {:.2f} s, {} odometry resets among them", out, s.frames, s.first_s,
                s.last_s, s.resets);
   return lslam::kExitOk;
@@ -50,9 +51,12 @@ int ImportBag(const ImportFlags& f, bool check) {
 
 // EuRoC (`euroc`) or TUM RGB-D.
 int ImportDataset(const ImportFlags& f, bool euroc, bool check) {
-  const lslam::DatasetRecording d = euroc ? lslam::ReadEurocDataset(f.root, f.camera) : lslam::ReadTumRgbdDataset(f.root);
-  spdlog::warn("{}: no odometry in the dataset: the flight's odometry is its ground truth, so a map of it tests "
-               "place recognition, not the correction of drift", f.root);
+  const lslam::DatasetRecording d =
+      euroc ? lslam::ReadEurocDataset(f.root, f.camera) : lslam::ReadTumRgbdDataset(f.root);
+  spdlog::warn(
+      "{}: no odometry in the dataset: the flight's odometry is its ground truth, so a map of it tests "
+      "place recognition, not the correction of drift",
+      f.root);
   const auto source = lslam::OpenImageListSource(f.root, d.images, d.times);
   return check ? lslam::kExitOk : Import(*source, d.tracks, 0.0, f.out);
 }
@@ -76,10 +80,11 @@ int ImportPx4(const ImportFlags& f, bool check) {
   }
   if (f.out.empty()) throw lslam::ConfigError("--out: required (the flight file to write)");
   const lslam::TimedTracks tracks = lslam::ReadPx4Tracks(log, f.actions);
-  spdlog::info("{}: {} odometry samples over {:.1f} s, {} resets; actions ({}) from {} commands; {} ground-truth "
-               "samples; read from {}", f.ulog, tracks.odometry.t.size(), tracks.odometry.t.back(),
-               tracks.odometry_resets.size(), fmt::join(tracks.action_names, ", "), tracks.actions.t.size(),
-               tracks.groundtruth.t.size(), tracks.source);
+  spdlog::info(
+      "{}: {} odometry samples over {:.1f} s, {} resets; actions ({}) from {} commands; {} ground-truth "
+      "samples; read from {}",
+      f.ulog, tracks.odometry.t.size(), tracks.odometry.t.back(), tracks.odometry_resets.size(),
+      fmt::join(tracks.action_names, ", "), tracks.actions.t.size(), tracks.groundtruth.t.size(), tracks.source);
   const std::optional<cv::Rect> crop_rect = f.crop_given ? std::optional(lslam::ParseCrop(f.crop)) : std::nullopt;
   std::unique_ptr<lslam::FrameSource> source;
 #ifdef LSLAM_HAVE_ROS
@@ -101,8 +106,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   ImportFlags f;
 
-  auto* px4 = lslam::app::AddSubcommand(
-      app, flags, "px4", "a PX4 ULog (.ulg) plus the camera: a video, an image folder or a bag topic");
+  auto* px4 = lslam::app::AddSubcommand(app, flags, "px4",
+                                        "a PX4 ULog (.ulg) plus the camera: a video, an image folder or a bag topic");
   px4->add_option("--ulog", f.ulog, "the flight controller's log")->required()->check(CLI::ExistingFile);
   auto* frames = px4->add_option_group("frames", "the camera");
   frames->add_option("--video", f.video, "video file")->check(CLI::ExistingFile);
@@ -115,14 +120,15 @@ int main(int argc, char** argv) {
                   "seconds added to each frame's time to put it on the log's clock (0: the first frame at the "
                   "first vehicle_local_position sample)")
       ->capture_default_str();
-  px4->add_option("--actions", f.actions, "commands as actions: auto, actuator_controls, torque_thrust_setpoint, "
+  px4->add_option("--actions", f.actions,
+                  "commands as actions: auto, actuator_controls, torque_thrust_setpoint, "
                   "attitude_setpoint, rates_setpoint, or none (docs/import.md)")
       ->capture_default_str();
   px4->add_flag("--list", f.list, "print the log's topics, message counts and length, write nothing");
   px4->add_option("--out", f.out, "flight file to write (atomically)");
 
-  auto* euroc = lslam::app::AddSubcommand(
-      app, flags, "euroc", "an EuRoC MAV sequence (ASL layout: mav0/cam0, state_groundtruth_estimate0)");
+  auto* euroc = lslam::app::AddSubcommand(app, flags, "euroc",
+                                          "an EuRoC MAV sequence (ASL layout: mav0/cam0, state_groundtruth_estimate0)");
   euroc->add_option("--root", f.root, "the sequence folder (holding mav0/)")->required()->check(CLI::ExistingDirectory);
   euroc->add_option("--camera", f.camera, "the camera folder under mav0")->capture_default_str();
   euroc->add_option("--out", f.out, "flight file to write (atomically)")->required();

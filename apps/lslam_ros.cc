@@ -13,14 +13,14 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include "app.h"
-#include "mapper.h"
 #include "latentslam/infer/torch_threads.h"
 #include "latentslam/io/map_output.h"
 #include "latentslam/ros/frame_intake.h"
-#include "latentslam/ros/slam_node.h"
 #include "latentslam/ros/parameters.h"
+#include "latentslam/ros/slam_node.h"
 #include "latentslam/util/errors.h"
 #include "latentslam/util/stop_signal.h"
+#include "mapper.h"
 
 int main(int argc, char** argv) {
   // ROS strips its remappings (name:=value) from argv; Ctrl-C is ours, as in lslam-run.
@@ -37,13 +37,10 @@ int main(int argc, char** argv) {
     if (!p.view_cells.empty()) sets.push_back("view_cells.kind=" + p.view_cells);
     infer::SetTorchThreads(flags.threads);
     // Commands come as a bare array: not checked by name.
-    app::Mapper mapper({p.config.empty() ? flags.config : p.config, sets, p.model, {}, "ROS topic " + p.image_topic, 0,
-                        p.load_map});
-    if (flags.check) {
-      SaveSchedule::Parse(p.save_every);  // checked too
-      app::PrintConfig(mapper.resolved().dump(2));
-      return kExitOk;
-    }
+    app::Mapper mapper(
+        {p.config.empty() ? flags.config : p.config, sets, p.model, {}, "ROS topic " + p.image_topic, 0, p.load_map});
+    SaveSchedule::Parse(p.save_every);  // checked before --check prints
+    if (app::CheckOnly(flags, mapper.resolved())) return kExitOk;
     InstallStopHandlers();
     if (!p.out.empty()) mapper.StartOutputs(p.out);
     const auto& posterior = mapper.cells().posterior;

@@ -2,15 +2,14 @@
 #include <spdlog/spdlog.h>
 
 #include "app.h"
-#include "latentslam/util/errors.h"
 #include "latentslam/synth/flight_generator.h"
 #include "latentslam/synth/scene.h"
 #include "latentslam/synth/synth_config.h"
+#include "latentslam/util/errors.h"
 #include "latentslam/util/progress.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"Generate a synthetic warehouse flight with ground truth (HDF5, format v1).",
-               "lslam-synth"};
+  CLI::App app{"Generate a synthetic warehouse flight with ground truth (HDF5, format v1).", "lslam-synth"};
   lslam::app::CommonFlags flags;
   lslam::app::AddCommonFlags(app, flags, 1);
   std::string preset, out, preview;
@@ -33,19 +32,18 @@ int main(int argc, char** argv) {
     const auto config = lslam::config::Parse<SynthConfig>(doc);
     const Scene scene = BuildScene(config.scene, config.scene_seed);
     CheckSynthConfig(config, scene, doc.origin.Where("route"));
-    if (flags.check) {
-      lslam::app::PrintConfig(lslam::config::ToJson(config).dump(2));
-      return lslam::kExitOk;
-    }
+    if (lslam::app::CheckOnly(flags, lslam::config::ToJson(config))) return lslam::kExitOk;
     if (out.empty()) throw lslam::ConfigError("--out: required (the flight file to write)");
-    spdlog::info("scene: {} boxes, {} lights; flying {} frames at {}x{}", scene.boxes.size(),
-                 scene.lights.size(), config.frames, config.camera.width, config.camera.height);
+    spdlog::info("scene: {} boxes, {} lights; flying {} frames at {}x{}", scene.boxes.size(), scene.lights.size(),
+                 config.frames, config.camera.width, config.camera.height);
     lslam::ProgressLine progress("frames", config.frames);
     const FlightStats s = GenerateFlight(config, scene, out, preview, [&](int n) { progress.Update(n); });
     progress.Finish();
-    spdlog::info("{}: {} frames, {:.1f} m flown, {} waypoints, {} odometry resets; {:.1f} s "
-                 "({:.0f} frames/s rendering)", out, s.frames, s.distance_m, s.waypoints_reached,
-                 s.resets, s.total_seconds, s.frames / std::max(1e-9, s.render_seconds));
+    spdlog::info(
+        "{}: {} frames, {:.1f} m flown, {} waypoints, {} odometry resets; {:.1f} s "
+        "({:.0f} frames/s rendering)",
+        out, s.frames, s.distance_m, s.waypoints_reached, s.resets, s.total_seconds,
+        s.frames / std::max(1e-9, s.render_seconds));
     if (!preview.empty()) spdlog::info("preview: {}/contact_sheet.png, {}/route.png", preview, preview);
     return lslam::kExitOk;
   });

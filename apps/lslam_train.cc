@@ -5,15 +5,15 @@
 #include <thread>
 
 #include "app.h"
-#include "latentslam/util/errors.h"
-#include "latentslam/io/flight.h"
 #include "latentslam/infer/posterior_filter.h"
 #include "latentslam/infer/torch_threads.h"
-#include "latentslam/train/distributed.h"
+#include "latentslam/io/flight.h"
 #include "latentslam/train/calibration.h"
+#include "latentslam/train/distributed.h"
 #include "latentslam/train/export.h"
 #include "latentslam/train/train_config.h"
 #include "latentslam/train/trainer.h"
+#include "latentslam/util/errors.h"
 
 namespace {
 
@@ -30,24 +30,32 @@ struct TrainFlags {
 void AddTrainFlags(CLI::App& app, lslam::app::CommonFlags& flags, TrainFlags& f) {
   app.add_option("--data", f.data, "flight files (HDF5, format v1); sets data.flights")->check(CLI::ExistingFile);
   app.add_option("--out", f.out, "new run folder: config.json, metrics.jsonl, checkpoints/, model.pt, PNGs");
-  app.add_option("--resume", f.resume, "continue the run in this folder from its last checkpoint "
+  app.add_option("--resume", f.resume,
+                 "continue the run in this folder from its last checkpoint "
                  "(its config.json, plus any --set)")
       ->check(CLI::ExistingDirectory)
       ->excludes(app.get_option("--out"))
       ->excludes(app.get_option("--config"));
-  app.add_option("--init", f.init, "fine-tune: start from a run folder (all networks) or a model.pt (the posterior); "
+  app.add_option("--init", f.init,
+                 "fine-tune: start from a run folder (all networks) or a model.pt (the posterior); "
                  "sets train.init")
       ->check(CLI::ExistingPath)
       ->excludes(app.get_option("--resume"));
   f.export_cmd = lslam::app::AddSubcommand(app, flags, "export", "export a checkpoint as model.pt");
-  f.export_cmd->add_option("--checkpoint", f.checkpoint, "run folder or checkpoint file (or a model.pt of an older "
-                           "export, to stamp its weights checksum)")->required()->check(CLI::ExistingPath);
+  f.export_cmd
+      ->add_option("--checkpoint", f.checkpoint,
+                   "run folder or checkpoint file (or a model.pt of an older "
+                   "export, to stamp its weights checksum)")
+      ->required()
+      ->check(CLI::ExistingPath);
   f.export_cmd->add_option("--out", f.export_out, "model file to write")->required();
   f.calibrate_cmd = lslam::app::AddSubcommand(
       app, flags, "calibrate", "choose a model's view-cell threshold and uncertainty limit on tuning flights");
   f.calibrate_cmd->add_option("--model", f.calibrate_model, "exported model.pt")->required()->check(CLI::ExistingFile);
-  f.calibrate_cmd->add_option("--flights", f.tuning, "tuning flights (HDF5; those with ground truth choose the "
-                              "threshold)")
+  f.calibrate_cmd
+      ->add_option("--flights", f.tuning,
+                   "tuning flights (HDF5; those with ground truth choose the "
+                   "threshold)")
       ->required()
       ->check(CLI::ExistingFile);
   f.calibrate_cmd->add_option("--out", f.calibrate_out, "model file to write, with the calibration in its metadata")
@@ -55,16 +63,22 @@ void AddTrainFlags(CLI::App& app, lslam::app::CommonFlags& flags, TrainFlags& f)
   f.calibrate_cmd->add_option("--refused", f.rule.refused_fraction, "fraction of the tuning frames refused as no view")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.5));
-  f.calibrate_cmd->add_option("--precision", f.rule.min_precision, "the least precision of the threshold on the "
-                              "tuning flights (it maximises F1 above it)")
+  f.calibrate_cmd
+      ->add_option("--precision", f.rule.min_precision,
+                   "the least precision of the threshold on the "
+                   "tuning flights (it maximises F1 above it)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
-  f.calibrate_cmd->add_option("--threshold", f.rule.given_threshold, "write this match threshold (a cosine distance) "
-                              "instead of choosing it, e.g. tools/experiments/tune.sh's pick; the flights measure it")
+  f.calibrate_cmd
+      ->add_option("--threshold", f.rule.given_threshold,
+                   "write this match threshold (a cosine distance) "
+                   "instead of choosing it, e.g. tools/experiments/tune.sh's pick; the flights measure it")
       ->check(CLI::Range(0.0, 2.0))
       ->excludes("--precision");
-  f.calibrate_cmd->add_option("--max-uncertainty", f.rule.given_max_uncertainty, "write this uncertainty limit "
-                              "instead of choosing it; the flights measure it")
+  f.calibrate_cmd
+      ->add_option("--max-uncertainty", f.rule.given_max_uncertainty,
+                   "write this uncertainty limit "
+                   "instead of choosing it; the flights measure it")
       ->check(CLI::PositiveNumber)
       ->excludes("--refused");
   app.add_option("--dist-timeout", f.dist_timeout_s,
@@ -80,10 +94,12 @@ int Calibrate(const TrainFlags& f, bool check) {
     for (const std::string& path : f.tuning) lslam::FlightReader{path};
     return lslam::kExitOk;
   }
-  const auto c = lslam::train::CalibrateModel(f.calibrate_model, f.tuning, f.rule, lslam::EvalOptions{}, f.calibrate_out);
-  spdlog::info("calibrated on {} frames: latent_threshold {:.4f} (precision {:.3f}, recall {:.3f} of {} revisits), "
-               "latent_max_uncertainty {:.4f} -> {}", c.frames, c.latent_threshold, c.precision, c.recall,
-               c.revisits, c.latent_max_uncertainty, f.calibrate_out);
+  const auto c =
+      lslam::train::CalibrateModel(f.calibrate_model, f.tuning, f.rule, lslam::EvalOptions{}, f.calibrate_out);
+  spdlog::info(
+      "calibrated on {} frames: latent_threshold {:.4f} (precision {:.3f}, recall {:.3f} of {} revisits), "
+      "latent_max_uncertainty {:.4f} -> {}",
+      c.frames, c.latent_threshold, c.precision, c.recall, c.revisits, c.latent_max_uncertainty, f.calibrate_out);
   return lslam::kExitOk;
 }
 
@@ -106,16 +122,15 @@ int TrainRun(const TrainFlags& f, const lslam::app::CommonFlags& flags, const ls
   }
   spdlog::info("libtorch intra-op threads: {}; idle threads wait by {}", lslam::infer::TorchThreads(),
                lslam::infer::OpenMpWaiting());
-  if (flags.check) {
-    lslam::app::PrintConfig(lslam::config::ToJson(config).dump(2));
-    return lslam::kExitOk;
-  }
+  if (lslam::app::CheckOnly(flags, lslam::config::ToJson(config))) return lslam::kExitOk;
   if (f.out.empty() && f.resume.empty()) throw lslam::ConfigError("--out: required (or --resume RUN_DIR)");
   const auto s = lslam::train::Train(config, f.resume.empty() ? f.out : f.resume, !f.resume.empty(), world,
                                      std::chrono::seconds(f.dist_timeout_s));
-  spdlog::info("done: {} steps in {:.0f} s, {:.0f} frames/s, {:.1f} s waiting for data; validation "
-               "free energy {:.1f} -> {:.1f}; model: {}", s.steps, s.seconds, s.frames_per_s, s.data_wait_s,
-               s.first_val_free_energy, s.last_val_free_energy, s.model.string());
+  spdlog::info(
+      "done: {} steps in {:.0f} s, {:.0f} frames/s, {:.1f} s waiting for data; validation "
+      "free energy {:.1f} -> {:.1f}; model: {}",
+      s.steps, s.seconds, s.frames_per_s, s.data_wait_s, s.first_val_free_energy, s.last_val_free_energy,
+      s.model.string());
   return lslam::kExitOk;
 }
 
@@ -123,8 +138,7 @@ int TrainRun(const TrainFlags& f, const lslam::app::CommonFlags& flags, const ls
 
 int main(int argc, char** argv) {
   lslam::infer::LimitOpenMpSpinning(argv);
-  CLI::App app{"Train the latent state-space model on recorded flights; export TorchScript.",
-               "lslam-train"};
+  CLI::App app{"Train the latent state-space model on recorded flights; export TorchScript.", "lslam-train"};
   lslam::app::CommonFlags flags;
   lslam::app::AddCommonFlags(app, flags, 0);
   TrainFlags f;

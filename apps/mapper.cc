@@ -51,8 +51,10 @@ nlohmann::json Mapper::Finish(nlohmann::json extra) {
   extra["view_cells_kind"] = Name(config_.view_cells.kind);
   extra["inference_threads"] = infer::TorchThreads();
   if (saved_) {  // the cells and experiences the run started with (lslam-eval)
-    extra["loaded_map"] = {{"path", load_map_}, {"view_cells", saved_->view_cells()},
-                           {"experiences", saved_->experiences.size()}, {"links", saved_->links.size()}};
+    extra["loaded_map"] = {{"path", load_map_},
+                           {"view_cells", saved_->view_cells()},
+                           {"experiences", saved_->experiences.size()},
+                           {"links", saved_->links.size()}};
   }
   if (cells_.posterior) extra["model"] = cells_.model, extra["posterior_step"] = cells_.posterior->info().backend;
   return output_->Finish(*runtime_, extra);

@@ -13,11 +13,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "view_cells_setup.h"
 #include "latentslam/io/map_output.h"
 #include "latentslam/slam/frame_loop.h"
 #include "latentslam/slam/map_snapshot.h"
 #include "latentslam/slam/slam_runtime.h"
+#include "view_cells_setup.h"
 
 namespace lslam::app {
 

@@ -34,8 +34,7 @@ void ApplyCalibration(SlamConfig& config, const config::Document& doc, const inf
 }  // namespace
 
 ViewCellsSetup MakeViewCells(SlamConfig& config, const config::Document& doc, const std::string& model,
-                             const std::vector<std::string>& action_names, const std::string& source,
-                             int64_t frames) {
+                             const std::vector<std::string>& action_names, const std::string& source, int64_t frames) {
   const config::Origin& origin = doc.origin;
   ViewCellsSetup s;
   if (config.view_cells.kind != ViewCellKind::kLatent) {
@@ -51,7 +50,7 @@ ViewCellsSetup MakeViewCells(SlamConfig& config, const config::Document& doc, co
   s.model = model.empty() ? infer::DefaultModelPath() : model;
   s.posterior = std::make_unique<infer::PosteriorFilter>(
       s.model, config.view_cells.posterior == PosteriorStep::kLibtorch ? infer::PosteriorBackend::kLibtorch
-                                                         : infer::PosteriorBackend::kNative);
+                                                                       : infer::PosteriorBackend::kNative);
   if (!action_names.empty()) {
     try {
       s.posterior->CheckActions(action_names, source);

@@ -15,8 +15,8 @@
 namespace lslam::app {
 
 struct ViewCellsSetup {
-  std::string model;                                 // the model used ("" for templates)
-  std::unique_ptr<infer::PosteriorFilter> posterior; // the latent cells' descriptor provider
+  std::string model;                                  // the model used ("" for templates)
+  std::unique_ptr<infer::PosteriorFilter> posterior;  // the latent cells' descriptor provider
   std::unique_ptr<ViewCells> cells;
 };
 

@@ -13,12 +13,12 @@
 
 #include <spdlog/spdlog.h>
 
-#include "mapper.h"
 #include "latentslam/infer/posterior_filter.h"
 #include "latentslam/infer/torch_threads.h"
 #include "latentslam/io/flight.h"
 #include "latentslam/io/map_file.h"
 #include "latentslam/util/errors.h"
+#include "mapper.h"
 
 namespace py = pybind11;
 
@@ -35,7 +35,8 @@ void CheckShape(const py::array& a, const std::string& name, const std::vector<p
   for (size_t k = 0; ok && k < shape.size(); ++k) ok = shape[k] < 0 || a.shape(py::ssize_t(k)) == shape[k];
   if (ok) return;
   std::string want = "(", got = "(";
-  for (size_t k = 0; k < shape.size(); ++k) want += (k ? ", " : "") + (shape[k] < 0 ? std::string("n") : std::to_string(shape[k]));
+  for (size_t k = 0; k < shape.size(); ++k)
+    want += (k ? ", " : "") + (shape[k] < 0 ? std::string("n") : std::to_string(shape[k]));
   for (py::ssize_t k = 0; k < a.ndim(); ++k) got += (k ? ", " : "") + std::to_string(a.shape(k));
   throw ConfigError(name + ": shape " + got + "), expected " + want + ")");
 }
@@ -127,7 +128,8 @@ void WriteFlight(const std::string& path, const U8Array& images, const F64Array&
   o.compression_level = compression;
   py::gil_scoped_release release;
   FlightWriter w(path, o);
-  const size_t frame = size_t(o.height) * size_t(o.width) * 3, na = action_names.size(), ng = groundtruth_columns.size();
+  const size_t frame = size_t(o.height) * size_t(o.width) * 3, na = action_names.size(),
+               ng = groundtruth_columns.size();
   for (py::ssize_t i = 0; i < n; ++i) {
     w.Append(images.data() + size_t(i) * frame, timestamps.data()[i], a.data() + size_t(i) * na,
              odometry.data() + size_t(i) * 4, ng > 0 ? g.data() + size_t(i) * ng : nullptr);
@@ -215,7 +217,8 @@ class PySlam {
     }
     if (!groundtruth.is_none()) {
       const F32Array g = F32Array::ensure(groundtruth);
-      if (!g || g.ndim() != 1 || g.shape(0) < 4) throw ConfigError("groundtruth: not a 1-d array of at least x, y, z, yaw");
+      if (!g || g.ndim() != 1 || g.shape(0) < 4)
+        throw ConfigError("groundtruth: not a 1-d array of at least x, y, z, yaw");
       f.groundtruth = Eigen::Map<const Eigen::VectorXf>(g.data(), g.shape(0));
     }
     FrameResult r;
@@ -321,13 +324,16 @@ PYBIND11_MODULE(latentslam, m) {
       data_error(lslam::FirstLine(e.what()).c_str());
     }
   });
-  m.def("set_log_level", [](const std::string& level) {
+  m.def(
+      "set_log_level",
+      [](const std::string& level) {
         const auto l = spdlog::level::from_str(level);
         if (l == spdlog::level::off && level != "off") {
           throw lslam::ConfigError("level: " + level + ", expected trace, debug, info, warn, error or off");
         }
         spdlog::set_level(l);
-      }, py::arg("level"), "What the library logs to stderr: trace, debug, info (the default), warn, error, off.");
+      },
+      py::arg("level"), "What the library logs to stderr: trace, debug, info (the default), warn, error, off.");
   m.def("read_flight", &ReadFlight, py::arg("path"),
         "A flight file's frames and tracks: images [N, H, W, 3] uint8 RGB, timestamps [N], odometry [N, 4] "
         "(x, y, z, yaw), actions [N, A] with action_names, groundtruth [N, G] or None with groundtruth_columns.");
@@ -349,8 +355,7 @@ PYBIND11_MODULE(latentslam, m) {
            "Maps one H x W x 3 uint8 RGB frame; returns its view cell, experience, closure flag and map pose.")
       .def("map", &PySlam::Map, "The map as arrays (experiences, links, view-cell descriptors).")
       .def("save_map", &PySlam::SaveMap, py::arg("path"), "Writes map.json (what load_map= continues from).")
-      .def("finish", &PySlam::Finish,
-           "Writes lslam-run's outputs into out= and returns summary.json as a dict.")
+      .def("finish", &PySlam::Finish, "Writes lslam-run's outputs into out= and returns summary.json as a dict.")
       .def_property_readonly("frames", &PySlam::frames)
       .def_property_readonly("model", &PySlam::model)
       .def_property_readonly("config", &PySlam::config);

@@ -115,7 +115,7 @@ add_dependencies(full_disk_test lslam-train lslam-run lslam-synth)
 
 add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-                 -DPYTHON=${Python3_EXECUTABLE}
+                 -DPYTHON=${Python3_EXECUTABLE} -DSANITIZE=${LSLAM_SANITIZE}
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 600 LABELS end-to-end)
 target_link_libraries(training_plots_test PRIVATE opencv_imgcodecs)

@@ -44,8 +44,7 @@ TEST_P(AppsTest, UsageAndConfigErrorsExit2) {
   std::ofstream(dir / "bad.json") << "{\"oops\": 1}";
   r = testing::RunCommand(app + " --check --config " + (dir / "bad.json").string());
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find((dir / "bad.json").string() + ": oops: unknown key"), std::string::npos)
-      << r.output;
+  EXPECT_NE(r.output.find((dir / "bad.json").string() + ": oops: unknown key"), std::string::npos) << r.output;
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryApp, AppsTest, ::testing::Values("train", "run", "synth", "eval"));
@@ -54,19 +53,18 @@ TEST(AppsTest, TrainConfigTypeErrorNamesKeyPath) {
   const fs::path dir = testing::TestDir("apps-train-type");
   testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(4, 4, 4, false));
   std::ofstream(dir / "c.json") << R"({"train": {"optimizer": {"lr": "fast"}}})";
-  const auto r = testing::RunCommand(App("train") + " --check --data " + (dir / "f.h5").string() +
-                                     " --config " + (dir / "c.json").string());
+  const auto r = testing::RunCommand(App("train") + " --check --data " + (dir / "f.h5").string() + " --config " +
+                                     (dir / "c.json").string());
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("train.optimizer.lr: expected number, got string"), std::string::npos)
-      << r.output;
+  EXPECT_NE(r.output.find("train.optimizer.lr: expected number, got string"), std::string::npos) << r.output;
 }
 
 TEST(AppsTest, BadFlightExits3WithOneLine) {
   const fs::path dir = testing::TestDir("apps-bad-flight");
   testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(5, 4, 4, true));
   testing::DeleteLink(dir / "f.h5", "/odometry/pose");
-  for (const std::string& cmd : {App("train") + " --check --data ", App("run") + " --check --flight ",
-                                App("eval") + " --check --flight "}) {
+  for (const std::string& cmd :
+       {App("train") + " --check --data ", App("run") + " --check --flight ", App("eval") + " --check --flight "}) {
     const auto r = testing::RunCommand(cmd + (dir / "f.h5").string());
     EXPECT_EQ(r.status, 3) << cmd << "\n" << r.output;
     EXPECT_NE(r.output.find("error: " + (dir / "f.h5").string() + ": /odometry/pose: missing dataset"),
@@ -82,7 +80,8 @@ TEST(AppsTest, BadFlightExits3WithOneLine) {
 TEST(AppsTest, DamagedHdf5MetadataExits3NamingTheFile) {
   const fs::path dir = testing::TestDir("apps-flipped-byte");
   const fs::path f = dir / "f.h5";
-  auto r = testing::RunCommand(App("synth") + " --log-level warn --preset tiny --set frames=40 --seed 12 --out " + f.string());
+  auto r = testing::RunCommand(App("synth") + " --log-level warn --preset tiny --set frames=40 --seed 12 --out " +
+                               f.string());
   ASSERT_EQ(r.status, 0) << r.output;
   std::fstream file(f, std::ios::in | std::ios::out | std::ios::binary);
   file.seekg(887);
@@ -90,7 +89,8 @@ TEST(AppsTest, DamagedHdf5MetadataExits3NamingTheFile) {
   file.seekp(887);
   file.put(byte);
   file.close();
-  r = testing::RunCommand(App("run") + " --view-cells template --flight " + f.string() + " --out " + (dir / "run").string());
+  r = testing::RunCommand(App("run") + " --view-cells template --flight " + f.string() + " --out " +
+                          (dir / "run").string());
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("error: " + f.string() + ": "), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("terminate called"), std::string::npos) << r.output;
@@ -100,9 +100,9 @@ TEST(AppsTest, DamagedHdf5MetadataExits3NamingTheFile) {
 TEST(AppsTest, CheckPrintsResolvedConfigAndWritesNothing) {
   const fs::path dir = testing::TestDir("apps-check");
   testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(5, 4, 4, true));
-  const auto r = testing::RunCommand(App("run") + " --log-level off --check --view-cells template --flight " +
-                                     (dir / "f.h5").string() + " --out " + (dir / "out").string() +
-                                     " --set pose_cells.dim_xy=30");
+  const auto r =
+      testing::RunCommand(App("run") + " --log-level off --check --view-cells template --flight " +
+                          (dir / "f.h5").string() + " --out " + (dir / "out").string() + " --set pose_cells.dim_xy=30");
   ASSERT_EQ(r.status, 0) << r.output;
   const auto j = nlohmann::json::parse(r.output);
   EXPECT_EQ(j["view_cells"]["kind"], "template");
@@ -114,11 +114,10 @@ TEST(AppsTest, CheckPrintsResolvedConfigAndWritesNothing) {
 TEST(AppsTest, TrainRejectsFlightWithWrongActionCount) {
   const fs::path dir = testing::TestDir("apps-actions");
   testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(5, 4, 4, false));
-  const auto r = testing::RunCommand(App("train") + " --check --set model.action_size=3 --data " +
-                                     (dir / "f.h5").string());
+  const auto r =
+      testing::RunCommand(App("train") + " --check --set model.action_size=3 --data " + (dir / "f.h5").string());
   EXPECT_EQ(r.status, 3) << r.output;
-  EXPECT_NE(r.output.find("/action: has 4 columns but model.action_size is 3"), std::string::npos)
-      << r.output;
+  EXPECT_NE(r.output.find("/action: has 4 columns but model.action_size is 3"), std::string::npos) << r.output;
 }
 
 }  // namespace
@@ -180,16 +179,18 @@ TEST(SynthAppTest, AHallOverTheSceneBudgetExits2BeforeBuildingIt) {
   const fs::path dir = testing::TestDir("synth-huge-hall");
   nlohmann::json racks = nlohmann::json::array();
   for (int i = 0; i < 2000; ++i) {
-    racks.push_back({{"x", 0.1 + 0.5 * i}, {"y", 0.5}, {"length", 999}, {"depth", 0.2}, {"bays", 1000}, {"levels", 12}});
+    racks.push_back(
+        {{"x", 0.1 + 0.5 * i}, {"y", 0.5}, {"length", 999}, {"depth", 0.2}, {"bays", 1000}, {"levels", 12}});
   }
   std::ofstream(dir / "hall.json") << nlohmann::json{
       {"scene", {{"width", 1000}, {"length", 1000}, {"racks", racks}, {"open_area", {{"y_max", 0.4}}}}},
       {"route", {{"waypoints", {{999.8, 10}, {999.8, 20}}}}}};
-  const auto r = testing::RunCommand(Synth() + " --config " + (dir / "hall.json").string() + " --out " +
-                                     (dir / "f.h5").string());
+  const auto r =
+      testing::RunCommand(Synth() + " --config " + (dir / "hall.json").string() + " --out " + (dir / "f.h5").string());
   EXPECT_EQ(r.status, 2) << r.output;
   testing::ExpectOneLineWith(r.output.substr(0, r.output.size() - 1),
-                             {"error: " + (dir / "hall.json").string() + ": scene.racks (their number, length, "
+                             {"error: " + (dir / "hall.json").string() +
+                              ": scene.racks (their number, length, "
                               "bays and levels), scene.open_area: up to 340028040 boxes (2000 racks), more than "
                               "the scene's budget of 1000000 boxes"});
   EXPECT_FALSE(fs::exists(dir / "f.h5"));
@@ -247,10 +248,12 @@ TEST(RunAppTest, DamagedImagesAndOdometryOutOfBoundsExit3InOneLine) {
 TEST(RunAppTest, CommandLineErrorsAreOneLineAndFrameNumbersHaveARange) {
   const fs::path dir = testing::TestDir("run-command-line");
   testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(4, 8, 8, false));
-  const std::string run = App("run") + " --log-level off --check --view-cells template --flight " + (dir / "f.h5").string();
+  const std::string run =
+      App("run") + " --log-level off --check --view-cells template --flight " + (dir / "f.h5").string();
   auto r = testing::RunCommand(run + " --no-such-flag");
   EXPECT_EQ(r.status, 2) << r.output;
-  testing::ExpectOneLineWith(Lines(r.output), {"lslam-run: error: ", "--no-such-flag", "(run lslam-run --help for usage)"});
+  testing::ExpectOneLineWith(Lines(r.output),
+                             {"lslam-run: error: ", "--no-such-flag", "(run lslam-run --help for usage)"});
   r = testing::RunCommand(run + " 'stray\nargument'");
   EXPECT_EQ(r.status, 2) << r.output;
   testing::ExpectOneLineWith(Lines(r.output), {"stray?argument", "(run lslam-run --help for usage)"});
@@ -272,7 +275,8 @@ TEST(RunAppTest, CommandLineErrorsAreOneLineAndFrameNumbersHaveARange) {
   EXPECT_EQ(r.status, 0) << r.output;
   r = testing::RunCommand(run + " --set 'pose_cells.dim_xy\n=3'");
   EXPECT_EQ(r.status, 2) << r.output;
-  testing::ExpectOneLineWith(Lines(r.output), {"lslam-run: error: --set pose_cells.dim_xy?=3: pose_cells.dim_xy?: unknown key"});
+  testing::ExpectOneLineWith(Lines(r.output),
+                             {"lslam-run: error: --set pose_cells.dim_xy?=3: pose_cells.dim_xy?: unknown key"});
   r = testing::RunCommand(run + " --set 'pose_cells.dim_xy=\xff'");
   EXPECT_EQ(r.status, 2) << r.output;
   testing::ExpectOneLineWith(Lines(r.output), {"lslam-run: error: --set pose_cells.dim_xy=?: not valid UTF-8"});
@@ -298,7 +302,8 @@ TEST(RunAppTest, TemplateCellsOverTheirBudgetExit2NamingTheKeys) {
   EXPECT_EQ(r.status, 0) << r.output;
   r = testing::RunCommand(run + " --check --max-frames 17");
   EXPECT_EQ(r.status, 2) << r.output;
-  r = testing::RunCommand(App("run") + " --check --log-level off --view-cells template --flight " + (dir / "f.h5").string());
+  r = testing::RunCommand(App("run") + " --check --log-level off --view-cells template --flight " +
+                          (dir / "f.h5").string());
   EXPECT_EQ(r.status, 0) << r.output;
 }
 
@@ -307,7 +312,8 @@ TEST(RunAppTest, AnImageFolderTakesItsFrameRate) {
   const fs::path dir = testing::TestDir("run-images-fps");
   fs::create_directories(dir / "png");
   for (int i = 0; i < 4; ++i) {
-    WritePngAtomically(dir / "png" / ("f" + std::to_string(i) + ".png"), cv::Mat(48, 64, CV_8UC3, cv::Scalar(40 * i, 90, 200)));
+    WritePngAtomically(dir / "png" / ("f" + std::to_string(i) + ".png"),
+                       cv::Mat(48, 64, CV_8UC3, cv::Scalar(40 * i, 90, 200)));
   }
   const std::string run = App("run") + " --log-level warn --view-cells template --images " + (dir / "png").string();
   auto r = testing::RunCommand(run + " --fps 30 --out " + (dir / "out").string());
@@ -323,7 +329,8 @@ TEST(RunAppTest, AnImageFolderTakesItsFrameRate) {
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("--fps"), std::string::npos) << r.output;
   testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(4, 4, 4, false));
-  r = testing::RunCommand(App("run") + " --fps 30 --flight " + (dir / "f.h5").string() + " --out " + (dir / "flight").string());
+  r = testing::RunCommand(App("run") + " --fps 30 --flight " + (dir / "f.h5").string() + " --out " +
+                          (dir / "flight").string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("--fps requires --images"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "zero"));
@@ -359,7 +366,8 @@ TEST(RunAppTest, VisualOdometryRunsOnAFlightWhenAskedFor) {
 
 TEST(RunAppTest, AnEmptyCropIsAUsageError) {
   const fs::path dir = testing::TestDir("run-empty-crop");
-  const auto r = testing::RunCommand(App("run") + " --images " + dir.string() + " --crop '' --out " + (dir / "out").string());
+  const auto r =
+      testing::RunCommand(App("run") + " --images " + dir.string() + " --crop '' --out " + (dir / "out").string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("--crop : expected x,y,w,h"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "out"));

@@ -38,7 +38,8 @@ TEST(BagRecordingTest, CompressedJpegsPosesAndGroundTruthInEveryChunkCompression
     const fs::path bag = WriteBag(dir, c + ".bag", "--compression " + c);
     const RosBagFile file(bag);
     EXPECT_NE(ros1::DescribeTopics(file).find("/camera/compressed (sensor_msgs/CompressedImage, 30 messages)"),
-              std::string::npos) << ros1::DescribeTopics(file);
+              std::string::npos)
+        << ros1::DescribeTopics(file);
     ros1::BagRecording r = ros1::OpenBagRecording(bag, {"/camera/compressed", "/pose", "/truth"});
     ASSERT_EQ(r.tracks.odometry.t.size(), 30u) << c;
     EXPECT_NEAR(r.tracks.odometry.values(7, 0), 0.35, 1e-6);
@@ -67,9 +68,9 @@ TEST(BagRecordingTest, APx4LogTakesItsCameraFromABag) {
   LSLAM_SKIP_UNLESS_EXISTS(testing::RealDataDir() + "/px4/sample_log_small.ulg");
   const fs::path dir = testing::TestDir("bag-px4");
   const fs::path bag = WriteBag(dir, "camera.bag", "--compression lz4"), out = dir / "px4.h5";
-  const auto r = testing::RunCommand(App("import") + " px4 --ulog " + testing::RealDataDir() +
-                                     "/px4/sample_log_small.ulg --bag " + bag.string() +
-                                     " --image-topic /camera/compressed --offset 1.5 --out " + out.string());
+  const auto r =
+      testing::RunCommand(App("import") + " px4 --ulog " + testing::RealDataDir() + "/px4/sample_log_small.ulg --bag " +
+                          bag.string() + " --image-topic /camera/compressed --offset 1.5 --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const FlightReader flight(out);
   EXPECT_EQ(flight.size(), 30u);
@@ -108,17 +109,21 @@ TEST(BagRecordingTest, TopicsAreListedWhenNotGivenAndBadBagsAreNamed) {
   const std::string import = App("import") + " bag --out " + out.string() + " --bag ";
   auto r = testing::RunCommand(import + bag.string());
   EXPECT_EQ(r.status, 2) << r.output;
-  testing::ExpectOneLineWith(r.output.substr(0, r.output.find_last_not_of('\n') + 1),
-                             {"--image-topic: not given; the bag's topics: /camera/compressed (sensor_msgs/CompressedImage, "
-                              "30 messages), /pose (geometry_msgs/PoseStamped, 30 messages), /truth (nav_msgs/Odometry"});
+  testing::ExpectOneLineWith(
+      r.output.substr(0, r.output.find_last_not_of('\n') + 1),
+      {"--image-topic: not given; the bag's topics: /camera/compressed (sensor_msgs/CompressedImage, "
+       "30 messages), /pose (geometry_msgs/PoseStamped, 30 messages), /truth (nav_msgs/Odometry"});
   r = testing::RunCommand(import + bag.string() + " --image-topic /pose --odom-topic /pose");
   EXPECT_EQ(r.status, 3) << r.output;
-  EXPECT_NE(r.output.find(bag.string() + ": /pose (--image-topic) holds geometry_msgs/PoseStamped, not sensor_msgs/Image or"),
-            std::string::npos) << r.output;
+  EXPECT_NE(
+      r.output.find(bag.string() + ": /pose (--image-topic) holds geometry_msgs/PoseStamped, not sensor_msgs/Image or"),
+      std::string::npos)
+      << r.output;
   r = testing::RunCommand(import + bag.string() + " --image-topic /camera/compressed --odom-topic /odom");
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find(bag.string() + ": /odom (--odom-topic) is not in the bag; its topics: /camera/compressed"),
-            std::string::npos) << r.output;
+            std::string::npos)
+      << r.output;
 
   const auto copy = [&](const std::string& name, const std::function<void(std::string&)>& edit) {
     std::ifstream in(bag, std::ios::binary);
@@ -137,17 +142,19 @@ TEST(BagRecordingTest, TopicsAreListedWhenNotGivenAndBadBagsAreNamed) {
   expect_bad(copy("magic.bag", [](std::string& b) { b[1] = 'X'; }), "not a ROS bag");
   expect_bad(copy("v12.bag", [](std::string& b) { b.replace(9, 3, "1.2"); }), "a ROS bag of version 1.2");
   // The bag header's index_pos is the first field after its 4-byte header length: "index_pos=" + 8 bytes.
-  expect_bad(copy("unindexed.bag", [](std::string& b) {
-               const size_t at = b.find("index_pos=") + 10;
-               std::fill(b.begin() + long(at), b.begin() + long(at) + 8, '\0');
-             }),
+  expect_bad(copy("unindexed.bag",
+                  [](std::string& b) {
+                    const size_t at = b.find("index_pos=") + 10;
+                    std::fill(b.begin() + long(at), b.begin() + long(at) + 8, '\0');
+                  }),
              "not indexed");
   expect_bad(copy("truncated.bag", [](std::string& b) { b.resize(b.size() / 2); }), "not indexed");
   const fs::path reordered = WriteBag(dir, "reordered.bag", "--reorder");
   r = testing::RunCommand(import + reordered.string() + topics);
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find(reordered.string() + " (/pose): odometry times do not increase at sample 5"),
-            std::string::npos) << r.output;
+            std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(out));
 }
 

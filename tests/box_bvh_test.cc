@@ -13,7 +13,8 @@ TEST(BoxBvhTest, MatchesBruteForce) {
   std::vector<Box> boxes;
   for (int i = 0; i < 500; ++i) {
     const Eigen::Vector3f lo(float(rng.Uniform(0, 20)), float(rng.Uniform(0, 20)), float(rng.Uniform(0, 3)));
-    const Eigen::Vector3f size(float(rng.Uniform(0.05, 1.5)), float(rng.Uniform(0.05, 1.5)), float(rng.Uniform(0.05, 1)));
+    const Eigen::Vector3f size(float(rng.Uniform(0.05, 1.5)), float(rng.Uniform(0.05, 1.5)),
+                               float(rng.Uniform(0.05, 1)));
     boxes.push_back(Box{lo, lo + size, {0, 0, 0}, Material::kPlain});
   }
   const BoxBvh bvh(boxes);

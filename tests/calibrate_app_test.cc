@@ -27,8 +27,8 @@ TEST(CalibrateAppTest, TheModelCarriesItsThresholdsAndLslamRunUsesThem) {
   const fs::path flight = testing::TinyLabFlight(testing::kTinyLabTwoLaps);
   const std::string shipped = std::string(LSLAM_SOURCE_DIR) + "/data/models/lab/model.pt";
   const fs::path calibrated = dir / "calibrated.pt";
-  const auto check = testing::RunCommand(App("train") + " calibrate --model " + shipped + " --flights " + flight.string() +
-                                         " --out " + calibrated.string() + " --check 2>&1");
+  const auto check = testing::RunCommand(App("train") + " calibrate --model " + shipped + " --flights " +
+                                         flight.string() + " --out " + calibrated.string() + " --check 2>&1");
   ASSERT_EQ(check.status, 0) << check.output;
   EXPECT_FALSE(fs::exists(calibrated)) << "--check writes nothing";
   const auto r = testing::RunCommand(App("train") + " calibrate --model " + shipped + " --flights " + flight.string() +
@@ -36,7 +36,9 @@ TEST(CalibrateAppTest, TheModelCarriesItsThresholdsAndLslamRunUsesThem) {
   ASSERT_EQ(r.status, 0) << r.output;
   // "latent_threshold T (precision P, recall R of N revisits), latent_max_uncertainty U"
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.output, m, std::regex(R"(latent_threshold ([0-9.]+) .* of ([0-9]+) revisits\), latent_max_uncertainty ([0-9.]+))")))
+  ASSERT_TRUE(std::regex_search(
+      r.output, m,
+      std::regex(R"(latent_threshold ([0-9.]+) .* of ([0-9]+) revisits\), latent_max_uncertainty ([0-9.]+))")))
       << r.output;
   const double threshold = std::stod(m[1]), limit = std::stod(m[3]);
   EXPECT_GT(std::stoi(m[2]), 0) << "the second lap revisits the first";
@@ -55,8 +57,8 @@ TEST(CalibrateAppTest, TheModelCarriesItsThresholdsAndLslamRunUsesThem) {
   EXPECT_EQ(set["latent_threshold"].get<double>(), 0.3);
   EXPECT_NEAR(set["latent_max_uncertainty"].get<double>(), limit, 5e-5);
   // And it maps: the calibrated archive is a real model for the runtime.
-  const auto mapped = testing::RunCommand(App("run") + " --log-level warn " + run + calibrated.string() + " --max-frames 50 --out " +
-                                          (dir / "map").string());
+  const auto mapped = testing::RunCommand(App("run") + " --log-level warn " + run + calibrated.string() +
+                                          " --max-frames 50 --out " + (dir / "map").string());
   EXPECT_EQ(mapped.status, 0) << mapped.output;
 }
 
@@ -67,14 +69,17 @@ TEST(CalibrateAppTest, GivenValuesAreWrittenAsGiven) {
   const fs::path flight = testing::TinyLabFlight(testing::kTinyLabTwoLaps);
   const std::string calibrate = App("train") + " calibrate --model " + std::string(LSLAM_SOURCE_DIR) +
                                 "/data/models/lab/model.pt --flights " + flight.string() + " --out ";
-  const auto r = testing::RunCommand(calibrate + (dir / "given.pt").string() + " --threshold 0.0625 --max-uncertainty 0.25 2>&1");
+  const auto r =
+      testing::RunCommand(calibrate + (dir / "given.pt").string() + " --threshold 0.0625 --max-uncertainty 0.25 2>&1");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("latent_threshold 0.0625 (precision"), std::string::npos) << r.output;
-  const auto own = Resolved("--view-cells latent --flight " + flight.string() + " --model " + (dir / "given.pt").string())["view_cells"];
+  const auto own = Resolved("--view-cells latent --flight " + flight.string() + " --model " +
+                            (dir / "given.pt").string())["view_cells"];
   EXPECT_EQ(own["latent_threshold"].get<double>(), 0.0625);
   EXPECT_EQ(own["latent_max_uncertainty"].get<double>(), 0.25);
 
-  const auto both = testing::RunCommand(calibrate + (dir / "both.pt").string() + " --threshold 0.0625 --precision 0.9 2>&1");
+  const auto both =
+      testing::RunCommand(calibrate + (dir / "both.pt").string() + " --threshold 0.0625 --precision 0.9 2>&1");
   EXPECT_NE(both.status, 0);
   EXPECT_NE(both.output.find("excludes"), std::string::npos) << both.output;
   EXPECT_FALSE(fs::exists(dir / "both.pt"));
@@ -89,7 +94,8 @@ TEST(CalibrateAppTest, AFlightWithoutRevisitsCannotChooseTheThreshold) {
                                      "/data/models/lab/model.pt --flights " + (dir / "f.h5").string() + " --out " +
                                      (dir / "m.pt").string() + " --log-level error 2>&1");
   EXPECT_EQ(r.status, 3) << r.output;
-  EXPECT_NE(r.output.find("calibration: no frame with ground truth has an earlier view"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("calibration: no frame with ground truth has an earlier view"), std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(dir / "m.pt"));
 }
 

@@ -71,8 +71,7 @@ TEST(CaptureSourceTest, DroneClipWithCropGivesRgbFrames) {
 
 TEST(CaptureSourceTest, CropOutsideTheVideoFrameIsAConfigError) {
   LSLAM_SKIP_UNLESS_EXISTS(kDroneClip);
-  const std::string m =
-      ErrorOf<ConfigError>([&] { OpenVideoSource(kDroneClip, cv::Rect(1200, 900, 291, 218)); });
+  const std::string m = ErrorOf<ConfigError>([&] { OpenVideoSource(kDroneClip, cv::Rect(1200, 900, 291, 218)); });
   ExpectOneLineWith(m, {kDroneClip, "--crop 1200,900,291,218", "1280x960"});
 }
 
@@ -85,8 +84,7 @@ TEST(CaptureSourceTest, NonVideoFilesAreDataErrors) {
   const fs::path missing = dir / "missing.mp4";
   ExpectOneLineWith(ErrorOf<DataError>([&] { OpenVideoSource(missing.string(), std::nullopt); }),
                     {missing.string(), "no such file"});
-  ExpectOneLineWith(ErrorOf<DataError>([&] { OpenVideoSource(dir.string(), std::nullopt); }),
-                    {dir.string(), "folder"});
+  ExpectOneLineWith(ErrorOf<DataError>([&] { OpenVideoSource(dir.string(), std::nullopt); }), {dir.string(), "folder"});
 }
 
 // Frames larger than a flight's (4096 pixels a side) are refused, as images are.
@@ -96,20 +94,20 @@ TEST(CaptureSourceTest, VideosLargerThanFramesMayBeAreDataErrors) {
   ASSERT_TRUE(writer.isOpened());
   for (int i = 0; i < 3; ++i) writer.write(cv::Mat(16, 4104, CV_8UC3, cv::Scalar(10 * i, 20, 30)));
   writer.release();
-  ExpectOneLineWith(ErrorOf<DataError>([&] { OpenVideoSource(video.string(), std::nullopt); }),
-                    {video.string() + ": frames of 4104x16 pixels, more than the 4096 pixels a side that frames may have"});
+  ExpectOneLineWith(
+      ErrorOf<DataError>([&] { OpenVideoSource(video.string(), std::nullopt); }),
+      {video.string() + ": frames of 4104x16 pixels, more than the 4096 pixels a side that frames may have"});
 }
 
 TEST(CaptureSourceTest, CameraThatCannotBeOpenedIsADataError) {
-  ExpectOneLineWith(ErrorOf<DataError>([] { OpenCameraSource(-1, std::nullopt); }),
-                    {"camera -1", "cannot be opened"});
+  ExpectOneLineWith(ErrorOf<DataError>([] { OpenCameraSource(-1, std::nullopt); }), {"camera -1", "cannot be opened"});
 }
 
 TEST(CaptureSourceTest, ParsesCrop) {
   EXPECT_EQ(ParseCrop("160,174,291,218"), cv::Rect(160, 174, 291, 218));
   EXPECT_EQ(ParseCrop(" 0, 0, 1, 2 "), cv::Rect(0, 0, 1, 2));
-  for (const std::string bad : {"", "1,2,3", "1,2,3,4,5", "a,b,c,d", "1.5,2,3,4", "-1,0,10,10",
-                                "0,0,0,10", "0,0,10,-3"}) {
+  for (const std::string bad :
+       {"", "1,2,3", "1,2,3,4,5", "a,b,c,d", "1.5,2,3,4", "-1,0,10,10", "0,0,0,10", "0,0,10,-3"}) {
     ExpectOneLineWith(ErrorOf<ConfigError>([&] { ParseCrop(bad); }), {"--crop " + bad, "x,y,w,h"});
   }
 }

@@ -150,7 +150,8 @@ TEST(CheckpointTest, AFlippedByteAnywhereIsRefused) {
     std::ofstream(dir / "bad.pt", std::ios::binary) << bad;
     LoadCheckpoint(dir / "bad.pt", model, nullptr);
   });
-  testing::ExpectOneLineWith(weight, {(dir / "bad.pt").string() + ": the checkpoint's checksum is", "the file is damaged"});
+  testing::ExpectOneLineWith(weight,
+                             {(dir / "bad.pt").string() + ": the checkpoint's checksum is", "the file is damaged"});
   EXPECT_GT(refused_by_checksum, 20) << "most of the file is the checksummed state";
   EXPECT_NO_THROW(LoadCheckpoint(dir / "good.pt", model, nullptr));
 }

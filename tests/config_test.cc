@@ -30,8 +30,8 @@ std::string ErrorOf(const std::string& file, const std::vector<std::string>& set
 }
 
 TEST(ConfigTest, MissingKeysKeepDefaults) {
-  const auto c = config::Load<train::TrainConfig>(
-      WriteConfig("defaults", R"({"train": {"optimizer": {"lr": 0.001}}})"));
+  const auto c =
+      config::Load<train::TrainConfig>(WriteConfig("defaults", R"({"train": {"optimizer": {"lr": 0.001}}})"));
   EXPECT_DOUBLE_EQ(c.train.optimizer.lr, 0.001);
   EXPECT_EQ(c.train.batch_size, 32);
   EXPECT_EQ(c.model.latent_size, 32);
@@ -40,8 +40,7 @@ TEST(ConfigTest, MissingKeysKeepDefaults) {
 
 TEST(ConfigTest, WrongTypeNamesFileAndKeyPath) {
   const std::string file = WriteConfig("type", R"({"train": {"optimizer": {"lr": "fast"}}})");
-  EXPECT_EQ(ErrorOf<train::TrainConfig>(file),
-            file + ": train.optimizer.lr: expected number, got string");
+  EXPECT_EQ(ErrorOf<train::TrainConfig>(file), file + ": train.optimizer.lr: expected number, got string");
 }
 
 TEST(ConfigTest, UnknownKeyIsAnError) {
@@ -74,15 +73,15 @@ TEST(ConfigTest, InvalidJsonNamesTheFile) {
   const std::string msg = ErrorOf<SlamConfig>(file);
   EXPECT_EQ(msg.rfind(file + ": not valid JSON", 0), 0u) << msg;
   EXPECT_EQ(ErrorOf<SlamConfig>("/nonexistent/c.json"), "/nonexistent/c.json: cannot open config file");
-  EXPECT_NE(ErrorOf<SlamConfig>(WriteConfig("top", "[1, 2]")).find("expected a JSON object"),
-            std::string::npos);
+  EXPECT_NE(ErrorOf<SlamConfig>(WriteConfig("top", "[1, 2]")).find("expected a JSON object"), std::string::npos);
   // A file of the wrong shape is the file's fault, not the override's.
   const std::string array = WriteConfig("top-set", "[1, 2]");
   EXPECT_EQ(ErrorOf<SlamConfig>(array, {"pose_cells.dim_xy=21"}),
             array + ": expected a JSON object at the top level, got array");
   // A number JSON cannot hold is a JSON error of the file.
   const std::string huge = WriteConfig("huge", R"({"pose_cells": {"cell_size_m": 1e400}})");
-  EXPECT_EQ(ErrorOf<SlamConfig>(huge).rfind(huge + ": not valid JSON: number overflow", 0), 0u) << ErrorOf<SlamConfig>(huge);
+  EXPECT_EQ(ErrorOf<SlamConfig>(huge).rfind(huge + ": not valid JSON: number overflow", 0), 0u)
+      << ErrorOf<SlamConfig>(huge);
 }
 
 TEST(ConfigTest, SetOverridesFileValues) {
@@ -101,12 +100,11 @@ TEST(ConfigTest, SetOverridesFileValues) {
 TEST(ConfigTest, BadSetNamesTheOverride) {
   EXPECT_EQ(ErrorOf<train::TrainConfig>("", {"train.optimizer.lr=fast"}),
             "--set train.optimizer.lr=fast: train.optimizer.lr: expected number, got string");
-  EXPECT_EQ(ErrorOf<SlamConfig>("", {"pose_cells.dim_xyz=3"}).rfind(
-                "--set pose_cells.dim_xyz=3: pose_cells.dim_xyz: unknown key", 0),
+  EXPECT_EQ(ErrorOf<SlamConfig>("", {"pose_cells.dim_xyz=3"})
+                .rfind("--set pose_cells.dim_xyz=3: pose_cells.dim_xyz: unknown key", 0),
             0u);
-  EXPECT_EQ(ErrorOf<SlamConfig>("", {"posecells.dim_xy=3"}).rfind(
-                "--set posecells.dim_xy=3: posecells: unknown key", 0),
-            0u);
+  EXPECT_EQ(
+      ErrorOf<SlamConfig>("", {"posecells.dim_xy=3"}).rfind("--set posecells.dim_xy=3: posecells: unknown key", 0), 0u);
   EXPECT_EQ(ErrorOf<SlamConfig>("", {"pose_cells"}), "--set pose_cells: expected key.path=value");
   EXPECT_EQ(ErrorOf<SlamConfig>("", {"pose_cells.dim_xy.deeper=3"}),
             "--set pose_cells.dim_xy.deeper=3: pose_cells.dim_xy: expected integer, got object");
@@ -115,8 +113,8 @@ TEST(ConfigTest, BadSetNamesTheOverride) {
 // Issue 25: a --set argument was echoed raw, a newline or invalid UTF-8 and all. It is quoted
 // printably in every message, and one that is not UTF-8 is refused (config.json holds UTF-8).
 TEST(ConfigTest, SetArgumentsAreQuotedPrintablyAndMustBeUtf8) {
-  EXPECT_EQ(ErrorOf<SlamConfig>("", {"pose_cells.dim_xy\n=3"}).rfind(
-                "--set pose_cells.dim_xy?=3: pose_cells.dim_xy?: unknown key", 0),
+  EXPECT_EQ(ErrorOf<SlamConfig>("", {"pose_cells.dim_xy\n=3"})
+                .rfind("--set pose_cells.dim_xy?=3: pose_cells.dim_xy?: unknown key", 0),
             0u);
   EXPECT_EQ(ErrorOf<SlamConfig>("", {"pose_cells.dim_xy=3\x1b[2J"}),
             "--set pose_cells.dim_xy=3?[2J: pose_cells.dim_xy: expected integer, got string");

@@ -68,11 +68,14 @@ std::string ErrorOf(const Load& load) {
 
 TEST(ConfigBoundsTest, AbsurdSizesFailOnReadingNamingTheKey) {
   const auto slam = [](const std::string& set) { return ErrorOf([&] { config::Load<SlamConfig>("", {set}); }); };
-  const auto synth = [](const std::string& set) { return ErrorOf([&] { config::Load<synth::SynthConfig>("", {set}); }); };
+  const auto synth = [](const std::string& set) {
+    return ErrorOf([&] { config::Load<synth::SynthConfig>("", {set}); });
+  };
   const auto train = [](const std::string& set) { return ErrorOf([&] { train::LoadTrainConfig("", {set}); }); };
   EXPECT_EQ(slam("pose_cells.dim_xy=1000000000"),
             "--set pose_cells.dim_xy=1000000000: pose_cells.dim_xy: 1e+09 is out of range [3, 256]");
-  EXPECT_EQ(slam("pose_cells.dim_th=1e9"), "--set pose_cells.dim_th=1e9: pose_cells.dim_th: 1e+09 is out of range [3, 360]");
+  EXPECT_EQ(slam("pose_cells.dim_th=1e9"),
+            "--set pose_cells.dim_th=1e9: pose_cells.dim_th: 1e+09 is out of range [3, 360]");
   EXPECT_EQ(slam("pose_cells.excite_kernel=100000"),
             "--set pose_cells.excite_kernel=100000: pose_cells.excite_kernel: 100000 is out of range [1, 63]");
   EXPECT_EQ(slam("view_cells.template_width=100000"),

@@ -29,9 +29,13 @@ TEST(DistributedTest, NoLaunchVariablesIsOneProcess) {
 }
 
 TEST(DistributedTest, ReadsTorchrunsVariables) {
-  const World w = WorldFromEnvironment(Env({{"RANK", "3"}, {"WORLD_SIZE", "4"}, {"LOCAL_RANK", "1"},
-                                            {"LOCAL_WORLD_SIZE", "2"}, {"MASTER_ADDR", "10.0.0.7"},
-                                            {"MASTER_PORT", "29400"}, {"TORCHELASTIC_USE_AGENT_STORE", "True"},
+  const World w = WorldFromEnvironment(Env({{"RANK", "3"},
+                                            {"WORLD_SIZE", "4"},
+                                            {"LOCAL_RANK", "1"},
+                                            {"LOCAL_WORLD_SIZE", "2"},
+                                            {"MASTER_ADDR", "10.0.0.7"},
+                                            {"MASTER_PORT", "29400"},
+                                            {"TORCHELASTIC_USE_AGENT_STORE", "True"},
                                             {"TORCHELASTIC_RESTART_COUNT", "2"}}));
   EXPECT_TRUE(w.distributed());
   EXPECT_FALSE(w.writer());

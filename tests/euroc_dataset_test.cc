@@ -63,7 +63,8 @@ fs::path WriteSequence(const std::string& name) {
   index << "#timestamp [ns],filename\n";
   for (int i = 0; i < kFrames; ++i) {
     const int64_t ns = kStartNs + int64_t(i) * 50'000'000;  // 20 Hz
-    const cv::Mat img = cv::imread(testing::RealDataDir() + "/corridor/ref/" + fmt::format("{:07d}.jpg", i), cv::IMREAD_GRAYSCALE);
+    const cv::Mat img =
+        cv::imread(testing::RealDataDir() + "/corridor/ref/" + fmt::format("{:07d}.jpg", i), cv::IMREAD_GRAYSCALE);
     cv::imwrite((cam / "data" / (std::to_string(ns) + ".png")).string(), img);
     index << ns << "," << ns << ".png\n";
   }
@@ -73,7 +74,8 @@ fs::path WriteSequence(const std::string& name) {
       -0.0257744366974, 0.00375618835797, 0.999660727178;
   const Eigen::Quaterniond body_from_camera(r);
   std::ofstream gt(root / "mav0" / "state_groundtruth_estimate0" / "data.csv");
-  gt << "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], q_RS_z [], v_RS_R_x [m s^-1]\n";
+  gt << "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], q_RS_z [], v_RS_R_x [m "
+        "s^-1]\n";
   for (int k = -10; k < 200 + 10; ++k) {  // 5 ms apart, from before the first frame to after the last
     const int64_t ns = kStartNs + int64_t(k) * 5'000'000;
     double x, y, yaw;
@@ -125,15 +127,14 @@ TEST(EurocDatasetTest, ReadsTheSequenceAndImportsItAtTheFrameTimes) {
 TEST(EurocDatasetTest, BrokenSequencesNameTheFileTheLineAndTheProblem) {
   LSLAM_SKIP_UNLESS_EXISTS(testing::RealDataDir() + "/corridor/ref");
   const fs::path root = WriteSequence("bad");
-  const fs::path cam_csv = root / "mav0" / "cam0" / "data.csv", gt_csv = root / "mav0" / "state_groundtruth_estimate0" / "data.csv";
+  const fs::path cam_csv = root / "mav0" / "cam0" / "data.csv",
+                 gt_csv = root / "mav0" / "state_groundtruth_estimate0" / "data.csv";
   const auto error = [&] { return testing::ErrorOf<DataError>([&] { ReadEurocDataset(root); }); };
   {
     std::ofstream(cam_csv, std::ios::app) << "1403636579763555584,again.png\n";  // earlier than the last
   }
   testing::ExpectOneLineWith(error(), {cam_csv.string(), "line 22", "does not increase"});
-  {
-    std::ofstream(cam_csv) << "#timestamp [ns],filename\n14036365797635x5584,a.png\n";
-  }
+  { std::ofstream(cam_csv) << "#timestamp [ns],filename\n14036365797635x5584,a.png\n"; }
   testing::ExpectOneLineWith(error(), {cam_csv.string(), "line 2", "timestamp [ns]", "is not an integer"});
   {
     std::ofstream(cam_csv) << "#timestamp [ns],filename\n1403636579763555584,a.png\n";
@@ -142,9 +143,7 @@ TEST(EurocDatasetTest, BrokenSequencesNameTheFileTheLineAndTheProblem) {
   testing::ExpectOneLineWith(error(), {gt_csv.string(), "line 2", "3 fields, expected at least 8"});
   fs::remove(gt_csv);
   testing::ExpectOneLineWith(error(), {gt_csv.string(), "not found"});
-  {
-    std::ofstream(gt_csv) << "#t\n1403636579763555584,1,2,3,1,0,0,0\n";
-  }
+  { std::ofstream(gt_csv) << "#t\n1403636579763555584,1,2,3,1,0,0,0\n"; }
   const fs::path yaml = root / "mav0" / "cam0" / "sensor.yaml";
   std::string text = kSensorYaml;
   std::ofstream(yaml) << text.replace(text.find(" 0.0, 0.0, 0.0, 1.0]"), 20, " 0.0, 0.0, 1.0]");
@@ -178,7 +177,8 @@ TEST(EurocDatasetTest, TheRealGroundTruthsStoreTheCamerasHeadingComputedApart) {
   fs::create_directories(v102 / "mav0" / "cam0");
   fs::create_directories(v102 / "mav0" / "state_groundtruth_estimate0");
   fs::copy_file(yaml, v102 / "mav0" / "cam0" / "sensor.yaml");
-  fs::copy_file(real / "v102_state_groundtruth_estimate0.csv", v102 / "mav0" / "state_groundtruth_estimate0" / "data.csv");
+  fs::copy_file(real / "v102_state_groundtruth_estimate0.csv",
+                v102 / "mav0" / "state_groundtruth_estimate0" / "data.csv");
   std::ofstream(v102 / "mav0" / "cam0" / "data.csv") << "#timestamp [ns],filename\n1403715524907143168,none.png\n";
   for (const auto& [root, samples] : {std::pair{real, 2895L}, std::pair{v102, 16702L}}) {
     const fs::path csv = root / "mav0" / "state_groundtruth_estimate0" / "data.csv";
@@ -202,8 +202,8 @@ TEST(EurocDatasetTest, TheRealGroundTruthsStoreTheCamerasHeadingComputedApart) {
     EXPECT_LT(worst, 1e-6) << root << ": float32's half ulp of pi is 1.2e-7";
   }
   const fs::path out = v102.parent_path() / "v101.h5";
-  const auto r = testing::RunCommand(App("import") + " --log-level warn euroc --root " + real.string() + " --out " +
-                                     out.string());
+  const auto r =
+      testing::RunCommand(App("import") + " --log-level warn euroc --root " + real.string() + " --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(FlightReader(out).tracks().timestamps.size(), 32u);
 }

@@ -20,8 +20,8 @@ PoseCellPosition Cells(const Pose2& p) {
 
 // A 10 m square flown counter-clockwise in 1 m steps, back to the start after 40 steps.
 struct Square {
-  std::vector<Pose2> truth;     // 41 poses, the last equal to the first
-  std::vector<Motion> motion;   // true motion into each pose (motion[0] = none)
+  std::vector<Pose2> truth;    // 41 poses, the last equal to the first
+  std::vector<Motion> motion;  // true motion into each pose (motion[0] = none)
   Square() {
     truth.push_back({});
     motion.push_back({});
@@ -37,8 +37,7 @@ struct Square {
 
 // RMS distance (m) between the first 40 experiences and the true poses scaled by `scale`, after
 // the best rigid 2-D alignment (closed-form Procrustes).
-double ShapeError(const std::vector<Experience>& e, const std::vector<Pose2>& truth,
-                  double scale) {
+double ShapeError(const std::vector<Experience>& e, const std::vector<Pose2>& truth, double scale) {
   const int n = 40;
   double ax = 0, ay = 0, bx = 0, by = 0;
   for (int i = 0; i < n; ++i) {
@@ -179,7 +178,7 @@ TEST(ExperienceMapTest, ClosingASquareLoopPullsTheEndBackToTheStart) {
   }
   odometry = Apply(odometry, Drifted(sq.motion[40]));
   const double gap_before = Distance(odometry, map.experiences()[0].pose);
-  EXPECT_GT(gap_before, 5.0);   // the drift leaves the loop wide open
+  EXPECT_GT(gap_before, 5.0);  // the drift leaves the loop wide open
   const double shape_before = ShapeError(map.experiences(), sq.truth, 1.05);
   EXPECT_GT(shape_before, 1.5);
 
@@ -202,8 +201,7 @@ TEST(ExperienceMapTest, ClosingASquareLoopPullsTheEndBackToTheStart) {
   EXPECT_LT(ShapeError(e, sq.truth, 1.05), 0.05);
   EXPECT_LT(shape_closed, shape_before);
   for (int corner = 0; corner < 4; ++corner) {
-    EXPECT_NEAR(Distance(e[corner * 10].pose, e[(corner * 10 + 10) % 40].pose), 10.5, 0.05)
-        << corner;
+    EXPECT_NEAR(Distance(e[corner * 10].pose, e[(corner * 10 + 10) % 40].pose), 10.5, 0.05) << corner;
   }
 }
 
@@ -231,7 +229,7 @@ TEST(ExperienceMapTest, RetracingAKnownRouteAddsNoLinks) {
   ASSERT_EQ(map.links().size(), 4u);
   // Fly back over the same places facing the same way (pose cells see the same heading).
   const ExperienceStep back = map.Step({-4, 0, 0}, 0, Cells({0, 0, 0}));
-  EXPECT_TRUE(back.loop_closure);   // 4 -> 0 is new
+  EXPECT_TRUE(back.loop_closure);  // 4 -> 0 is new
   for (int i = 1; i < 5; ++i) {
     const ExperienceStep s = map.Step({1, 0, 0}, i, Cells({1.0 * i, 0, 0}));
     EXPECT_FALSE(s.created) << i;
@@ -331,8 +329,8 @@ TEST(ExperienceMapTest, AClosureWeighedAsPreciseKeepsLessOfTheMisfit) {
 // pose must not jump to that experience; only the experience it is reckoned from changes.
 TEST(ExperienceMapTest, MovingOntoALinkedExperienceKeepsThePose) {
   ExperienceMap map(RatSlamExperiences(), PoseCellGrid{});
-  map.Step({}, 0, Cells({}));                            // A at the origin, view 0
-  map.Step({1.0, 0, 0}, 1, Cells({1.0, 0, 0}));          // B, 1 m on, view 1 (linked A -> B)
+  map.Step({}, 0, Cells({}));                                             // A at the origin, view 0
+  map.Step({1.0, 0, 0}, 1, Cells({1.0, 0, 0}));                           // B, 1 m on, view 1 (linked A -> B)
   const ExperienceStep s = map.Step({0.5, 0, 0}, 0, Cells({0.3, 0, 0}));  // view 0 again, near A's cells
   EXPECT_EQ(s.experience, 0);
   EXPECT_FALSE(s.loop_closure);

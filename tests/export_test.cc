@@ -44,7 +44,8 @@ Expected RunTrainingModules(StateSpaceModel& model, int steps) {
 
 void WriteRaw(const fs::path& p, const torch::Tensor& t) {
   const auto c = t.contiguous();
-  std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(c.data_ptr<float>()), std::streamsize(c.numel() * 4));
+  std::ofstream(p, std::ios::binary)
+      .write(reinterpret_cast<const char*>(c.data_ptr<float>()), std::streamsize(c.numel() * 4));
 }
 
 class ExportTest : public ::testing::Test {
@@ -156,8 +157,7 @@ std::string Bytes(const fs::path& p) {
 
 // `model`'s archive with `edit` applied to its metadata.json, stamped with the checksum of the
 // edited metadata (a model that states what it is not, with a checksum that holds).
-void SaveWithMetadata(const fs::path& model, const fs::path& out,
-                      const std::function<void(nlohmann::json&)>& edit) {
+void SaveWithMetadata(const fs::path& model, const fs::path& out, const std::function<void(nlohmann::json&)>& edit) {
   torch::jit::ExtraFilesMap extra{{"metadata.json", ""}};
   torch::jit::Module m = torch::jit::load(model.string(), c10::nullopt, extra);
   auto meta = nlohmann::json::parse(extra["metadata.json"]);
@@ -182,11 +182,13 @@ TEST_F(ExportTest, AFlippedBitInTheMetadataIsRefused) {
     bad[where + at] = char(bad[where + at] ^ 0x01);  // 3 -> 2, 5 -> 4, 6 -> 7
     std::ofstream(dir_ / "flipped.pt", std::ios::binary) << bad;
     const std::string m = testing::ErrorOf<DataError>([&] { infer::PosteriorFilter((dir_ / "flipped.pt").string()); });
-    testing::ExpectOneLineWith(m, {(dir_ / "flipped.pt").string() + ": the weights' checksum is", "metadata.json",
-                                   "the file is damaged"});
+    testing::ExpectOneLineWith(
+        m, {(dir_ / "flipped.pt").string() + ": the weights' checksum is", "metadata.json", "the file is damaged"});
     // ... and export does not bless it with a fresh checksum.
-    const std::string e = testing::ErrorOf<DataError>([&] { ExportCheckpoint(dir_ / "flipped.pt", dir_ / "again.pt"); });
-    testing::ExpectOneLineWith(e, {(dir_ / "flipped.pt").string() + ": the weights' checksum is", "the file is damaged"});
+    const std::string e =
+        testing::ErrorOf<DataError>([&] { ExportCheckpoint(dir_ / "flipped.pt", dir_ / "again.pt"); });
+    testing::ExpectOneLineWith(e,
+                               {(dir_ / "flipped.pt").string() + ": the weights' checksum is", "the file is damaged"});
     EXPECT_FALSE(fs::exists(dir_ / "again.pt"));
   }
 }
@@ -201,8 +203,8 @@ TEST_F(ExportTest, AMetadataSizeTheModelDoesNotRunIsOneLine) {
       m["weights_checksum"] = "restamp";
     });
     const std::string m = testing::ErrorOf<DataError>([&] { infer::PosteriorFilter((dir_ / "lying.pt").string()); });
-    testing::ExpectOneLineWith(m, {(dir_ / "lying.pt").string() + ": the model does not run on a " + std::to_string(size) + "x" +
-                                   std::to_string(size) + " frame"});
+    testing::ExpectOneLineWith(m, {(dir_ / "lying.pt").string() + ": the model does not run on a " +
+                                   std::to_string(size) + "x" + std::to_string(size) + " frame"});
   }
 }
 
@@ -214,14 +216,15 @@ TEST_F(ExportTest, ReExportingAnOlderModelVerifiesItsWeightsAndStampsTheMetadata
   });
   // The filter refuses it, saying why and how to stamp it again (not "damaged").
   testing::ExpectOneLineWith(testing::ErrorOf<DataError>([&] { infer::PosteriorFilter((dir_ / "older.pt").string()); }),
-                             {"its checksum covers the weights only", "lslam-train export --checkpoint " +
-                                                                          (dir_ / "older.pt").string() + " --out NEW.pt"});
+                             {"its checksum covers the weights only",
+                              "lslam-train export --checkpoint " + (dir_ / "older.pt").string() + " --out NEW.pt"});
   ExportCheckpoint(dir_ / "older.pt", dir_ / "stamped.pt");
   EXPECT_NO_THROW(infer::PosteriorFilter((dir_ / "stamped.pt").string()));
   auto a = torch::jit::load((dir_ / "model.pt").string()), b = torch::jit::load((dir_ / "stamped.pt").string());
   for (const auto& p : a.named_parameters()) EXPECT_TRUE(torch::equal(p.value, b.attr(p.name).toTensor())) << p.name;
   // A weights-only checksum that does not hold is damage, refused like any other.
-  SaveWithMetadata(dir_ / "model.pt", dir_ / "older-bad.pt", [&](nlohmann::json& m) { m["weights_checksum"] = "0123456789abcdef"; });
+  SaveWithMetadata(dir_ / "model.pt", dir_ / "older-bad.pt",
+                   [&](nlohmann::json& m) { m["weights_checksum"] = "0123456789abcdef"; });
   EXPECT_THROW(ExportCheckpoint(dir_ / "older-bad.pt", dir_ / "x.pt"), DataError);
   EXPECT_FALSE(fs::exists(dir_ / "x.pt"));
 }

@@ -101,8 +101,7 @@ void SetStringAttribute(const fs::path& file, const std::string& object, const s
   H5Oclose(obj);
 }
 
-void SetIntAttribute(const fs::path& file, const std::string& object, const std::string& attr,
-                     int value) {
+void SetIntAttribute(const fs::path& file, const std::string& object, const std::string& attr, int value) {
   H5::H5File f(file.string(), H5F_ACC_RDWR);
   if (H5Aexists_by_name(f.getId(), object.c_str(), attr.c_str(), H5P_DEFAULT) > 0) {
     H5Adelete_by_name(f.getId(), object.c_str(), attr.c_str(), H5P_DEFAULT);

@@ -23,8 +23,7 @@ struct SampleFlight {
 
 // Deterministic content: frames are a function of (frame, row, col, channel).
 SampleFlight MakeSampleFlight(size_t frames, int height, int width, bool groundtruth);
-void WriteSampleFlight(const std::filesystem::path& path, const SampleFlight& flight,
-                       int compression_level = 4);
+void WriteSampleFlight(const std::filesystem::path& path, const SampleFlight& flight, int compression_level = 4);
 
 // A fresh, empty directory for one test (and this process).
 std::filesystem::path TestDir(const std::string& name);
@@ -35,12 +34,10 @@ void DeleteLink(const std::filesystem::path& file, const std::string& name);
 // H5T_NATIVE_DOUBLE) and shape `dims`, filled from `data` (converted from double).
 void ReplaceDataset(const std::filesystem::path& file, const std::string& name, long long type,
                     const std::vector<unsigned long long>& dims, const std::vector<double>& data);
-void SetStringAttribute(const std::filesystem::path& file, const std::string& object,
-                        const std::string& attr, const std::vector<std::string>& values);
-void SetIntAttribute(const std::filesystem::path& file, const std::string& object,
-                     const std::string& attr, int value);
-void DeleteAttribute(const std::filesystem::path& file, const std::string& object,
-                     const std::string& attr);
+void SetStringAttribute(const std::filesystem::path& file, const std::string& object, const std::string& attr,
+                        const std::vector<std::string>& values);
+void SetIntAttribute(const std::filesystem::path& file, const std::string& object, const std::string& attr, int value);
+void DeleteAttribute(const std::filesystem::path& file, const std::string& object, const std::string& attr);
 void Truncate(const std::filesystem::path& file, double keep_fraction);
 
 // Runs a shell command; returns its exit status and combined stdout + stderr.

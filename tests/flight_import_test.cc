@@ -8,8 +8,8 @@
 #include <cmath>
 
 #include "flight_fixtures.h"
-#include "latentslam/source/image_folder_source.h"
 #include "latentslam/import/px4_log.h"
+#include "latentslam/source/image_folder_source.h"
 #include "latentslam/util/errors.h"
 
 namespace lslam {
@@ -18,7 +18,9 @@ namespace fs = std::filesystem;
 
 std::string Real(const std::string& rel) { return testing::RealDataDir() + "/" + rel; }
 std::string App(const std::string& name) { return std::string(LSLAM_APP_DIR) + "/lslam-" + name; }
-fs::path Dir() { return testing::TestDir("import-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name())); }
+fs::path Dir() {
+  return testing::TestDir("import-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+}
 
 TEST(Px4LogTest, OdometryIsTheEkfPositionInAZUpFrameAndActionsAreTheActuatorControls) {
   LSLAM_SKIP_UNLESS_EXISTS(Real("px4/sample_log_small.ulg"));
@@ -42,7 +44,8 @@ TEST(Px4LogTest, OdometryIsTheEkfPositionInAZUpFrameAndActionsAreTheActuatorCont
   EXPECT_NE(t.source.find("actuator_controls_0"), std::string::npos) << t.source;
   // Setpoints are other commands, with other names; the newer log's thrust is -thrust_body[2].
   const TimedTracks rates = ReadPx4Tracks(log, "rates_setpoint");
-  EXPECT_EQ(rates.action_names, (std::vector<std::string>{"yaw_rate_sp", "pitch_rate_sp", "roll_rate_sp", "thrust_sp"}));
+  EXPECT_EQ(rates.action_names,
+            (std::vector<std::string>{"yaw_rate_sp", "pitch_rate_sp", "roll_rate_sp", "thrust_sp"}));
   const auto r = log.Read("vehicle_rates_setpoint", {"thrust_body[2]"});
   EXPECT_FLOAT_EQ(rates.actions.values(10, 3), float(-r.columns[0][10]));
   testing::ExpectOneLineWith(testing::ErrorOf<ConfigError>([&] { ReadPx4Tracks(log, "joystick"); }),
@@ -117,9 +120,9 @@ TEST(FlightImportTest, Px4LogsPlusTheDroneClipBecomeFlightsThatLslamRunMaps) {
   const fs::path dir = Dir();
   for (const auto& [log, frames] : {std::pair{"sample.ulg", 152}, std::pair{"sample_log_small.ulg", 65}}) {
     const fs::path flight = dir / (std::string(log) + ".h5");
-    auto r = testing::RunCommand(App("import") + " px4 --ulog " + Real("px4/") + log + " --video " +
-                                 Real("drone-clip/dataset_drone.mp4") + " --crop 160,174,291,218 --out " +
-                                 flight.string());
+    auto r =
+        testing::RunCommand(App("import") + " px4 --ulog " + Real("px4/") + log + " --video " +
+                            Real("drone-clip/dataset_drone.mp4") + " --crop 160,174,291,218 --out " + flight.string());
     ASSERT_EQ(r.status, 0) << r.output;
     const FlightReader f(flight);
     EXPECT_EQ(int(f.size()), frames) << log << ": the 6.5 s log keeps the clip's first 6.5 s";

@@ -20,7 +20,6 @@ using testing::ExpectOneLineWith;
 
 const std::string kReal = testing::RealDataDir();
 
-
 TEST(FlightSourceTest, FlightGivesEveryFrameBitExactly) {
   const fs::path dir = testing::TestDir("frame-source-flight");
   for (const bool gt : {true, false}) {
@@ -66,8 +65,7 @@ TEST(FlightSourceTest, FlightGivesEveryFrameBitExactly) {
 
 TEST(FlightSourceTest, BadFlightIsADataError) {
   const fs::path path = testing::TestDir("frame-source-badflight") / "missing.h5";
-  ExpectOneLineWith(ErrorOf<DataError>([&] { OpenFlightSource(path.string()); }),
-                    {path.string()});
+  ExpectOneLineWith(ErrorOf<DataError>([&] { OpenFlightSource(path.string()); }), {path.string()});
 }
 }  // namespace
 }  // namespace lslam

@@ -1,7 +1,7 @@
 #include "latentslam/io/flight.h"
 
-#include <gtest/gtest.h>
 #include <H5Cpp.h>
+#include <gtest/gtest.h>
 
 #include <fstream>
 #include <functional>
@@ -154,9 +154,8 @@ TEST(FlightTest, PlainH5pyReadsTheFile) {
       .write(reinterpret_cast<const char*>(f.rgb.data()), std::streamsize(f.rgb.size()));
 
   const FlightReader held_open(dir / "f.h5");
-  const auto result = testing::RunCommand(python + " " + LSLAM_SOURCE_DIR +
-                                          "/tests/python/read_flight.py " + (dir / "f.h5").string() +
-                                          " " + dir.string());
+  const auto result = testing::RunCommand(python + " " + LSLAM_SOURCE_DIR + "/tests/python/read_flight.py " +
+                                          (dir / "f.h5").string() + " " + dir.string());
   EXPECT_EQ(result.status, 0) << result.output;
   EXPECT_NE(result.output.find("flight ok"), std::string::npos) << result.output;
 }
@@ -166,8 +165,8 @@ TEST(FlightTest, ReadsWhatH5pyWrote) {
   const std::string python = testing::PythonWithH5py();
   if (python.empty()) GTEST_SKIP() << "/usr/bin/python3 with h5py not installed (tools/install-deps.sh)";
   const fs::path path = testing::TestDir("flight-from-h5py") / "f.h5";
-  const auto result = testing::RunCommand(python + " " + LSLAM_SOURCE_DIR +
-                                          "/tests/python/write_flight.py " + path.string());
+  const auto result =
+      testing::RunCommand(python + " " + LSLAM_SOURCE_DIR + "/tests/python/write_flight.py " + path.string());
   ASSERT_EQ(result.status, 0) << result.output;
   const FlightReader r(path);
   EXPECT_EQ(r.size(), 5u);
@@ -188,8 +187,8 @@ TEST(FlightTest, DamageThatCrashesLibhdf5IsAnErrorNotACrash) {
   const std::string python = testing::PythonWithH5py();
   if (python.empty()) GTEST_SKIP() << "/usr/bin/python3 with h5py not installed (tools/install-deps.sh)";
   const fs::path dir = testing::TestDir("flight-probe");
-  const auto result = testing::RunCommand(python + " " + LSLAM_SOURCE_DIR + "/tests/python/write_flight.py " +
-                                          (dir / "f.h5").string());
+  const auto result =
+      testing::RunCommand(python + " " + LSLAM_SOURCE_DIR + "/tests/python/write_flight.py " + (dir / "f.h5").string());
   ASSERT_EQ(result.status, 0) << result.output;
   EXPECT_FALSE(HasChecksummedSuperblock(dir / "f.h5"));
   EXPECT_NO_THROW(FlightReader r(dir / "f.h5"));  // intact, it passes the probe
@@ -200,7 +199,8 @@ TEST(FlightTest, DamageThatCrashesLibhdf5IsAnErrorNotACrash) {
   bytes[heap + 25] = char(bytes[heap + 25] ^ 0xff);  // object 1's size: its second byte
   std::ofstream(dir / "crash.h5", std::ios::binary) << bytes;
   const std::string m = testing::ErrorOf<DataError>([&] { FlightReader r(dir / "crash.h5"); });
-  testing::ExpectOneLineWith(m, {(dir / "crash.h5").string() + ": libhdf5 crashed reading it (", "its HDF5 structure is damaged"});
+  testing::ExpectOneLineWith(
+      m, {(dir / "crash.h5").string() + ": libhdf5 crashed reading it (", "its HDF5 structure is damaged"});
   // An app says it in one line too: what the child's libraries print as it dies (glibc's
   // "free(): invalid size" on some heaps) does not reach the app's stderr.
   const auto run = testing::RunCommand(std::string(LSLAM_APP_DIR) + "/lslam-run --view-cells template --flight " +
@@ -220,8 +220,8 @@ TEST(FlightTest, DamageThatHangsLibhdf5IsRefusedWithinTheFilesLimit) {
   if (python.empty()) GTEST_SKIP() << "/usr/bin/python3 with h5py not installed (tools/install-deps.sh)";
   if (std::getenv("LSLAM_FLIGHT_PROBE_SECONDS") != nullptr) GTEST_SKIP() << "LSLAM_FLIGHT_PROBE_SECONDS sets the limit";
   const fs::path dir = testing::TestDir("flight-probe-hang");
-  const auto result = testing::RunCommand(python + " " + LSLAM_SOURCE_DIR + "/tests/python/write_flight.py " +
-                                          (dir / "f.h5").string());
+  const auto result =
+      testing::RunCommand(python + " " + LSLAM_SOURCE_DIR + "/tests/python/write_flight.py " + (dir / "f.h5").string());
   ASSERT_EQ(result.status, 0) << result.output;
   std::ifstream in(dir / "f.h5", std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -236,8 +236,8 @@ TEST(FlightTest, DamageThatHangsLibhdf5IsRefusedWithinTheFilesLimit) {
   std::snprintf(said, sizeof said, "within %.1f s (the limit for its %.2f MB: 5 s + 1 s per 4 MB)", limit,
                 double(bytes.size()) / 1e6);
   const std::string m = testing::ErrorOf<DataError>([&] { FlightReader r(dir / "hang.h5"); });
-  testing::ExpectOneLineWith(m, {(dir / "hang.h5").string() + ": libhdf5 did not finish reading it " + said,
-                                 "its HDF5 structure is damaged"});
+  testing::ExpectOneLineWith(
+      m, {(dir / "hang.h5").string() + ": libhdf5 did not finish reading it " + said, "its HDF5 structure is damaged"});
 }
 
 // Flights carry HDF5 checksums (Fletcher-32 on every dataset's chunks, checksummed object
@@ -274,7 +274,8 @@ TEST(FlightTest, ChecksumsRefuseDamagedDataAndMetadata) {
   const FlightReader r(pixels);  // the frames are read lazily: the damage shows on reading frame 2
   std::vector<uint8_t> buffer(r.frame_bytes());
   EXPECT_NO_THROW(r.ReadFrames(1, 1, buffer.data()));
-  testing::ExpectOneLineWith(testing::ErrorOf<DataError>([&] { r.ReadFrames(2, 1, buffer.data()); }), {pixels.string()});
+  testing::ExpectOneLineWith(testing::ErrorOf<DataError>([&] { r.ReadFrames(2, 1, buffer.data()); }),
+                             {pixels.string()});
 }
 
 TEST(FlightTest, WriterLeavesNothingUntilFinish) {
@@ -340,16 +341,19 @@ std::vector<double> Ramp(size_t n, double step = 1.0) {
 INSTANTIATE_TEST_SUITE_P(
     AllCases, BadFlightTest,
     ::testing::Values(
-        BadCase{"missing_rgb", [](auto& p) { testing::DeleteLink(p, "/camera/rgb"); },
+        BadCase{
+            "missing_rgb", [](auto& p) { testing::DeleteLink(p, "/camera/rgb"); }, {"/camera/rgb", "missing dataset"}},
+        BadCase{"missing_camera_group",
+                [](auto& p) { testing::DeleteLink(p, "/camera"); },
                 {"/camera/rgb", "missing dataset"}},
-        BadCase{"missing_camera_group", [](auto& p) { testing::DeleteLink(p, "/camera"); },
-                {"/camera/rgb", "missing dataset"}},
-        BadCase{"missing_odometry", [](auto& p) { testing::DeleteLink(p, "/odometry/pose"); },
+        BadCase{"missing_odometry",
+                [](auto& p) { testing::DeleteLink(p, "/odometry/pose"); },
                 {"/odometry/pose", "missing dataset"}},
-        BadCase{"missing_action", [](auto& p) { testing::DeleteLink(p, "/action"); },
-                {"/action", "missing dataset"}},
+        BadCase{"missing_action", [](auto& p) { testing::DeleteLink(p, "/action"); }, {"/action", "missing dataset"}},
         BadCase{"action_float64",
-                [](auto& p) { testing::ReplaceDataset(p, "/action", kF64, {6, 4}, Ramp(24)); },
+                [](auto& p) {
+                  testing::ReplaceDataset(p, "/action", kF64, {6, 4}, Ramp(24));
+                },
                 {"/action", "expected float32, got float64"}},
         BadCase{"rgb_int16",
                 [](auto& p) {
@@ -360,7 +364,9 @@ INSTANTIATE_TEST_SUITE_P(
                 [](auto& p) { testing::ReplaceDataset(p, "/odometry/pose", kF32, {24}, Ramp(24)); },
                 {"/odometry/pose", "expected rank 2, got rank 1"}},
         BadCase{"odometry_3_columns",
-                [](auto& p) { testing::ReplaceDataset(p, "/odometry/pose", kF32, {6, 3}, Ramp(18)); },
+                [](auto& p) {
+                  testing::ReplaceDataset(p, "/odometry/pose", kF32, {6, 3}, Ramp(18));
+                },
                 {"/odometry/pose", "expected 4 columns"}},
         BadCase{"rgb_4_channels",
                 [](auto& p) {
@@ -396,25 +402,37 @@ INSTANTIATE_TEST_SUITE_P(
                 },
                 {"/camera/rgb", "zero frames"}},
         BadCase{"action_names_count",
-                [](auto& p) { testing::SetStringAttribute(p, "/action", "names", {"yaw", "pitch"}); },
+                [](auto& p) {
+                  testing::SetStringAttribute(p, "/action", "names", {"yaw", "pitch"});
+                },
                 {"/action attribute 'names'", "names 2 columns but the dataset has 4"}},
         BadCase{"action_names_not_utf8",  // they end up in JSON outputs, which must stay valid
-                [](auto& p) { testing::SetStringAttribute(p, "/action", "names", {"yaw", "pi\xfftch", "roll", "thrust"}); },
+                [](auto& p) {
+                  testing::SetStringAttribute(p, "/action", "names", {"yaw", "pi\xfftch", "roll", "thrust"});
+                },
                 {"/action attribute 'names'", "holds an empty or non-UTF-8 name"}},
         BadCase{"action_too_many_columns",
-                [](auto& p) { testing::ReplaceDataset(p, "/action", kF32, {6, 65}, Ramp(6 * 65)); },
+                [](auto& p) {
+                  testing::ReplaceDataset(p, "/action", kF32, {6, 65}, Ramp(6 * 65));
+                },
                 {"/action", "has 65 columns, over the 64"}},
         BadCase{"action_names_missing",
                 [](auto& p) { testing::DeleteAttribute(p, "/action", "names"); },
                 {"/action attribute 'names'", "missing"}},
         BadCase{"groundtruth_3_columns",
-                [](auto& p) { testing::ReplaceDataset(p, "/groundtruth/pose", kF32, {6, 3}, Ramp(18)); },
+                [](auto& p) {
+                  testing::ReplaceDataset(p, "/groundtruth/pose", kF32, {6, 3}, Ramp(18));
+                },
                 {"/groundtruth/pose", "expected at least 4 columns"}},
         BadCase{"rgb_oversize",  // declared only: the file stays small, reading it would take 48 GB
-                [](auto& p) { testing::ReplaceDataset(p, "/camera/rgb", (long long)H5T_STD_U8LE, {6, 20000, 20000, 3}, {}); },
+                [](auto& p) {
+                  testing::ReplaceDataset(p, "/camera/rgb", (long long)H5T_STD_U8LE, {6, 20000, 20000, 3}, {});
+                },
                 {"/camera/rgb", "image size [6, 20000, 20000, 3]", "over the 4096 pixels per side"}},
         BadCase{"rgb_too_many_frames",
-                [](auto& p) { testing::ReplaceDataset(p, "/camera/rgb", (long long)H5T_STD_U8LE, {20000000, 4, 5, 3}, {}); },
+                [](auto& p) {
+                  testing::ReplaceDataset(p, "/camera/rgb", (long long)H5T_STD_U8LE, {20000000, 4, 5, 3}, {});
+                },
                 {"/camera/rgb", "20000000 frames is over the 10000000"}},
         BadCase{"wrong_format",
                 [](auto& p) { testing::SetStringAttribute(p, "/", "format", {"something-else"}); },
@@ -425,13 +443,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"format_not_text",  // quoted in the message as printable characters, never raw bytes
                 [](auto& p) { testing::SetStringAttribute(p, "/", "format", {"\x93slam-flight"}); },
                 {"attribute /format", "got \"?slam-flight\""}},
-        BadCase{"wrong_version", [](auto& p) { testing::SetIntAttribute(p, "/", "version", 7); },
+        BadCase{"wrong_version",
+                [](auto& p) { testing::SetIntAttribute(p, "/", "version", 7); },
                 {"attribute /version", "unsupported version 7"}},
-        BadCase{"truncated", [](auto& p) { testing::Truncate(p, 0.5); },
-                {"truncated or damaged"}},
-        BadCase{"not_hdf5",
-                [](auto& p) { std::ofstream(p, std::ios::trunc) << "x,y,z\n1,2,3\n"; },
-                {"not an HDF5 file"}},
+        BadCase{"truncated", [](auto& p) { testing::Truncate(p, 0.5); }, {"truncated or damaged"}},
+        BadCase{
+            "not_hdf5", [](auto& p) { std::ofstream(p, std::ios::trunc) << "x,y,z\n1,2,3\n"; }, {"not an HDF5 file"}},
         BadCase{"missing_file", [](auto& p) { fs::remove(p); }, {"does not exist"}}),
     [](const ::testing::TestParamInfo<BadCase>& p) { return p.param.name; });
 

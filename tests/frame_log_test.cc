@@ -43,7 +43,10 @@ TEST(FrameLogTest, RowsReadBackAsWritten) {
 
 TEST(FrameLogTest, AnUncommittedLogLeavesNoFile) {
   const fs::path dir = testing::TestDir("framelog-abandon");
-  { FrameLogWriter w(dir / "frames.jsonl"); w.Add(0, 0.0, Result(0, true, -1, 0, 0, false)); }
+  {
+    FrameLogWriter w(dir / "frames.jsonl");
+    w.Add(0, 0.0, Result(0, true, -1, 0, 0, false));
+  }
   EXPECT_TRUE(fs::is_empty(dir));
 }
 

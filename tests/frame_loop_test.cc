@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "lab_fixture.h"
-#include "latentslam/source/flight_source.h"
 #include "latentslam/slam/template_view_cells.h"
+#include "latentslam/source/flight_source.h"
 
 namespace lslam {
 namespace {
@@ -73,9 +73,8 @@ TEST(FrameLoopTest, MapsEveryFrameOfASource) {
   Rig rig;
   auto source = OpenFlightSource(testing::TinyLabFlight(testing::kTinyLabTwoLaps).string());
   int closures = 0;
-  const FrameLoopStats s = RunFrameLoop(*source, rig.loop, {}, [&](const Frame&, const FrameResult& r) {
-    closures += r.experience.loop_closure;
-  });
+  const FrameLoopStats s = RunFrameLoop(
+      *source, rig.loop, {}, [&](const Frame&, const FrameResult& r) { closures += r.experience.loop_closure; });
   EXPECT_EQ(s.frames, testing::kTinyLabTwoLaps);
   EXPECT_EQ(s.overruns, 0);
   EXPECT_GT(closures, 0) << "the second lap comes back over the first";

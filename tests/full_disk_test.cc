@@ -36,7 +36,8 @@ void ExpectNoSpaceError(const testing::CommandResult& r, const std::string& app)
 class FullDiskTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = testing::TestDir(std::string("full-disk-") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ =
+        testing::TestDir(std::string("full-disk-") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     disk_ = dir_ / "disk";
     fs::create_directories(disk_);
   }
@@ -68,7 +69,8 @@ class FullDiskTest : public ::testing::Test {
 
 TEST_F(FullDiskTest, SynthSaysSoAndLeavesNoFile) {
   LSLAM_MOUNT_OR_SKIP(256 * 1024);
-  const auto r = testing::RunCommand(App("synth") + " --preset tiny --log-level warn --out " + (disk_ / "t.h5").string());
+  const auto r =
+      testing::RunCommand(App("synth") + " --preset tiny --log-level warn --out " + (disk_ / "t.h5").string());
   ExpectNoSpaceError(r, "synth");
   EXPECT_EQ(r.output.find("Segmentation"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::is_empty(disk_)) << "left behind: " << fs::directory_iterator(disk_)->path();
@@ -78,8 +80,8 @@ TEST_F(FullDiskTest, RunSaysSoAndLeavesNoTemporaries) {
   const fs::path flight = dir_ / "tiny.h5";
   ASSERT_EQ(testing::RunCommand(App("synth") + " --preset tiny --log-level warn --out " + flight.string()).status, 0);
   LSLAM_MOUNT_OR_SKIP(64 * 1024);
-  const auto r = testing::RunCommand(App("run") + " --log-level warn --view-cells template --flight " + flight.string() +
-                                     " --out " + (disk_ / "run").string());
+  const auto r = testing::RunCommand(App("run") + " --log-level warn --view-cells template --flight " +
+                                     flight.string() + " --out " + (disk_ / "run").string());
   ExpectNoSpaceError(r, "run");
   EXPECT_EQ(Temporaries(disk_), std::vector<std::string>{});
   EXPECT_FALSE(fs::exists(disk_ / "run" / "summary.json")) << "a failed run must not read as finished";

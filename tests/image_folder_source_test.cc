@@ -20,7 +20,6 @@ using testing::ExpectOneLineWith;
 
 const std::string kReal = testing::RealDataDir();
 
-
 TEST(ImageFolderSourceTest, CorridorFolderGives111Frames) {
   const std::string dir = kReal + "/corridor/ref";
   LSLAM_SKIP_UNLESS_EXISTS(dir);
@@ -66,8 +65,8 @@ TEST(ImageFolderSourceTest, ImageFolderInNaturalOrderWithOdometry) {
   const fs::path csv = dir / "odometry.csv";
   std::string text = "frame, timestamp ,x,y,z,yaw,quality\r\n";
   for (int i = 0; i < 12; ++i) {
-    text += std::to_string(i + 1) + "," + std::to_string(5 + 0.2 * i) + "," + std::to_string(i) +
-            ".5," + std::to_string(-i) + ",1.25," + std::to_string(0.1 * i) + ",good\r\n";
+    text += std::to_string(i + 1) + "," + std::to_string(5 + 0.2 * i) + "," + std::to_string(i) + ".5," +
+            std::to_string(-i) + ",1.25," + std::to_string(0.1 * i) + ",good\r\n";
   }
   WriteText(csv, text + "\n");
   auto source = OpenImageFolderSource(dir.string(), csv.string());
@@ -130,14 +129,11 @@ TEST(ImageFolderSourceTest, BadOdometryCsvsNameFileLineAndColumn) {
     WriteText(csv, text);
     return ErrorOf<DataError>([&] { OpenImageFolderSource(dir.string(), csv.string()); });
   };
-  ExpectOneLineWith(error("x,y,z\n0,0,0\n1,0,0\n2,0,0\n"),
-                    {csv.string(), "line 1", "column yaw", "missing"});
+  ExpectOneLineWith(error("x,y,z\n0,0,0\n1,0,0\n2,0,0\n"), {csv.string(), "line 1", "column yaw", "missing"});
   ExpectOneLineWith(error("x,y,yaw\n0,0,0\n1,zero,0\n2,0,0\n"),
                     {csv.string(), "line 3", "column y", "'zero' is not a finite number"});
-  ExpectOneLineWith(error("x,y,yaw\n0,0,0\n1,0\n2,0,0\n"),
-                    {csv.string(), "line 3", "column yaw", "missing"});
-  ExpectOneLineWith(error("x,y,yaw\n0,0,0\n1,0,0\n"),
-                    {csv.string(), "line 3", "2 rows", "3 images"});
+  ExpectOneLineWith(error("x,y,yaw\n0,0,0\n1,0\n2,0,0\n"), {csv.string(), "line 3", "column yaw", "missing"});
+  ExpectOneLineWith(error("x,y,yaw\n0,0,0\n1,0,0\n"), {csv.string(), "line 3", "2 rows", "3 images"});
   ExpectOneLineWith(error("x,y,yaw\n0,0,0\n1,0,0\n2,0,0\n3,0,0\n"),
                     {csv.string(), "line 5", "more rows than the 3 images"});
   ExpectOneLineWith(error("x,y,yaw,frame\n0,0,0,0\n1,0,0,2\n2,0,0,3\n"),
@@ -146,18 +142,16 @@ TEST(ImageFolderSourceTest, BadOdometryCsvsNameFileLineAndColumn) {
                     {csv.string(), "line 3", "column time", "not after"});
   ExpectOneLineWith(error(""), {csv.string(), "line 1", "no header"});
   const fs::path missing = dir / "nope.csv";
-  ExpectOneLineWith(
-      ErrorOf<DataError>([&] { OpenImageFolderSource(dir.string(), missing.string()); }),
-      {missing.string(), "cannot be opened"});
+  ExpectOneLineWith(ErrorOf<DataError>([&] { OpenImageFolderSource(dir.string(), missing.string()); }),
+                    {missing.string(), "cannot be opened"});
 }
 
 TEST(ImageFolderSourceTest, BadImageFoldersAreDataErrors) {
   const fs::path empty = testing::TestDir("frame-source-empty");
   ExpectOneLineWith(ErrorOf<DataError>([&] { OpenImageFolderSource(empty.string(), ""); }),
                     {empty.string(), "no .png, .jpg or .jpeg"});
-  ExpectOneLineWith(
-      ErrorOf<DataError>([&] { OpenImageFolderSource((empty / "none").string(), ""); }),
-      {(empty / "none").string(), "no such folder"});
+  ExpectOneLineWith(ErrorOf<DataError>([&] { OpenImageFolderSource((empty / "none").string(), ""); }),
+                    {(empty / "none").string(), "no such folder"});
 
   // A frame of another size fails when it is reached, naming it.
   const fs::path dir = MakeImageFolder("frame-source-sizes", 3);
@@ -265,8 +259,9 @@ TEST(ImageFolderSourceTest, TruncatedJpegsAndPngsAreRefusedNamingTheFile) {
     for (const double keep : {0.5, 0.7, 0.9, 0.99}) {
       const std::string name = "image-truncated-" + ext;
       const std::string m = OpenError(name, ext, whole.substr(0, size_t(keep * double(whole.size()))));
-      ExpectOneLineWith(m, {(testing::TestDir(name) / ("img1." + ext)).string() + ": image: cannot be decoded: corrupt ",
-                            ext == "jpg" ? "JPEG: Premature end of JPEG file" : "PNG: truncated"});
+      ExpectOneLineWith(m,
+                        {(testing::TestDir(name) / ("img1." + ext)).string() + ": image: cannot be decoded: corrupt ",
+                         ext == "jpg" ? "JPEG: Premature end of JPEG file" : "PNG: truncated"});
     }
   }
 }
@@ -282,8 +277,9 @@ TEST(ImageFolderSourceTest, PngsWithAnyByteFlippedAreRefused) {
   }
   EXPECT_EQ(refused, int(whole.size())) << "every chunk has a CRC, and the signature is checked";
   std::string damaged = whole;
-  damaged[whole.size() / 2] ^= 0x10;   // in the pixels (IDAT)
-  ExpectOneLineWith(OpenError("image-png-flipped", "png", damaged), {"img1.png: image: cannot be decoded: corrupt PNG: IDAT: "});
+  damaged[whole.size() / 2] ^= 0x10;  // in the pixels (IDAT)
+  ExpectOneLineWith(OpenError("image-png-flipped", "png", damaged),
+                    {"img1.png: image: cannot be decoded: corrupt PNG: IDAT: "});
 }
 
 // JPEG has no checksums: a flipped byte in the entropy-coded data is seen only where it breaks
@@ -292,7 +288,7 @@ TEST(ImageFolderSourceTest, PngsWithAnyByteFlippedAreRefused) {
 // decodes whole to other pixels, undetectable in this format.
 TEST(ImageFolderSourceTest, JpegsWithAByteFlippedAreRefusedWhenLibjpegSeesIt) {
   const std::string whole = Encoded("jpg", CameraLikeFrame({160, 120}));
-  const size_t scan = whole.find("\xFF\xDA");   // start of scan: the entropy-coded data follows
+  const size_t scan = whole.find("\xFF\xDA");  // start of scan: the entropy-coded data follows
   ASSERT_NE(scan, std::string::npos);
   for (const int mask : {0x10, 0xFF}) {
     int refused = 0, flips = 0, corrupt_data = 0;
@@ -317,13 +313,13 @@ TEST(ImageFolderSourceTest, JpegsWithAByteFlippedAreRefusedWhenLibjpegSeesIt) {
 // before any pixel is allocated (a 875 KB PNG of 30000x30000 took 6.2 GB).
 TEST(ImageFolderSourceTest, ImagesLargerThanFramesMayBeAreRefusedFromTheirHeader) {
   std::string png = Encoded("png", CameraLikeFrame({8, 6}));
-  PutBigEndian(png, 16, 30000, 4);   // IHDR: width, height, then its CRC over type and data
+  PutBigEndian(png, 16, 30000, 4);  // IHDR: width, height, then its CRC over type and data
   PutBigEndian(png, 20, 30000, 4);
   PutBigEndian(png, 29, Crc32(png.substr(12, 17)), 4);
-  ExpectOneLineWith(OpenError("image-huge-png", "png", png),
-                    {"img1.png: image: cannot be decoded: 30000x30000 pixels, more than the 4096 pixels a side that frames may have"});
+  ExpectOneLineWith(OpenError("image-huge-png", "png", png), {"img1.png: image: cannot be decoded: 30000x30000 pixels, "
+                                                              "more than the 4096 pixels a side that frames may have"});
   std::string jpg = Encoded("jpg", CameraLikeFrame({8, 6}));
-  const size_t sof = jpg.find("\xFF\xC0");   // baseline frame header: length, precision, height, width
+  const size_t sof = jpg.find("\xFF\xC0");  // baseline frame header: length, precision, height, width
   ASSERT_NE(sof, std::string::npos);
   PutBigEndian(jpg, sof + 5, 4097, 2);
   PutBigEndian(jpg, sof + 7, 5000, 2);
@@ -333,8 +329,9 @@ TEST(ImageFolderSourceTest, ImagesLargerThanFramesMayBeAreRefusedFromTheirHeader
   const fs::path big = testing::TestDir("image-huge-file") / "img1.png";
   WriteAll(big, png);
   fs::resize_file(big, 300ull << 20);
-  ExpectOneLineWith(ErrorOf<DataError>([&] { OpenImageFolderSource(big.parent_path().string(), ""); }),
-                    {big.string() + ": image: 314572800 bytes, more than the 268435456 an image of frames' size may take"});
+  ExpectOneLineWith(
+      ErrorOf<DataError>([&] { OpenImageFolderSource(big.parent_path().string(), ""); }),
+      {big.string() + ": image: 314572800 bytes, more than the 268435456 an image of frames' size may take"});
   // 4096 itself is allowed.
   EXPECT_EQ(OpenError("image-side-4096", "png", Encoded("png", cv::Mat(4096, 2, CV_8UC3, cv::Scalar(1, 2, 3)))), "");
 }

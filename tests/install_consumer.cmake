@@ -17,8 +17,13 @@ foreach(f bin/lslam-run bin/lslam-train include/latentslam/io/flight.h
     message(FATAL_ERROR "not installed: ${f}")
   endif()
 endforeach()
+# Under the sanitizers (tools/sanitize.sh) the consumer is instrumented like the libraries it links.
+set(consumer_flags "")
+if(SANITIZE)
+  set(consumer_flags "-DCMAKE_CXX_FLAGS=-fsanitize=${SANITIZE}")
+endif()
 run(${CMAKE_COMMAND} -S "${SOURCE_DIR}/tests/consumer" -B "${WORK_DIR}/build" -G Ninja
-    -DCMAKE_BUILD_TYPE=Release "-DCMAKE_PREFIX_PATH=${prefix}")
+    -DCMAKE_BUILD_TYPE=Release "-DCMAKE_PREFIX_PATH=${prefix}" ${consumer_flags})
 run(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
 run("${WORK_DIR}/build/consumer" "${WORK_DIR}/no-such-flight.h5")
 if(NOT last_output MATCHES "rejected: .*no-such-flight.h5: does not exist" OR

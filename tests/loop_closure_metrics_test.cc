@@ -84,8 +84,8 @@ TEST(LoopClosureMetricsTest, ThresholdSweepGivesTheCurve) {
   EXPECT_DOUBLE_EQ(m.precision, 1.0);
   EXPECT_DOUBLE_EQ(m.recall, 0.2);
   ASSERT_EQ(m.curve.size(), 20u);
-  EXPECT_DOUBLE_EQ(m.curve[4].precision, 1.0);            // threshold 0.05
-  EXPECT_DOUBLE_EQ(m.curve[5].precision, 5.0 / 6.0);      // 0.06: the false one comes in
+  EXPECT_DOUBLE_EQ(m.curve[4].precision, 1.0);        // threshold 0.05
+  EXPECT_DOUBLE_EQ(m.curve[5].precision, 5.0 / 6.0);  // 0.06: the false one comes in
   EXPECT_DOUBLE_EQ(m.curve.back().recall, 19.0 / 20.0);
   EXPECT_GT(m.pr_auc, 0.85);
   EXPECT_LT(m.pr_auc, 0.95);
@@ -100,7 +100,6 @@ TEST(LoopClosureMetricsTest, OppositeHeadingIsNotTheSamePlace) {
   EXPECT_EQ(m.false_matches, 20);
   EXPECT_EQ(m.far_merges, 0);  // false, but the same spot: not a merge of far places
 }
-
 
 // A run that continued a loaded map of 5 cells: its own cells are 5, 6, ...; a frame matched onto
 // a loaded cell (where it was made is not known) is counted apart and not scored.
@@ -118,7 +117,8 @@ TEST(LoopClosureMetricsTest, MatchesOntoALoadedMapAreCountedApart) {
   EXPECT_EQ(m.matches, 19);
   EXPECT_EQ(m.true_matches, 19);
   EXPECT_EQ(m.revisits, 20) << "revisits are of this run's own frames";
-  EXPECT_THROW(EvaluateLoopClosures(f, 0.1, EvalOptions{}), std::invalid_argument) << "cells from 5 without a loaded map";
+  EXPECT_THROW(EvaluateLoopClosures(f, 0.1, EvalOptions{}), std::invalid_argument)
+      << "cells from 5 without a loaded map";
 }
 
 }  // namespace

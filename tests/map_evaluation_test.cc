@@ -53,8 +53,8 @@ TEST(MapEvaluationTest, ReportsEveryRunSideBySide) {
   }
   // The same run against a flight it did not map (fewer frames) is refused.
   testing::WriteSampleFlight(dir / "short.h5", testing::MakeSampleFlight(50, 8, 8, true));
-  r = testing::RunCommand(App("eval") + " --run " + (dir / "latent").string() + " --flight " + (dir / "short.h5").string() +
-                          " --out " + (dir / "bad").string());
+  r = testing::RunCommand(App("eval") + " --run " + (dir / "latent").string() + " --flight " +
+                          (dir / "short.h5").string() + " --out " + (dir / "bad").string());
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("another flight"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "bad"));
@@ -94,7 +94,8 @@ TEST(MapEvaluationTest, FramesWithoutViewAreCountedAsFramesJsonlRecordsThem) {
     EXPECT_EQ(summary["frames"], 60) << c.name;
     EXPECT_EQ(summary["frames_without_view"], without) << c.name;
     EXPECT_NE(r.output.find(" loop closures; " + std::to_string(without) + " of 60 frames had no view " + c.why),
-              std::string::npos) << r.output;
+              std::string::npos)
+        << r.output;
   }
   EXPECT_GT(logged[0], 0) << "a limit of 0.1 refuses some frames";
   EXPECT_LT(logged[0], 59) << "a limit of 0.1 refuses some frames, not all";
@@ -142,10 +143,11 @@ TEST(MapEvaluationTest, ARunOfAnotherFlightIsRefused) {
   r = testing::RunCommand(App("eval") + " --log-level warn --run " + (dir / "run").string() + " --flight " + f2 +
                           " --out " + (dir / "report").string());
   EXPECT_EQ(r.status, 3) << r.output;
-  testing::ExpectOneLineWith(r.output.substr(0, r.output.find_last_not_of('\n') + 1),
-                             {"lslam-eval: error: " + (dir / "run" / "summary.json").string() + ": flight: the run mapped " +
-                                  f1 + " (tracks fnv1a64 " + flight["tracks_fnv1a64"].get<std::string>() + "), not " + f2,
-                              "another flight"});
+  testing::ExpectOneLineWith(
+      r.output.substr(0, r.output.find_last_not_of('\n') + 1),
+      {"lslam-eval: error: " + (dir / "run" / "summary.json").string() + ": flight: the run mapped " + f1 +
+           " (tracks fnv1a64 " + flight["tracks_fnv1a64"].get<std::string>() + "), not " + f2,
+       "another flight"});
   EXPECT_FALSE(fs::exists(dir / "report"));
   r = testing::RunCommand(App("eval") + " --log-level warn --run " + (dir / "run").string() + " --flight " + f1 +
                           " --out " + (dir / "report").string());
@@ -182,8 +184,8 @@ TEST(MapEvaluationTest, ARunThatContinuedALoadedMapIsEvaluated) {
     summary["loaded_map"]["view_cells"] = 0;
     std::ofstream(dir / "unloaded" / "summary.json") << summary.dump(2);
   }
-  r = testing::RunCommand(App("eval") + " --log-level warn --run " + (dir / "unloaded").string() + " --flight " + flight +
-                          " --out " + (dir / "report-unloaded").string());
+  r = testing::RunCommand(App("eval") + " --log-level warn --run " + (dir / "unloaded").string() + " --flight " +
+                          flight + " --out " + (dir / "report-unloaded").string());
   EXPECT_EQ(r.status, 3) << r.output;
   testing::ExpectOneLineWith(r.output.substr(0, r.output.find_last_not_of('\n') + 1),
                              {"lslam-eval: error: " + (dir / "unloaded" / "frames.jsonl").string() + ": line 1: "});
@@ -195,12 +197,14 @@ TEST(MapEvaluationTest, ARunThatContinuedALoadedMapIsEvaluated) {
                           (dir / "third").string());
   EXPECT_EQ(r.status, 3) << r.output;
   testing::ExpectOneLineWith(r.output.substr(0, r.output.find_last_not_of('\n') + 1),
-                             {"lslam-run: error: " + (dir / "absurd.json").string() + ": experiences[0]: pose_cell: 1e+300 is outside the grid [0, 21)"});
+                             {"lslam-run: error: " + (dir / "absurd.json").string() +
+                              ": experiences[0]: pose_cell: 1e+300 is outside the grid [0, 21)"});
   EXPECT_FALSE(fs::exists(dir / "third"));
   r = testing::RunCommand(run + " --set pose_cells.dim_xy=30 --first-frame 150 --load-map " +
                           (dir / "first" / "map.json").string() + " --out " + (dir / "third").string());
   EXPECT_EQ(r.status, 3) << r.output;
-  EXPECT_NE(r.output.find("map.json: parameters.pose_cells: the map's pose-cell grid is 21 x 21 x 36"), std::string::npos)
+  EXPECT_NE(r.output.find("map.json: parameters.pose_cells: the map's pose-cell grid is 21 x 21 x 36"),
+            std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir / "third"));
 }
@@ -213,7 +217,8 @@ TEST(MapEvaluationTest, TheReportIsAllOrNothingAndNeverInARunFolder) {
   auto r = testing::RunCommand(App("synth") + " --preset tiny --set frames=40 --log-level warn --out " + flight);
   ASSERT_EQ(r.status, 0) << r.output;
   const fs::path run = dir / "run";
-  r = testing::RunCommand(App("run") + " --log-level warn --view-cells template --flight " + flight + " --out " + run.string());
+  r = testing::RunCommand(App("run") + " --log-level warn --view-cells template --flight " + flight + " --out " +
+                          run.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string eval = App("eval") + " --log-level warn --run " + run.string() + " --flight " + flight + " --out ";
   fs::create_directories(dir / "report" / "pr_curves.png");
@@ -221,8 +226,10 @@ TEST(MapEvaluationTest, TheReportIsAllOrNothingAndNeverInARunFolder) {
   EXPECT_EQ(r.status, 1) << r.output;
   testing::ExpectOneLineWith(r.output.substr(0, r.output.find_last_not_of('\n') + 1),
                              {"lslam-eval: error: " + (dir / "report" / "pr_curves.png").string() + ": is a folder"});
-  for (const char* f : {"report.json", "report.md", "config.json", "maps"}) EXPECT_FALSE(fs::exists(dir / "report" / f)) << f;
-  const std::string config = std::string(std::istreambuf_iterator<char>(std::ifstream(run / "config.json").rdbuf()), {});
+  for (const char* f : {"report.json", "report.md", "config.json", "maps"})
+    EXPECT_FALSE(fs::exists(dir / "report" / f)) << f;
+  const std::string config =
+      std::string(std::istreambuf_iterator<char>(std::ifstream(run / "config.json").rdbuf()), {});
   for (const fs::path& out : {run, dir / "." / "run"}) {
     r = testing::RunCommand(eval + out.string());
     EXPECT_EQ(r.status, 2) << r.output;
@@ -246,8 +253,8 @@ TEST(MapEvaluationTest, TheReportIsAllOrNothingAndNeverInARunFolder) {
   fs::create_directories(dir / "b");
   fs::copy(run, dir / "b" / "run", fs::copy_options::recursive);
   for (int pass = 0; pass < 2; ++pass) {
-    r = testing::RunCommand(App("eval") + " --log-level warn --run " + run.string() + " --run " + (dir / "b" / "run").string() +
-                            " --flight " + flight + " --out " + (dir / "two").string());
+    r = testing::RunCommand(App("eval") + " --log-level warn --run " + run.string() + " --run " +
+                            (dir / "b" / "run").string() + " --flight " + flight + " --out " + (dir / "two").string());
     ASSERT_EQ(r.status, 0) << r.output;
   }
   EXPECT_TRUE(fs::exists(dir / "two" / "maps" / "run.png"));
@@ -258,8 +265,8 @@ TEST(MapEvaluationTest, TheReportIsAllOrNothingAndNeverInARunFolder) {
   EXPECT_EQ(j["runs"][1]["name"], "run (2)");
 }
 
-// The standard-format exports of a real run with loop closures (lab-test, latent view cells): an evaluator written apart from
-// lslam-eval (tests/python/ape2d.py, numpy) gets the same map error from trajectory_map.tum and
+// The standard-format exports of a real run with loop closures (lab-test, latent view cells): an evaluator written
+// apart from lslam-eval (tests/python/ape2d.py, numpy) gets the same map error from trajectory_map.tum and
 // groundtruth.tum; the KITTI files and the g2o graph have a line per frame, experience and link.
 TEST(MapEvaluationTest, TheTumExportGivesAnIndependentEvaluatorTheSameMapError) {
   const std::string python = testing::PythonWithH5py();
@@ -279,8 +286,9 @@ TEST(MapEvaluationTest, TheTumExportGivesAnIndependentEvaluatorTheSameMapError) 
   const auto& e = report["runs"][0];
   ASSERT_GT(e["counts"]["loop_closures"].get<int>(), 0) << "a map that differs from its odometry";
   const auto ape = [&](const std::string& estimate, const std::string& kind = "rigid") {
-    const auto a = testing::RunCommand(python + " " + LSLAM_SOURCE_DIR + "/tests/python/ape2d.py " +
-                                       (run / estimate).string() + " " + (run / "groundtruth.tum").string() + " " + kind);
+    const auto a =
+        testing::RunCommand(python + " " + LSLAM_SOURCE_DIR + "/tests/python/ape2d.py " + (run / estimate).string() +
+                            " " + (run / "groundtruth.tum").string() + " " + kind);
     EXPECT_EQ(a.status, 0) << a.output;
     double rms = NAN, max = NAN;
     std::istringstream(a.output) >> rms >> max;
@@ -335,7 +343,8 @@ TEST(MapEvaluationTest, FlagsAPlantedFalseLoopClosure) {
   const auto& gt = f.tracks().groundtruth;
   int far = 0;
   for (int i = 0; i < gt.rows(); ++i) {
-    if (std::hypot(gt(i, 0) - gt(0, 0), gt(i, 1) - gt(0, 1)) > std::hypot(gt(far, 0) - gt(0, 0), gt(far, 1) - gt(0, 1))) far = i;
+    if (std::hypot(gt(i, 0) - gt(0, 0), gt(i, 1) - gt(0, 1)) > std::hypot(gt(far, 0) - gt(0, 0), gt(far, 1) - gt(0, 1)))
+      far = i;
   }
   ASSERT_GT(std::hypot(gt(far, 0) - gt(0, 0), gt(far, 1) - gt(0, 1)), 5.0);
   {
@@ -348,16 +357,18 @@ TEST(MapEvaluationTest, FlagsAPlantedFalseLoopClosure) {
     }
   }
   // A changed file no longer matches its summary: the folder is refused as a whole ...
-  r = testing::RunCommand(App("eval") + " --log-level warn --run " + (dir / "planted").string() + " --flight " + flight +
-                          " --out " + (dir / "refused").string());
+  r = testing::RunCommand(App("eval") + " --log-level warn --run " + (dir / "planted").string() + " --flight " +
+                          flight + " --out " + (dir / "refused").string());
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find((dir / "planted" / "frames.jsonl").string() + ": is not the file summary.json lists"),
-            std::string::npos) << r.output;
+            std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(dir / "refused" / "report.json"));
   // ... so the planted log gets the summary it would have had.
   {
     Json summary = Json::parse(std::ifstream(dir / "planted" / "summary.json"));
-    summary["files"] = RunManifest(dir / "planted", {"config.json", "map.json", "map.png", "frames.jsonl", "trajectory.csv"});
+    summary["files"] =
+        RunManifest(dir / "planted", {"config.json", "map.json", "map.png", "frames.jsonl", "trajectory.csv"});
     std::ofstream(dir / "planted" / "summary.json") << summary.dump(2);
   }
   r = testing::RunCommand(App("eval") + " --log-level warn --run " + (dir / "honest").string() + " --run " +
@@ -370,7 +381,8 @@ TEST(MapEvaluationTest, FlagsAPlantedFalseLoopClosure) {
   EXPECT_EQ(planted["accepted_closures"]["false"].get<int>(), honest["accepted_closures"]["false"].get<int>() + 1);
   bool listed = false;
   for (const auto& c : planted["accepted_closures"]["list"]) {
-    listed = listed || (c["frame"] == far && c["verdict"] == "false" && c["groundtruth_distance_m"].get<double>() > 5.0);
+    listed =
+        listed || (c["frame"] == far && c["verdict"] == "false" && c["groundtruth_distance_m"].get<double>() > 5.0);
   }
   EXPECT_TRUE(listed) << planted["accepted_closures"].dump();
   EXPECT_LT(honest["dead_reckoning_error_m"]["rms"].get<double>(), honest["odometry_error_m"]["rms"].get<double>());

@@ -92,8 +92,9 @@ TEST(MapFileTest, BadMapsNameTheFileAndTheField) {
   nlohmann::json j = nlohmann::json::parse(std::ifstream(p));
   j["experiences"][1]["id"] = 0;
   std::ofstream(dir / "duplicate.json") << j.dump();
-  testing::ExpectOneLineWith(testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "duplicate.json").string()); }),
-                             {(dir / "duplicate.json").string() + ": experiences[1]: id 0 at position 1", "a duplicate or a gap"});
+  testing::ExpectOneLineWith(
+      testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "duplicate.json").string()); }),
+      {(dir / "duplicate.json").string() + ": experiences[1]: id 0 at position 1", "a duplicate or a gap"});
   // A float where an integer belongs, beyond any integer type; a version of another type.
   j["experiences"][1]["id"] = 1;
   j["links"][0]["to"] = 4.1e97;
@@ -117,7 +118,6 @@ TEST(MapFileTest, BadMapsNameTheFileAndTheField) {
             (dir / "version.json").string() + ": version: unsupported (this build reads 1)");
 }
 
-
 // Values no run writes (issue 25): each is refused with the file, the field and the problem,
 // with limits from the map itself (its pose-cell grid) or stated in map_file.h.
 TEST(MapFileTest, AbsurdValuesAreRefusedNamingTheFileAndTheField) {
@@ -135,18 +135,23 @@ TEST(MapFileTest, AbsurdValuesAreRefusedNamingTheFileAndTheField) {
       {"negative-cell", Json::json_pointer("/view_cells/cells/1/pose_cell/0"), -0.5,
        "view_cells.cells[1]: pose_cell: -0.5 is outside the grid [0, 21)"},
       {"yaw", Json::json_pointer("/experiences/0/yaw"), 1e308, "experiences[0]: yaw (radians): 1e+308 is out of range"},
-      {"x", Json::json_pointer("/experiences/1/x"), 1e308, "experiences[1]: x (m): 1e+308 is out of range [-1000000.0, 1000000.0]"},
+      {"x", Json::json_pointer("/experiences/1/x"), 1e308,
+       "experiences[1]: x (m): 1e+308 is out of range [-1000000.0, 1000000.0]"},
       {"y-string", Json::json_pointer("/experiences/1/y"), "2", "experiences[1]: y (m): expected a number, got \"2\""},
       {"huge-descriptor", Json::json_pointer("/view_cells/cells/0/descriptor"), Json{1e30, 0, 0},
        "view_cells.cells[0]: descriptor: length 1e+30, not 1"},
       {"zero-descriptor", Json::json_pointer("/view_cells/cells/1/descriptor"), Json{0, 0, 0},
        "view_cells.cells[1]: descriptor: length 0, not 1"},
-      {"far-link", Json::json_pointer("/links/0/distance_m"), 1e308, "links[0]: distance_m: 1e+308 is out of range [0.0, 2000000.0]"},
+      {"far-link", Json::json_pointer("/links/0/distance_m"), 1e308,
+       "links[0]: distance_m: 1e+308 is out of range [0.0, 2000000.0]"},
       {"negative-link", Json::json_pointer("/links/1/distance_m"), -5, "links[1]: distance_m: -5 is out of range"},
-      {"heading", Json::json_pointer("/links/0/heading_rad"), 7.0, "links[0]: heading_rad (radians): 7.0 is out of range"},
-      {"grid", Json::json_pointer("/parameters/pose_cells/dim_xy"), 5000, "parameters.pose_cells: 5000 is out of range [3, 256]"},
+      {"heading", Json::json_pointer("/links/0/heading_rad"), 7.0,
+       "links[0]: heading_rad (radians): 7.0 is out of range"},
+      {"grid", Json::json_pointer("/parameters/pose_cells/dim_xy"), 5000,
+       "parameters.pose_cells: 5000 is out of range [3, 256]"},
       // The map's own, smaller grid: the same place is outside it.
-      {"small-grid", Json::json_pointer("/parameters/pose_cells/dim_xy"), 4, "view_cells.cells[1]: pose_cell: 4.5 is outside the grid [0, 4)"},
+      {"small-grid", Json::json_pointer("/parameters/pose_cells/dim_xy"), 4,
+       "view_cells.cells[1]: pose_cell: 4.5 is outside the grid [0, 4)"},
   };
   for (const auto& [name, where, value, expected] : cases) {
     Json j = good;
@@ -158,8 +163,9 @@ TEST(MapFileTest, AbsurdValuesAreRefusedNamingTheFileAndTheField) {
   }
   // A run on another grid would put the map's places elsewhere.
   const PoseCellGrid other{30, 36};
-  testing::ExpectOneLineWith(testing::ErrorOf<DataError>([&] { ReadMapFile(p.string(), &other); }),
-                             {p.string() + ": parameters.pose_cells: the map's pose-cell grid is 21 x 21 x 36", "this run's 30 x 30 x 36"});
+  testing::ExpectOneLineWith(
+      testing::ErrorOf<DataError>([&] { ReadMapFile(p.string(), &other); }),
+      {p.string() + ": parameters.pose_cells: the map's pose-cell grid is 21 x 21 x 36", "this run's 30 x 30 x 36"});
   const PoseCellGrid same{21, 36};
   EXPECT_NO_THROW(ReadMapFile(p.string(), &same));
   // Templates are intensities in [0, 1]; a latent descriptor's length may round a little.
@@ -167,8 +173,9 @@ TEST(MapFileTest, AbsurdValuesAreRefusedNamingTheFileAndTheField) {
   t.kind = ViewCellKind::kTemplate;
   t.descriptors[0] = 1.5f;
   WriteMapFile(dir / "template.json", t, Json::object());
-  testing::ExpectOneLineWith(testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "template.json").string()); }),
-                             {"template.json: view_cells.cells[0]: descriptor[0]: 1.5 is not a template intensity in [0, 1]"});
+  testing::ExpectOneLineWith(
+      testing::ErrorOf<DataError>([&] { ReadMapFile((dir / "template.json").string()); }),
+      {"template.json: view_cells.cells[0]: descriptor[0]: 1.5 is not a template intensity in [0, 1]"});
   MapSnapshot rounded = TwoCellMap();
   rounded.descriptors[0] = 1.0002f;
   WriteMapFile(dir / "rounded.json", rounded, Json::object());

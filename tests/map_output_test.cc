@@ -13,11 +13,11 @@
 
 #include "flight_fixtures.h"
 #include "lab_fixture.h"
-#include "latentslam/source/flight_source.h"
 #include "latentslam/io/map_file.h"
 #include "latentslam/io/run_manifest.h"
 #include "latentslam/slam/frame_loop.h"
 #include "latentslam/slam/template_view_cells.h"
+#include "latentslam/source/flight_source.h"
 #include "latentslam/util/errors.h"
 #include "latentslam/util/stop_signal.h"
 
@@ -52,7 +52,8 @@ TEST(MapOutputTest, WritesEveryOutputMatchingTheRuntime) {
   const fs::path out = testing::TestDir("mapout") / "run";
   Mapped m;
   const auto s = MapInto(m, out, true);
-  for (const char* f : {"map.json", "config.json", "frames.jsonl", "trajectory.csv", "summary.json", "map.png", "map.html"}) {
+  for (const char* f :
+       {"map.json", "config.json", "frames.jsonl", "trajectory.csv", "summary.json", "map.png", "map.html"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   EXPECT_EQ(s["frames"], 300);
@@ -71,10 +72,10 @@ TEST(MapOutputTest, WritesEveryOutputMatchingTheRuntime) {
   EXPECT_EQ(files, 16) << "no temporary files left";
   // summary.json lists the others, as they are: the standard formats too, raw odometry and
   // ground truth included since every frame has them.
-  EXPECT_EQ(s["files"], RunManifest(out, {"config.json", "map.json", "map.png", "map.html", "frames.jsonl", "trajectory.csv",
-                                          "map.g2o", "trajectory_online.tum", "trajectory_online.kitti",
-                                          "trajectory_map.tum", "trajectory_map.kitti", "odometry.tum",
-                                          "odometry.kitti", "groundtruth.tum", "groundtruth.kitti"}));
+  EXPECT_EQ(s["files"], RunManifest(out, {"config.json", "map.json", "map.png", "map.html", "frames.jsonl",
+                                          "trajectory.csv", "map.g2o", "trajectory_online.tum",
+                                          "trajectory_online.kitti", "trajectory_map.tum", "trajectory_map.kitti",
+                                          "odometry.tum", "odometry.kitti", "groundtruth.tum", "groundtruth.kitti"}));
   EXPECT_NO_THROW(CheckRunFolder(out));
 }
 
@@ -119,9 +120,11 @@ TEST(MapOutputTest, ARefusedCommitLeavesTheFinishedRunWhole) {
     MapInto(m, out, true, /*groundtruth=*/false);
   }
   ASSERT_FALSE(fs::exists(out / "groundtruth.tum")) << "a run without ground truth";
-  fs::create_directories(out / "groundtruth.tum");   // in the way of the next run's
+  fs::create_directories(out / "groundtruth.tum");  // in the way of the next run's
   ASSERT_NO_THROW(CheckRunFolder(out));
-  const auto read = [](const fs::path& p) { return std::string(std::istreambuf_iterator<char>(std::ifstream(p).rdbuf()), {}); };
+  const auto read = [](const fs::path& p) {
+    return std::string(std::istreambuf_iterator<char>(std::ifstream(p).rdbuf()), {});
+  };
   const std::string summary = read(out / "summary.json");
   {
     Mapped m;
@@ -165,7 +168,8 @@ TEST(MapOutputTest, RefusesAFolderThatIsNotARunOutput) {
   fs::create_directories(dir / "notes");
   std::ofstream(dir / "notes" / "todo.txt") << "mine\n";
   std::string msg = testing::ErrorOf<ConfigError>([&] { MapOutput((dir / "notes"), nlohmann::json::object()); });
-  testing::ExpectOneLineWith(msg, {"--out " + (dir / "notes").string() + ": holds todo.txt, which lslam-run does not write"});
+  testing::ExpectOneLineWith(
+      msg, {"--out " + (dir / "notes").string() + ": holds todo.txt, which lslam-run does not write"});
   fs::create_directories(dir / "mine");
   std::ofstream(dir / "mine" / "summary.json") << R"({"my": "results"})";
   std::ofstream(dir / "mine" / "config.json") << R"({"my": "settings"})";
@@ -173,7 +177,8 @@ TEST(MapOutputTest, RefusesAFolderThatIsNotARunOutput) {
   testing::ExpectOneLineWith(msg, {"--out " + (dir / "mine").string() + ": summary.json is not an lslam-run summary"});
   fs::remove(dir / "mine" / "summary.json");
   msg = testing::ErrorOf<ConfigError>([&] { MapOutput((dir / "mine"), nlohmann::json::object()); });
-  testing::ExpectOneLineWith(msg, {"--out " + (dir / "mine").string() + ": neither an lslam-run summary.json nor map.json"});
+  testing::ExpectOneLineWith(msg,
+                             {"--out " + (dir / "mine").string() + ": neither an lslam-run summary.json nor map.json"});
   EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir / "mine" / "config.json")), nlohmann::json({{"my", "settings"}}));
   // An empty folder, and a run's own (here a killed run's temporary and saved map), are taken.
   fs::create_directories(dir / "empty");
@@ -202,7 +207,8 @@ TEST(StagedOutputsTest, CommitIsAllOrNothing) {
   }
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(std::ifstream(dir / "a.txt").rdbuf()), {}), "old");
   int entries = 0;
-  for (const auto& e : fs::directory_iterator(dir)) entries += e.path().filename().string().rfind(".staging-", 0) == 0 ? 100 : 1;
+  for (const auto& e : fs::directory_iterator(dir))
+    entries += e.path().filename().string().rfind(".staging-", 0) == 0 ? 100 : 1;
   EXPECT_EQ(entries, 2) << "a.txt and the folder b.txt, no staging folder";
   {
     StagedOutputs staged(dir / "new" / "deep");
@@ -245,7 +251,7 @@ TEST(SaveScheduleTest, IsDueEveryNFramesOrSeconds) {
   SaveSchedule seconds = SaveSchedule::Parse("2s");
   due.clear();
   for (int n = 0; n <= 10; ++n) {
-    if (seconds.Due(n, 0.5 * n)) due.push_back(n);   // two frames a second
+    if (seconds.Due(n, 0.5 * n)) due.push_back(n);  // two frames a second
   }
   EXPECT_EQ(due, (std::vector<int>{4, 8}));
   SaveSchedule never = SaveSchedule::Parse("");

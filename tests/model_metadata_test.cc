@@ -104,7 +104,8 @@ TEST(ModelMetadataTest, ACalibrationRoundTripsAndIsChecked) {
   EXPECT_FALSE(ModelMetadata::FromJson(ToJson(Sample()), "model.pt").calibration);
   Json j = ToJson(m);
   j["calibration"]["latent_threshold"] = 2.5;
-  EXPECT_EQ(ErrorOf(j), "dir/model.pt: metadata.json: calibration.latent_threshold: must be in [0, 2] (a cosine distance)");
+  EXPECT_EQ(ErrorOf(j),
+            "dir/model.pt: metadata.json: calibration.latent_threshold: must be in [0, 2] (a cosine distance)");
   j = ToJson(m);
   j["calibration"]["latent_max_uncertainty"] = 0;
   EXPECT_EQ(ErrorOf(j), "dir/model.pt: metadata.json: calibration.latent_max_uncertainty: must be in (0, 1e6]");
@@ -147,7 +148,8 @@ TEST(ModelMetadataTest, SizesVersionAndContractAreChecked) {
   EXPECT_EQ(ErrorOf(j), "dir/model.pt: metadata.json: normalisation.std: must be above 0");
   j = ToJson(Sample());
   j["normalisation"]["layout"] = "NHWC";
-  EXPECT_EQ(ErrorOf(j), "dir/model.pt: metadata.json: normalisation.layout: \"NHWC\" is not supported (expected \"NCHW\")");
+  EXPECT_EQ(ErrorOf(j),
+            "dir/model.pt: metadata.json: normalisation.layout: \"NHWC\" is not supported (expected \"NCHW\")");
   EXPECT_EQ(ErrorOf(ToJson(Sample())), "(no error)");
 }
 

@@ -13,7 +13,7 @@ TEST(MotionTest, WrapAngleIntoMinusPiToPi) {
 }
 
 TEST(MotionTest, ApplyMovesInTheBodyFrame) {
-  const Pose2 p = Apply({1, 2, kPi / 2}, {1.0, 0.5, 0.25});   // facing +y: forward is +y
+  const Pose2 p = Apply({1, 2, kPi / 2}, {1.0, 0.5, 0.25});  // facing +y: forward is +y
   EXPECT_NEAR(p.x, 0.5, 1e-12);
   EXPECT_NEAR(p.y, 3.0, 1e-12);
   EXPECT_NEAR(p.yaw, kPi / 2 + 0.25, 1e-12);

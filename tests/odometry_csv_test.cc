@@ -43,7 +43,8 @@ TEST(OdometryCsvTest, ExtraFieldsAndBinaryContentAreRefusedInOneReadableLine) {
   std::string binary = "x,y,yaw\n1,\x01\x02\x7f";
   binary += std::string(200, '\xff') + ",3\n";
   std::ofstream(dir / "binary.csv", std::ios::binary) << binary;
-  const std::string msg = testing::ErrorOf<DataError>([&] { ReadOdometryCsv((dir / "binary.csv").string(), 1, "imgs"); });
+  const std::string msg =
+      testing::ErrorOf<DataError>([&] { ReadOdometryCsv((dir / "binary.csv").string(), 1, "imgs"); });
   testing::ExpectOneLineWith(msg, {"binary.csv: line 2, column y: '????????", "...' is not a finite number"});
   EXPECT_LT(msg.size(), (dir / "binary.csv").string().size() + 120) << msg;
   for (const char c : msg) EXPECT_TRUE(std::isprint(static_cast<unsigned char>(c))) << msg;
@@ -61,7 +62,8 @@ TEST(OdometryCsvTest, ValuesOutsideTheirColumnsBoundsAreRefused) {
   EXPECT_EQ(error("x,y,yaw\n0,0,0\n1,2,-1e39\n"), f + ": line 3, column yaw: -1e39 is outside [-10000, 10000] rad");
   EXPECT_EQ(error("vx,vy,vyaw\n1e39,0,0\n0,0,0\n"), f + ": line 2, column vx: 1e39 is outside [-100, 100] m/s");
   EXPECT_EQ(error("vx,vy,vyaw\n0,0,0\n0,0,101\n"), f + ": line 3, column vyaw: 101 is outside [-100, 100] rad/s");
-  EXPECT_EQ(error("x,y,z,yaw\n0,0,0,0\n0,0,-3.5e38,0\n"), f + ": line 3, column z: -3.5e38 is outside [-100000, 100000] m");
+  EXPECT_EQ(error("x,y,z,yaw\n0,0,0,0\n0,0,-3.5e38,0\n"),
+            f + ": line 3, column z: -3.5e38 is outside [-100000, 100000] m");
   EXPECT_EQ(error("x,y,yaw,timestamp\n0,0,0,1.7e18\n0,0,0,1.8e18\n"),
             f + ": line 2, column timestamp: 1.7e18 is outside [-1e+11, 1e+11] s");
   // At the bounds: accepted, and stored exactly enough.

@@ -19,15 +19,14 @@ std::vector<Pose2> TruePath(int frames) {
 
 // The flight controller's view of it: from frame `resets[k]` on, its origin is where the
 // platform was at that frame (heading kept, or zeroed too when `zero_yaw`).
-std::vector<Pose2> WithResets(const std::vector<Pose2>& truth, const std::vector<int>& resets,
-                              bool zero_yaw) {
+std::vector<Pose2> WithResets(const std::vector<Pose2>& truth, const std::vector<int>& resets, bool zero_yaw) {
   std::vector<Pose2> out;
   Pose2 origin{0, 0, 0};
   size_t next = 0;
   for (int i = 0; i < static_cast<int>(truth.size()); ++i) {
     if (next < resets.size() && resets[next] == i) {
       origin = truth[i];
-      if (!zero_yaw) origin.yaw = 0;   // only the position restarts
+      if (!zero_yaw) origin.yaw = 0;  // only the position restarts
       ++next;
     }
     // The truth expressed in a frame at `origin` (rotated by origin.yaw when yaw restarts).
@@ -42,8 +41,7 @@ struct Filtered {
   std::vector<Pose2> path;
   std::vector<OdometryStep> steps;
 };
-Filtered Integrate(const OdometryOptions& o, const std::vector<Pose2>& estimates,
-              const std::vector<Pose2>& truth) {
+Filtered Integrate(const OdometryOptions& o, const std::vector<Pose2>& estimates, const std::vector<Pose2>& truth) {
   OdometryFilter filter(o);
   Filtered run;
   Pose2 p = truth[0];
@@ -89,7 +87,7 @@ TEST(OdometryFilterTest, TwoResetsAreBridgedNotTeleported) {
 
     OdometryOptions actions;
     actions.bridge = OdometryBridge::kActions;
-    const Filtered b = Integrate(actions, estimates, truth);   // predicted = the true motion here
+    const Filtered b = Integrate(actions, estimates, truth);  // predicted = the true motion here
     for (size_t i = 0; i < truth.size(); ++i) EXPECT_LT(Error(b.path[i], truth[i]), 1e-9) << i;
   }
 }
@@ -97,13 +95,13 @@ TEST(OdometryFilterTest, TwoResetsAreBridgedNotTeleported) {
 TEST(OdometryFilterTest, SpikeIsRejectedAndTheMotionRecovered) {
   const auto truth = TruePath(60);
   auto estimates = truth;
-  estimates[30].x += 3.0;   // one frame 3 m off
+  estimates[30].x += 3.0;  // one frame 3 m off
   const Filtered run = Integrate(OdometryOptions{}, estimates, truth);
   EXPECT_TRUE(run.steps[30].jump);
   EXPECT_TRUE(run.steps[30].bridged);
   EXPECT_FALSE(run.steps[30].reset);
   EXPECT_FALSE(run.steps[31].bridged);
-  EXPECT_LT(Error(run.path[30], truth[29]), 1e-9);   // held still over the spike
+  EXPECT_LT(Error(run.path[30], truth[29]), 1e-9);  // held still over the spike
   // The next frame hands out the two frames' motion: back on the true path exactly.
   for (size_t i = 31; i < truth.size(); ++i) EXPECT_LT(Error(run.path[i], truth[i]), 1e-9) << i;
 }
@@ -111,7 +109,7 @@ TEST(OdometryFilterTest, SpikeIsRejectedAndTheMotionRecovered) {
 TEST(OdometryFilterTest, LastingJumpIsAdoptedAfterOneFrame) {
   const auto truth = TruePath(60);
   auto estimates = truth;
-  for (size_t i = 30; i < estimates.size(); ++i) estimates[i].y += 2.0;   // shifted for good
+  for (size_t i = 30; i < estimates.size(); ++i) estimates[i].y += 2.0;  // shifted for good
   const Filtered run = Integrate(OdometryOptions{}, estimates, truth);
   EXPECT_TRUE(run.steps[30].jump);
   for (size_t i = 31; i < truth.size(); ++i) EXPECT_FALSE(run.steps[i].bridged) << i;

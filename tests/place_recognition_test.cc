@@ -12,8 +12,8 @@ TEST(PlaceRecognitionTest, RecallAtOneAndCurve) {
   EXPECT_EQ(r.correct_at_1, 2);
   EXPECT_DOUBLE_EQ(r.recall_at_1, 0.5);
   ASSERT_EQ(r.curve.size(), 3u);
-  EXPECT_DOUBLE_EQ(r.curve[0].precision, 1.0);   // 0.1: one right
-  EXPECT_DOUBLE_EQ(r.curve[1].precision, 0.5);   // 0.15: the wrong one
+  EXPECT_DOUBLE_EQ(r.curve[0].precision, 1.0);  // 0.1: one right
+  EXPECT_DOUBLE_EQ(r.curve[1].precision, 0.5);  // 0.15: the wrong one
   EXPECT_DOUBLE_EQ(r.curve[2].precision, 2.0 / 3.0);
   EXPECT_DOUBLE_EQ(r.curve[2].recall, 0.5);
   // Trapezoids: (0.25 - 0) * (1 + 1) / 2 + (0.25 - 0.25) * ... + (0.5 - 0.25) * (0.5 + 2/3) / 2.

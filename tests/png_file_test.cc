@@ -22,7 +22,8 @@ TEST(PngFileTest, WritesAPngThatDecodesToTheSameImage) {
 TEST(PngFileTest, UnwritablePathNamesIt) {
   const auto dir = testing::TestDir("png-fail");
   const auto target = dir / "no" / "f.png";
-  const std::string msg = testing::ErrorOf<std::runtime_error>([&] { WritePngAtomically(target, cv::Mat(2, 2, CV_8UC3)); });
+  const std::string msg =
+      testing::ErrorOf<std::runtime_error>([&] { WritePngAtomically(target, cv::Mat(2, 2, CV_8UC3)); });
   EXPECT_NE(msg.find(target.string()), std::string::npos) << msg;
 }
 

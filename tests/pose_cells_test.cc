@@ -51,11 +51,10 @@ class DensePoseCells {
           const double sx = x - dx, sy = y - dy;
           const int x0 = static_cast<int>(std::floor(sx)), y0 = static_cast<int>(std::floor(sy));
           const double ax = sx - x0, ay = sy - y0;
-          out[(static_cast<size_t>(t) * n_ + y) * n_ + x] =
-              (1 - ax) * (1 - ay) * at(Wrap(x0, n_), Wrap(y0, n_), t) +
-              ax * (1 - ay) * at(Wrap(x0 + 1, n_), Wrap(y0, n_), t) +
-              (1 - ax) * ay * at(Wrap(x0, n_), Wrap(y0 + 1, n_), t) +
-              ax * ay * at(Wrap(x0 + 1, n_), Wrap(y0 + 1, n_), t);
+          out[(static_cast<size_t>(t) * n_ + y) * n_ + x] = (1 - ax) * (1 - ay) * at(Wrap(x0, n_), Wrap(y0, n_), t) +
+                                                            ax * (1 - ay) * at(Wrap(x0 + 1, n_), Wrap(y0, n_), t) +
+                                                            (1 - ax) * ay * at(Wrap(x0, n_), Wrap(y0 + 1, n_), t) +
+                                                            ax * ay * at(Wrap(x0 + 1, n_), Wrap(y0 + 1, n_), t);
         }
       }
     }
@@ -120,8 +119,7 @@ class DensePoseCells {
     for (int k = 0; k < dim; ++k)
       for (int j = 0; j < dim; ++j)
         for (int i = 0; i < dim; ++i)
-          w.push_back(std::exp(-((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c)) /
-                               (2 * var * var)));
+          w.push_back(std::exp(-((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c)) / (2 * var * var)));
     const double total = std::accumulate(w.begin(), w.end(), 0.0);
     for (double& v : w) v /= total;
     return w;
@@ -138,8 +136,7 @@ class DensePoseCells {
           for (int k = 0; k < dim; ++k)
             for (int j = 0; j < dim; ++j)
               for (int i = 0; i < dim; ++i) {
-                const int xo = Wrap(x + i - c, n_), yo = Wrap(y + j - c, n_),
-                          to = Wrap(t + k - c, nt_);
+                const int xo = Wrap(x + i - c, n_), yo = Wrap(y + j - c, n_), to = Wrap(t + k - c, nt_);
                 out[(static_cast<size_t>(to) * n_ + yo) * n_ + xo] += v * w[next++];
               }
         }
@@ -158,9 +155,7 @@ double MaxAbsDiff(const std::vector<double>& a, const std::vector<double>& b) {
   return d;
 }
 
-double Total(const PoseCells& pc) {
-  return std::accumulate(pc.activity().begin(), pc.activity().end(), 0.0);
-}
+double Total(const PoseCells& pc) { return std::accumulate(pc.activity().begin(), pc.activity().end(), 0.0); }
 
 // Signed wrapped difference b - a on a ring of n.
 double RingDelta(double a, double b, int n) {
@@ -187,9 +182,8 @@ TEST(PoseCellsTest, MatchesDenseReference) {
   PoseCells fast(o);
   DensePoseCells dense(o);
   const std::vector<Motion> motions = {
-      {0.2, 0.0, 0.05},  {0.35, 0.1, -0.2}, {0.0, 0.0, 0.0},   {0.7, -0.3, 0.4},
-      {-0.4, 0.0, 0.0},  {0.1, 0.25, -1.0}, {1.3, 0.0, 0.175}, {0.2, 0.0, 2 * kPi / 36},
-      {0.0, -0.6, -3.5}, {0.45, 0.05, 0.01}};
+      {0.2, 0.0, 0.05},  {0.35, 0.1, -0.2}, {0.0, 0.0, 0.0},          {0.7, -0.3, 0.4},  {-0.4, 0.0, 0.0},
+      {0.1, 0.25, -1.0}, {1.3, 0.0, 0.175}, {0.2, 0.0, 2 * kPi / 36}, {0.0, -0.6, -3.5}, {0.45, 0.05, 0.01}};
   const int injections[][4] = {{2, 3, 30, 0}, {20, 0, 1, 0}, {5, 5, 5, 0}};
   for (int step = 0; step < 30; ++step) {
     if (step % 7 == 3) {
@@ -214,7 +208,7 @@ TEST(PoseCellsTest, MatchesDenseReference) {
 
 TEST(PoseCellsTest, MatchesDenseReferenceOnASmallOddGrid) {
   PoseCellOptions o;
-  o.dim_xy = 7;   // the excitation kernel covers the whole ring
+  o.dim_xy = 7;  // the excitation kernel covers the whole ring
   o.dim_th = 5;
   o.excite_var = 1.5;
   PoseCells fast(o);
@@ -241,7 +235,7 @@ TEST(PoseCellsTest, PathIntegrationMovesThePeakByTheExpectedCells) {
   PoseCellOptions o;
   o.cell_size_m = 0.5;
   PoseCells pc(o);
-  for (int i = 0; i < 5; ++i) pc.Step(-1, {});   // settle into a packet
+  for (int i = 0; i < 5; ++i) pc.Step(-1, {});  // settle into a packet
   const PoseCellPosition start = pc.peak();
   EXPECT_NEAR(start.x, 10, 1e-9);
   // Heading cell 18 is pi: forward motion runs along -x. 4 m = 8 cells.
@@ -269,17 +263,17 @@ TEST(PoseCellsTest, PacketWrapsAroundTheGridEdge) {
   bool crossed = false;
   for (int i = 0; i < 60; ++i) {
     pc.Step(-1, {0.5, 0, 0});
-    if (pc.peak().x > prev + 10) crossed = true;   // jumped from near 0 to near 21
+    if (pc.peak().x > prev + 10) crossed = true;  // jumped from near 0 to near 21
     prev = pc.peak().x;
   }
   EXPECT_TRUE(crossed);
-  EXPECT_NEAR(pc.peak().x, 10.0 - 30.0 + 21.0, 0.4);   // measured 1.30: 1% lag, see above
+  EXPECT_NEAR(pc.peak().x, 10.0 - 30.0 + 21.0, 0.4);  // measured 1.30: 1% lag, see above
   EXPECT_NEAR(pc.peak().y, 10.0, 1e-6);
   // The packet came through whole: same height, activity on both sides of the edge sums to 1.
   EXPECT_NEAR(*std::max_element(pc.activity().begin(), pc.activity().end()), peak_value, 0.02);
   EXPECT_NEAR(Total(pc), 1.0, 1e-9);
   // Now across the heading seam and the y edge.
-  for (int i = 0; i < 20; ++i) pc.Step(-1, {0, 0, 0.35});   // 7 rad: once round and then some
+  for (int i = 0; i < 20; ++i) pc.Step(-1, {0, 0, 0.35});  // 7 rad: once round and then some
   EXPECT_NEAR(RingDelta(18.0, pc.peak().th, 36), 7.0 / (2 * kPi / 36) - 36, 0.1);
 }
 
@@ -302,8 +296,8 @@ TEST(PoseCellsTest, FamiliarViewCellsInjectWhereTheyWereLearnt) {
   PoseCellOptions o;
   PoseCells pc(o);
   for (int i = 0; i < 5; ++i) pc.Step(-1, {});
-  pc.Step(0, {});    // cell 0 learnt at the centre
-  pc.Step(1, {});    // cell 1 too
+  pc.Step(0, {});  // cell 0 learnt at the centre
+  pc.Step(1, {});  // cell 1 too
   EXPECT_NEAR(pc.view_cell_position(0).x, 10, 1e-9);
   // Fly 6 m away, learning 12 more cells on the way.
   for (int i = 2; i < 14; ++i) pc.Step(i, {0.5, 0, 0});
@@ -355,8 +349,7 @@ TEST(PoseCellsTest, SkippingViewCellIdsIsAnError) {
 }
 
 TEST(PoseCellsTest, DistanceWrapsOnEveryAxis) {
-  EXPECT_NEAR(PoseCellDistance({0.5, 20.5, 35}, {20.5, 0.5, 1}, 21, 36), std::sqrt(1 + 1 + 4),
-              1e-12);
+  EXPECT_NEAR(PoseCellDistance({0.5, 20.5, 35}, {20.5, 0.5, 1}, 21, 36), std::sqrt(1 + 1 + 4), 1e-12);
   EXPECT_NEAR(PoseCellDistance({3, 4, 0}, {6, 8, 0}, 21, 36), 5, 1e-12);
 }
 

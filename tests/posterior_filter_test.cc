@@ -7,10 +7,10 @@
 #include <iterator>
 
 #include "flight_fixtures.h"
-#include "small_model.h"
 #include "latentslam/train/export.h"
 #include "latentslam/train/sequence_data.h"
 #include "latentslam/util/errors.h"
+#include "small_model.h"
 
 namespace lslam::infer {
 namespace {
@@ -32,7 +32,8 @@ TEST(PosteriorFilterTest, MatchesTheExportedModuleStepByStep) {
     const uint8_t* rgb = sample.rgb.data() + n * 120 * 160 * 3;
     const float* d = filter.Encode(FrameView{rgb, 160, 120, prev.data(), 4});
     torch::NoGradGuard no_grad;
-    const auto frame = reference.get_method("preprocess")({torch::from_blob(const_cast<uint8_t*>(rgb), {120, 160, 3}, torch::kUInt8)});
+    const auto frame =
+        reference.get_method("preprocess")({torch::from_blob(const_cast<uint8_t*>(rgb), {120, 160, 3}, torch::kUInt8)});
     const auto action = torch::from_blob(prev.data(), {1, 4}).clone();
     const auto out = reference.get_method("step")({frame, action, state}).toTuple();
     state = out->elements()[2];
@@ -129,8 +130,8 @@ TEST(PosteriorFilterTest, PreprocessingIsOneContract) {
     EXPECT_LE((trainer - script).abs().max().item<double>(), 1e-5) << height << "x" << width;
     EXPECT_LE((trainer - onboard).abs().max().item<double>(), 1e-5) << height << "x" << width;
     // Not trivially equal: the normalisation is applied (mean 0.4, std 0.3 map 0 to -4/3).
-    EXPECT_NEAR(train::PreprocessFrames(torch::zeros({1, 4, 4, 3}, torch::kUInt8), m).min().item<double>(),
-                -0.4 / 0.3, 1e-6);
+    EXPECT_NEAR(train::PreprocessFrames(torch::zeros({1, 4, 4, 3}, torch::kUInt8), m).min().item<double>(), -0.4 / 0.3,
+                1e-6);
   }
 }
 
@@ -179,13 +180,15 @@ TEST(PosteriorFilterTest, RejectsWhatIsNotAnExportedPosterior) {
   }
   // The shipped archive without its code/ records (a partial copy): TorchScript's own error type.
   if (const std::string python = testing::PythonWithH5py(); !python.empty()) {
-    const auto r = testing::RunCommand(python + " -c \"import sys, zipfile; i = zipfile.ZipFile(sys.argv[1]); "
-                                                "o = zipfile.ZipFile(sys.argv[2], 'w'); "
-                                                "[o.writestr(n, i.read(n)) for n in i.namelist() if '/code/' not in n]\" " +
+    const auto r = testing::RunCommand(python +
+                                       " -c \"import sys, zipfile; i = zipfile.ZipFile(sys.argv[1]); "
+                                       "o = zipfile.ZipFile(sys.argv[2], 'w'); "
+                                       "[o.writestr(n, i.read(n)) for n in i.namelist() if '/code/' not in n]\" " +
                                        DefaultModelPath() + " " + (dir / "nocode.pt").string());
     ASSERT_EQ(r.status, 0) << r.output;
     const std::string message = testing::ErrorOf<DataError>([&] { PosteriorFilter f((dir / "nocode.pt").string()); });
-    testing::ExpectOneLineWith(message, {(dir / "nocode.pt").string() + ": not a TorchScript model (Unknown type name"});
+    testing::ExpectOneLineWith(message,
+                               {(dir / "nocode.pt").string() + ": not a TorchScript model (Unknown type name"});
   }
   PosteriorFilter ok(DefaultModelPath());
   EXPECT_THROW(ok.CheckActions({"yaw", "pitch", "roll"}, "flight x.h5"), DataError);

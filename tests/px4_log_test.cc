@@ -24,7 +24,9 @@ namespace fs = std::filesystem;
 
 std::string Real(const std::string& rel) { return testing::RealDataDir() + "/" + rel; }
 std::string App(const std::string& name) { return std::string(LSLAM_APP_DIR) + "/lslam-" + name; }
-fs::path Dir() { return testing::TestDir("px4-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name())); }
+fs::path Dir() {
+  return testing::TestDir("px4-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+}
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
@@ -42,7 +44,9 @@ class ULogWriter {
     Message('A', std::string(1, '\0') + Pack(id) + topic);
     return id;
   }
-  void Data(uint16_t id, uint64_t timestamp_us, const std::string& payload) { Message('D', Pack(id) + Pack(timestamp_us) + payload); }
+  void Data(uint16_t id, uint64_t timestamp_us, const std::string& payload) {
+    Message('D', Pack(id) + Pack(timestamp_us) + payload);
+  }
   void Save(const fs::path& path) const { std::ofstream(path, std::ios::binary) << bytes_; }
 
   template <class T>
@@ -64,7 +68,8 @@ class ULogWriter {
 };
 
 // vehicle_local_position's fields (and vehicle_local_position_groundtruth's: the same message).
-constexpr const char* kLocalPosition = "float x;float y;float z;float heading;uint8_t xy_reset_counter;uint8_t[3] _padding0;";
+constexpr const char* kLocalPosition =
+    "float x;float y;float z;float heading;uint8_t xy_reset_counter;uint8_t[3] _padding0;";
 // vehicle_torque_setpoint's and vehicle_thrust_setpoint's (PX4's VehicleTorqueSetpoint.msg,
 // VehicleThrustSetpoint.msg).
 constexpr const char* kVector = "uint64_t timestamp_sample;float[3] xyz;uint8_t[4] _padding0;";
@@ -94,7 +99,8 @@ fs::path KnownLog(const fs::path& dir, bool thrust, bool groundtruth) {
   w.Data(pos, 1100000, Position(1.5f, 2, -0.5f, 0.2f));
   w.Data(pos, 1200000, Position(2, 2, -0.5f, 0.3f, 1));
   if (groundtruth) w.Data(gt, 1200000, Position(4, 4, -1, float(M_PI)));
-  const fs::path path = dir / (std::string(thrust ? "torque-thrust" : "torque-only") + (groundtruth ? "-gt" : "") + ".ulg");
+  const fs::path path =
+      dir / (std::string(thrust ? "torque-thrust" : "torque-only") + (groundtruth ? "-gt" : "") + ".ulg");
   w.Save(path);
   return path;
 }
@@ -121,16 +127,17 @@ TEST(Px4LogTest, TorqueAndThrustSetpointsAreTheYawPitchRollThrustCommands) {
   EXPECT_TRUE(t.groundtruth_columns.empty());
   // Asked for by name, the same; and the older kinds are not in this log.
   EXPECT_EQ(ReadPx4Tracks(log, "torque_thrust_setpoint").actions.values, t.actions.values);
-  testing::ExpectOneLineWith(testing::ErrorOf<DataError>([&] { ReadPx4Tracks(log, "actuator_controls"); }),
-                             {log.path().string(), "no logged commands of the kind asked for (--actions actuator_controls)",
-                              "its topics: vehicle_local_position, vehicle_thrust_setpoint, vehicle_torque_setpoint"});
+  testing::ExpectOneLineWith(
+      testing::ErrorOf<DataError>([&] { ReadPx4Tracks(log, "actuator_controls"); }),
+      {log.path().string(), "no logged commands of the kind asked for (--actions actuator_controls)",
+       "its topics: vehicle_local_position, vehicle_thrust_setpoint, vehicle_torque_setpoint"});
 }
 
 TEST(Px4LogTest, TheTorqueWithoutTheThrustIsNotACommand) {
   const ULogFile log(KnownLog(Dir(), false, false));
-  testing::ExpectOneLineWith(testing::ErrorOf<DataError>([&] { ReadPx4Tracks(log); }),
-                             {log.path().string(), "no logged commands of the kind asked for (--actions auto)",
-                              "vehicle_torque_setpoint"});
+  testing::ExpectOneLineWith(
+      testing::ErrorOf<DataError>([&] { ReadPx4Tracks(log); }),
+      {log.path().string(), "no logged commands of the kind asked for (--actions auto)", "vehicle_torque_setpoint"});
   const TimedTracks none = ReadPx4Tracks(log, "none");
   EXPECT_TRUE(none.action_names.empty()) << "none: no commands (the importer writes the `none` column)";
   EXPECT_TRUE(none.actions.empty());
@@ -222,7 +229,8 @@ TEST(Px4ImportTest, ANewerLogImportsWithItsCommandsAndGroundTruthAndRunsWithTheS
   r = testing::RunCommand(App("run") + " --flight " + flight.string() + " --out " + (dir / "map").string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(r.output.find("zero commands"), std::string::npos) << "the model takes these commands: " << r.output;
-  EXPECT_NE(r.output.find("map error after alignment"), std::string::npos) << "scored against the ground truth: " << r.output;
+  EXPECT_NE(r.output.find("map error after alignment"), std::string::npos)
+      << "scored against the ground truth: " << r.output;
 }
 
 // A log whose commands the model was not trained on (the real sample.ulg's attitude setpoints):
@@ -232,20 +240,23 @@ TEST(Px4ImportTest, AModelRunsWithoutTheLogsCommandsOnlyWhenAskedTo) {
   LSLAM_SKIP_UNLESS_EXISTS(Real("px4/sample.ulg"));
   LSLAM_SKIP_UNLESS_EXISTS(Real("corridor/ref"));
   const fs::path dir = Dir(), flight = dir / "setpoints.h5", bare = dir / "bare.h5";
-  auto r = testing::RunCommand(App("import") + " px4 --ulog " + Real("px4/sample.ulg") + " --actions attitude_setpoint --images " +
-                               Real("corridor/ref") + " --fps 10 --out " + flight.string());
+  auto r = testing::RunCommand(App("import") + " px4 --ulog " + Real("px4/sample.ulg") +
+                               " --actions attitude_setpoint --images " + Real("corridor/ref") + " --fps 10 --out " +
+                               flight.string());
   ASSERT_EQ(r.status, 0) << r.output;
   r = testing::RunCommand(App("run") + " --flight " + flight.string() + " --out " + (dir / "refused").string());
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("lslam-run: error: "), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("gives the actions (yaw_sp, pitch_sp, roll_sp, thrust_sp) but the model"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("gives the actions (yaw_sp, pitch_sp, roll_sp, thrust_sp) but the model"), std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("was trained on (yaw, pitch, roll, thrust); lslam-run --actions none runs the model on zero "
                           "commands instead"),
             std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir / "refused" / "map.json"));
 
-  r = testing::RunCommand(App("run") + " --actions none --flight " + flight.string() + " --out " + (dir / "zeros").string());
+  r = testing::RunCommand(App("run") + " --actions none --flight " + flight.string() + " --out " +
+                          (dir / "zeros").string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("--actions none: the model gets zero commands, not the source's (yaw_sp, pitch_sp, roll_sp, "
                           "thrust_sp)"),
@@ -256,7 +267,8 @@ TEST(Px4ImportTest, AModelRunsWithoutTheLogsCommandsOnlyWhenAskedTo) {
   const std::string text((std::istreambuf_iterator<char>(summary)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("its commands not used"), std::string::npos) << "the run says what the model got";
 
-  r = testing::RunCommand(App("run") + " --actions zeros --flight " + flight.string() + " --out " + (dir / "x").string());
+  r = testing::RunCommand(App("run") + " --actions zeros --flight " + flight.string() + " --out " +
+                          (dir / "x").string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("--actions"), std::string::npos) << r.output;
 

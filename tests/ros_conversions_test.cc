@@ -38,7 +38,7 @@ TEST(RosConversionsTest, ImagesBecomeRgbWhateverTheirEncoding) {
 }
 
 TEST(RosConversionsTest, CompressedImagesDecodeToRgb) {
-  cv::Mat bgr(1, 2, CV_8UC3, cv::Scalar(30, 20, 10));   // blue 30, green 20, red 10
+  cv::Mat bgr(1, 2, CV_8UC3, cv::Scalar(30, 20, 10));  // blue 30, green 20, red 10
   sensor_msgs::CompressedImage m;
   m.format = "png";
   cv::imencode(".png", bgr, m.data);
@@ -78,7 +78,8 @@ TEST(RosConversionsTest, MapToOdomPutsTheOdometryFrameWhereTheMapSays) {
   const auto t = MapToOdom(map_pose, odom, h, "odom");
   EXPECT_EQ(t.child_frame_id, "odom");
   const double yaw = 2 * std::atan2(t.transform.rotation.z, t.transform.rotation.w);
-  const Pose2 composed = Apply({t.transform.translation.x, t.transform.translation.y, yaw}, Between(Pose2{}, {3, -1, 0.7}));
+  const Pose2 composed =
+      Apply({t.transform.translation.x, t.transform.translation.y, yaw}, Between(Pose2{}, {3, -1, 0.7}));
   EXPECT_NEAR(composed.x, 10, 1e-5);
   EXPECT_NEAR(composed.y, 5, 1e-5);
   EXPECT_NEAR(WrapAngle(composed.yaw + 0.4), 0, 1e-5);
@@ -97,7 +98,7 @@ TEST(RosConversionsTest, MarkersShowExperiencesLinksAndClosures) {
   map.Step({}, 0, cells(0));
   map.Step({1, 0, 0}, 1, cells(1));
   map.Step({1, 0, 0}, 2, cells(2));
-  map.Step({-2, 0, 0}, 0, cells(0.2));   // back at the first: a closure 2 -> 0
+  map.Step({-2, 0, 0}, 0, cells(0.2));  // back at the first: a closure 2 -> 0
   const auto a = MapMarkers(map, "map", ::ros::Time(5.0));
   ASSERT_EQ(a.markers.size(), 3u);
   EXPECT_EQ(a.markers[0].points.size(), 3u);

@@ -18,8 +18,8 @@
 #include <thread>
 
 #include <geometry_msgs/PoseStamped.h>
-#include <nlohmann/json.hpp>
 #include <visualization_msgs/MarkerArray.h>
+#include <nlohmann/json.hpp>
 
 #include "flight_fixtures.h"
 #include "lab_fixture.h"
@@ -43,7 +43,8 @@ bool Running(pid_t pid) { return ::kill(pid, 0) == 0; }
 // Sends `sig` and waits up to `seconds` for the process to end; true when it did.
 bool Stop(pid_t pid, int sig, double seconds) {
   ::kill(pid, sig);
-  for (int i = 0; i < int(seconds * 20) && Running(pid); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (int i = 0; i < int(seconds * 20) && Running(pid); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   return !Running(pid);
 }
 
@@ -53,8 +54,8 @@ std::string Read(const fs::path& p) {
 }
 
 // What a node must account for: nothing missed, dropped, stale or unpaired.
-constexpr const char* kNothingLost[] = {"missed_images", "dropped_behind", "unpaired_images", "stale_images",
-                                        "missed_odometry", "stale_odometry"};
+constexpr const char* kNothingLost[] = {"missed_images", "dropped_behind",  "unpaired_images",
+                                        "stale_images",  "missed_odometry", "stale_odometry"};
 
 // A bag of `t`'s frames with odometry at `odometry_hz` played with queues that hold all of it:
 // the node's (~queue, in seconds of stamps, and the subscriber queues it sizes from ~odom_rate)
@@ -95,17 +96,19 @@ TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
 
   const fs::path flight = testing::TinyLabFlight();
   const FlightReader f(flight);
-  const auto bag = testing::RunCommand(testing::PythonWithH5py() + " " + LSLAM_SOURCE_DIR + "/tools/ros/flight_to_bag.py " +
-                                       flight.string() + " " + (dir / "tiny.bag").string() + " --odometry-rate 400");
+  const auto bag =
+      testing::RunCommand(testing::PythonWithH5py() + " " + LSLAM_SOURCE_DIR + "/tools/ros/flight_to_bag.py " +
+                          flight.string() + " " + (dir / "tiny.bag").string() + " --odometry-rate 400");
   ASSERT_EQ(bag.status, 0) << bag.output;
 
   ::ros::NodeHandle nh;
   int poses = 0;
   size_t marked = 0;
-  auto pose_sub = nh.subscribe<geometry_msgs::PoseStamped>("/lslam/pose", 1000, [&](const geometry_msgs::PoseStampedConstPtr& m) {
-    EXPECT_EQ(m->header.frame_id, "map");
-    ++poses;
-  });
+  auto pose_sub =
+      nh.subscribe<geometry_msgs::PoseStamped>("/lslam/pose", 1000, [&](const geometry_msgs::PoseStampedConstPtr& m) {
+        EXPECT_EQ(m->header.frame_id, "map");
+        ++poses;
+      });
   auto marker_sub = nh.subscribe<visualization_msgs::MarkerArray>(
       "/lslam/map_markers", 10, [&](const visualization_msgs::MarkerArrayConstPtr& m) {
         ASSERT_EQ(m->markers.size(), 3u);
@@ -113,9 +116,11 @@ TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
         marked = m->markers[0].points.size();
       });
   const Playback playback(f.tracks(), 400);
-  const pid_t node = Spawn("exec " + App("ros") + " _image_topic:=/camera/image_raw _odom_topic:=/odom _view_cells:=template "
-                           "_experience_map/closure_gate_m:=2.5" + playback.NodeParameters() + "_out:=" +
-                           (dir / "node").string(), dir / "node.log");
+  const pid_t node = Spawn("exec " + App("ros") +
+                               " _image_topic:=/camera/image_raw _odom_topic:=/odom _view_cells:=template "
+                               "_experience_map/closure_gate_m:=2.5" +
+                               playback.NodeParameters() + "_out:=" + (dir / "node").string(),
+                           dir / "node.log");
   ASSERT_TRUE(::ros::service::waitForService("/lslam/save_map", 20000)) << Read(dir / "node.log");
 
   // Spins this process's subscribers until `done` or `seconds` pass (a loaded machine is slow).
@@ -151,15 +156,18 @@ TEST(RosNodeTest, MapsABagPlayedThroughRoscoreLikeLslamRun) {
   const auto bad = testing::RunCommand("timeout 60 " + App("ros") + " __name:=lslam_bad _queue:=0 2>&1");
   EXPECT_NE(bad.status, 0);
   ASSERT_FALSE(bad.output.empty());
-  testing::ExpectOneLineWith(bad.output.substr(0, bad.output.size() - 1), {"ROS parameter /lslam_bad/queue", "must be a positive number"});
+  testing::ExpectOneLineWith(bad.output.substr(0, bad.output.size() - 1),
+                             {"ROS parameter /lslam_bad/queue", "must be a positive number"});
   ::ros::shutdown();
   EXPECT_TRUE(Stop(core, SIGINT, 20));
 
   // The same frames through lslam-run.
-  const auto run = testing::RunCommand(App("run") + " --log-level warn --view-cells template --flight " + flight.string() +
-                                       " --set experience_map.closure_gate_m=2.5 --out " + (dir / "run").string());
+  const auto run =
+      testing::RunCommand(App("run") + " --log-level warn --view-cells template --flight " + flight.string() +
+                          " --set experience_map.closure_gate_m=2.5 --out " + (dir / "run").string());
   ASSERT_EQ(run.status, 0) << run.output;
-  const Json by_node = Json::parse(Read(dir / "node/summary.json")), by_run = Json::parse(Read(dir / "run/summary.json"));
+  const Json by_node = Json::parse(Read(dir / "node/summary.json")),
+             by_run = Json::parse(Read(dir / "run/summary.json"));
   EXPECT_EQ(by_node["frames"], f.size()) << Read(dir / "node.log");
   // The private parameter reached the config, as --set does.
   EXPECT_EQ(Json::parse(Read(dir / "node/config.json"))["experience_map"]["closure_gate_m"], 2.5);
@@ -187,15 +195,18 @@ TEST(RosNodeTest, MapsARealRecordingPlayedFifteenTimesFasterThanRealTime) {
   const auto import = testing::RunCommand(App("import") + " --log-level warn tum --root " + tum + " --out " +
                                           (dir / "tum.h5").string());
   ASSERT_EQ(import.status, 0) << import.output;
-  const auto bag = testing::RunCommand(testing::PythonWithH5py() + " " + LSLAM_SOURCE_DIR + "/tools/ros/flight_to_bag.py " +
-                                       (dir / "tum.h5").string() + " " + (dir / "tum.bag").string() + " --odometry-rate 100");
+  const auto bag =
+      testing::RunCommand(testing::PythonWithH5py() + " " + LSLAM_SOURCE_DIR + "/tools/ros/flight_to_bag.py " +
+                          (dir / "tum.h5").string() + " " + (dir / "tum.bag").string() + " --odometry-rate 100");
   ASSERT_EQ(bag.status, 0) << bag.output;
   const pid_t core = Spawn(env + "exec roscore -p " + port, dir / "roscore.log");
-  const auto up = testing::RunCommand(env + "timeout 60 bash -c 'until rosparam list > /dev/null 2>&1; do sleep 0.2; done'");
+  const auto up =
+      testing::RunCommand(env + "timeout 60 bash -c 'until rosparam list > /dev/null 2>&1; do sleep 0.2; done'");
   ASSERT_EQ(up.status, 0) << Read(dir / "roscore.log");
   const Playback playback(FlightReader(dir / "tum.h5").tracks(), 100);
   const pid_t node = Spawn(env + "exec " + App("ros") + " _image_topic:=/camera/image_raw _odom_topic:=/odom" +
-                           playback.NodeParameters() + "_out:=" + (dir / "node").string(), dir / "node.log");
+                               playback.NodeParameters() + "_out:=" + (dir / "node").string(),
+                           dir / "node.log");
   const auto play = testing::RunCommand(env + playback.Play(dir / "tum.bag", 15));
   EXPECT_EQ(play.status, 0) << play.output;
   // The last images wait for odometry at or after them, or for queue seconds of later images:
@@ -203,10 +214,11 @@ TEST(RosNodeTest, MapsARealRecordingPlayedFifteenTimesFasterThanRealTime) {
   EXPECT_TRUE(Stop(node, SIGINT, 60)) << Read(dir / "node.log");
   EXPECT_TRUE(Stop(core, SIGINT, 20));
 
-  const auto run = testing::RunCommand(App("run") + " --log-level warn --flight " + (dir / "tum.h5").string() + " --out " +
-                                       (dir / "run").string());
+  const auto run = testing::RunCommand(App("run") + " --log-level warn --flight " + (dir / "tum.h5").string() +
+                                       " --out " + (dir / "run").string());
   ASSERT_EQ(run.status, 0) << run.output;
-  const Json by_node = Json::parse(Read(dir / "node/summary.json")), by_run = Json::parse(Read(dir / "run/summary.json"));
+  const Json by_node = Json::parse(Read(dir / "node/summary.json")),
+             by_run = Json::parse(Read(dir / "run/summary.json"));
   EXPECT_EQ(by_node["frames"], by_run["frames"]) << Read(dir / "node.log");
   for (const char* k : kNothingLost) {
     EXPECT_EQ(by_node["sync"][k], 0) << k << "\n" << Read(dir / "node.log");

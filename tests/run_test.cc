@@ -67,7 +67,8 @@ TEST_F(RunTest, LatentViewCellsCloseTheLoops) {
   int rows = 0;
   for (std::string line; std::getline(in, line); ++rows) {
     const Json row = Json::parse(line);
-    for (const char* k : {"frame", "view_cell", "new_cell", "best_cell", "distance", "experience", "loop_closure", "ms"}) {
+    for (const char* k :
+         {"frame", "view_cell", "new_cell", "best_cell", "distance", "experience", "loop_closure", "ms"}) {
       ASSERT_TRUE(row.contains(k)) << k;
     }
   }
@@ -161,21 +162,24 @@ std::string Contents(const fs::path& p) {
 TEST(RunErrorsTest, OutputFoldersAreNotTakenOverOrLeftHalfDone) {
   const fs::path dir = testing::TestDir("run-out-folders");
   testing::WriteSampleFlight(dir / "f.h5", testing::MakeSampleFlight(20, 32, 32, true));
-  const std::string run = App("run") + " --log-level warn --view-cells template --flight " + (dir / "f.h5").string() + " --out ";
+  const std::string run =
+      App("run") + " --log-level warn --view-cells template --flight " + (dir / "f.h5").string() + " --out ";
   const fs::path mine = dir / "mine";
   fs::create_directories(mine);
   std::ofstream(mine / "summary.json") << R"({"my": "results"})";
   std::ofstream(mine / "config.json") << R"({"my": "settings"})";
   auto r = testing::RunCommand(run + mine.string());
   EXPECT_EQ(r.status, 2) << r.output;
-  testing::ExpectOneLineWith(r.output.substr(0, r.output.find_last_not_of('\n') + 1),
-                             {"lslam-run: error: --out " + mine.string() + ": summary.json is not an lslam-run summary"});
+  testing::ExpectOneLineWith(
+      r.output.substr(0, r.output.find_last_not_of('\n') + 1),
+      {"lslam-run: error: --out " + mine.string() + ": summary.json is not an lslam-run summary"});
   EXPECT_EQ(Contents(mine / "summary.json"), R"({"my": "results"})");
   EXPECT_EQ(Contents(mine / "config.json"), R"({"my": "settings"})");
   std::ofstream(dir / "notes.txt") << "mine";
   r = testing::RunCommand(run + dir.string());
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("which lslam-run does not write: not an lslam-run output folder"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("which lslam-run does not write: not an lslam-run output folder"), std::string::npos)
+      << r.output;
 
   // A finished run, then a run into its folder refused at its third frame: the finished run stays.
   const fs::path finished = dir / "finished";

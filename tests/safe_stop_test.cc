@@ -110,10 +110,11 @@ TEST(SafeStopTest, SecondSignalWhileWritingKeepsTheLastCompleteSave) {
   for (int attempt = 0; attempt < 5 && !before_commit; ++attempt) {
     const fs::path out = testing::TestDir("safe-stop-writing-" + std::to_string(attempt));
     const fs::path err = out.parent_path() / (out.filename().string() + ".err");
-    const auto r = RunAndSignal(RunCommandLine() + " --realtime --save-every 5 --out " + out.string() + " 2>" + err.string(),
-                                "for i in $(seq 600); do [ -f " + (out / "map.json").string() +
-                                    " ] && break; sleep 0.1; done; sleep 1; kill -INT $p; until grep -q \"writing the outputs\" " +
-                                    err.string() + "; do sleep 0.002; done; kill -TERM $p");
+    const auto r =
+        RunAndSignal(RunCommandLine() + " --realtime --save-every 5 --out " + out.string() + " 2>" + err.string(),
+                     "for i in $(seq 600); do [ -f " + (out / "map.json").string() +
+                         " ] && break; sleep 0.1; done; sleep 1; kill -INT $p; until grep -q \"writing the outputs\" " +
+                         err.string() + "; do sleep 0.002; done; kill -TERM $p");
     ASSERT_EQ(r.status, 128 + 15) << r.output;
     EXPECT_TRUE(Temporaries(out).empty()) << Join(Temporaries(out));
     std::vector<std::string> entries;
@@ -144,8 +145,8 @@ TEST(SafeStopTest, KillNineKeepsTheLastSavedMapToContinueFrom) {
   const size_t experiences = ReadMapFile(saved.string()).experiences.size();
   EXPECT_GE(experiences, 5u) << "saved after at least 5 frames";
 
-  const auto r = testing::RunCommand(RunCommandLine() + " --first-frame 100 --max-frames 20 --load-map " + saved.string() +
-                                     " --out " + out.string());
+  const auto r = testing::RunCommand(RunCommandLine() + " --first-frame 100 --max-frames 20 --load-map " +
+                                     saved.string() + " --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(Temporaries(out).empty()) << Join(Temporaries(out));
   std::ifstream in(out / "summary.json");

@@ -17,7 +17,7 @@ TEST(SceneTest, TheLabHasItsParts) {
   // Three rows 0.8 m deep, 13.5 m long, aisles of 1.8 m between them.
   EXPECT_NEAR(s.rack_footprints[1].min.x() - s.rack_footprints[0].max.x(), 1.8f, 1e-5f);
   EXPECT_NEAR(s.rack_footprints[0].max.y() - s.rack_footprints[0].min.y(), 13.5f, 1e-5f);
-  EXPECT_GT(s.boxes.size(), 500u);  // uprights, boards and hundreds of items
+  EXPECT_GT(s.boxes.size(), 500u);       // uprights, boards and hundreds of items
   EXPECT_GE(s.lights.size(), 4u * 10u);  // four lanes of strip lights
   for (const Box& b : s.boxes) {
     EXPECT_TRUE((b.min.array() >= -1e-5f).all() && (b.max.array() <= s.hall.array() + 1e-5f).all());

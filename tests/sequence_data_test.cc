@@ -45,7 +45,8 @@ TEST(SequenceDataTest, AnEpochCoversEachFrameOnceAndDependsOnlyOnSeedAndEpoch) {
   const fs::path dir = testing::TestDir("seqdata-windows");
   std::vector<FlightFrames> flights;
   for (int i = 0; i < 2; ++i) {
-    testing::WriteSampleFlight(dir / ("f" + std::to_string(i) + ".h5"), testing::MakeSampleFlight(53 + size_t(i) * 20, 8, 8, false));
+    testing::WriteSampleFlight(dir / ("f" + std::to_string(i) + ".h5"),
+                               testing::MakeSampleFlight(53 + size_t(i) * 20, 8, 8, false));
     flights.push_back(LoadFlightFrames((dir / ("f" + std::to_string(i) + ".h5")).string(), Small()));
     // Tag every frame with its flight and index so windows can be recognised.
     for (int64_t n = 0; n < flights.back().images.size(0); ++n) flights.back().images[n].fill_(float(i * 1000 + n));

@@ -14,10 +14,10 @@
 
 #include "lab_fixture.h"
 #include "latentslam/io/flight.h"
-#include "latentslam/source/flight_source.h"
 #include "latentslam/slam/frame_loop.h"
 #include "latentslam/slam/slam_config.h"
 #include "latentslam/slam/template_view_cells.h"
+#include "latentslam/source/flight_source.h"
 #include "latentslam/util/errors.h"
 
 namespace lslam::ros1 {
@@ -121,9 +121,11 @@ TEST(SlamNodeTest, PublishesEveryFrameAndMapsAsTheFrameLoopDoes) {
   EXPECT_DOUBLE_EQ(out.poses.back().header.stamp.toSec(), ros::Time(1000 + frames.back().timestamp).toSec());
   // The same map as the frame loop's own.
   EXPECT_EQ(through_node.runtime.view_cells().size(), direct.runtime.view_cells().size());
-  EXPECT_EQ(through_node.runtime.experience_map().experiences().size(), direct.runtime.experience_map().experiences().size());
+  EXPECT_EQ(through_node.runtime.experience_map().experiences().size(),
+            direct.runtime.experience_map().experiences().size());
   EXPECT_EQ(through_node.runtime.experience_map().links().size(), direct.runtime.experience_map().links().size());
-  EXPECT_EQ(*std::max_element(out.view_cells.begin(), out.view_cells.end()) + 1, through_node.runtime.view_cells().size());
+  EXPECT_EQ(*std::max_element(out.view_cells.begin(), out.view_cells.end()) + 1,
+            through_node.runtime.view_cells().size());
   // Markers at the first frame, then at each frame 5 s of stamps or more after the last markers,
   // and once more at the end.
   size_t due = 1;
@@ -137,7 +139,8 @@ TEST(SlamNodeTest, PublishesEveryFrameAndMapsAsTheFrameLoopDoes) {
   EXPECT_EQ(out.markers.back().markers.at(0).points.size(), through_node.runtime.experience_map().experiences().size());
   const nlohmann::json sync = node.SyncSummary();
   EXPECT_EQ(sync["images"], frames.size());
-  for (const char* k : {"missed_images", "missed_odometry", "unpaired_images", "dropped_behind"}) EXPECT_EQ(sync[k], 0) << k;
+  for (const char* k : {"missed_images", "missed_odometry", "unpaired_images", "dropped_behind"})
+    EXPECT_EQ(sync[k], 0) << k;
 
   // ~save_map: saved and answered with the map's size, markers published.
   std_srvs::Trigger::Request request;
@@ -145,8 +148,9 @@ TEST(SlamNodeTest, PublishesEveryFrameAndMapsAsTheFrameLoopDoes) {
   const size_t markers_before = out.markers.size();
   ASSERT_TRUE(node.OnSaveMap(request, response));
   EXPECT_TRUE(response.success);
-  EXPECT_EQ(response.message, "maps/x/map.json: " +
-                                  std::to_string(through_node.runtime.experience_map().experiences().size()) + " experiences");
+  EXPECT_EQ(response.message,
+            "maps/x/map.json: " + std::to_string(through_node.runtime.experience_map().experiences().size()) +
+                " experiences");
   EXPECT_EQ(saves, 1);
   EXPECT_EQ(out.markers.size(), markers_before + 1);
 }
@@ -172,11 +176,12 @@ TEST(SlamNodeTest, ABadSaveEveryIsAConfigErrorNamingIt) {
   p.save_every = "often";
   Published out;
   Runtime r;
-  EXPECT_THROW(SlamNode(p, 0,
-                        {[&](const Frame& f) { return r.loop.Process(f); },
-                         [&]() -> const ExperienceMap& { return r.runtime.experience_map(); }, [] { return false; }, ""},
-                        out.Outputs()),
-               ConfigError);
+  EXPECT_THROW(
+      SlamNode(p, 0,
+               {[&](const Frame& f) { return r.loop.Process(f); },
+                [&]() -> const ExperienceMap& { return r.runtime.experience_map(); }, [] { return false; }, ""},
+               out.Outputs()),
+      ConfigError);
 }
 
 }  // namespace

@@ -47,10 +47,14 @@ TEST(SlamRuntimeTest, MapsARealFlightBridgingResetsAndClosingLoops) {
     resets += r.odometry.reset;
     closures += r.experience.loop_closure;
     // A closure links back to the first lap: no short loop onto a place seen moments ago.
-    if (r.experience.loop_closure) { EXPECT_LT(r.experience.experience, first_lap); }
+    if (r.experience.loop_closure) {
+      EXPECT_LT(r.experience.experience, first_lap);
+    }
     made += r.view.created;
     // A reset is bridged: the map never jumps back to the origin with the estimate.
-    if (r.odometry.reset) { EXPECT_TRUE(r.odometry.bridged); }
+    if (r.odometry.reset) {
+      EXPECT_TRUE(r.odometry.bridged);
+    }
   }
   EXPECT_GT(resets, 0) << "the tiny preset's odometry resets";
   EXPECT_GT(closures, 0) << "the second lap around row 2 comes back over the first";

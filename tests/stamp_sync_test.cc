@@ -30,8 +30,8 @@ TEST(StampSyncTest, PairsEachImageWithTheNearestOdometry) {
 TEST(StampSyncTest, DropsStaleAndOutOfOrderStampsAndCountsThem) {
   StampSync sync({0.05, 0.5});
   EXPECT_TRUE(sync.AddOdometry(1.0, Pose(1)));
-  EXPECT_FALSE(sync.AddOdometry(1.0, Pose(2)));   // repeated
-  EXPECT_FALSE(sync.AddOdometry(0.5, Pose(3)));   // backwards
+  EXPECT_FALSE(sync.AddOdometry(1.0, Pose(2)));  // repeated
+  EXPECT_FALSE(sync.AddOdometry(0.5, Pose(3)));  // backwards
   EXPECT_TRUE(sync.AddImage(At(1.0)));
   EXPECT_FALSE(sync.AddImage(At(0.9)));
   EXPECT_FALSE(sync.AddImage(At(1.0)));
@@ -49,12 +49,12 @@ TEST(StampSyncTest, DropsImagesWithNoOdometryNearEnough) {
   sync.AddImage(At(0.2));
   sync.AddImage(At(0.4));
   EXPECT_TRUE(sync.Ready().empty());
-  sync.AddImage(At(0.8));   // 0.2 is now 0.6 s behind: decided, unpaired
+  sync.AddImage(At(0.8));  // 0.2 is now 0.6 s behind: decided, unpaired
   EXPECT_TRUE(sync.Ready().empty());
   EXPECT_EQ(sync.stats().unpaired, 1);
   EXPECT_EQ(sync.waiting(), 2u);
   sync.AddOdometry(0.81, Pose(81));
-  const auto ready = sync.Ready();   // 0.4 has nothing within 50 ms; 0.8 has 0.81
+  const auto ready = sync.Ready();  // 0.4 has nothing within 50 ms; 0.8 has 0.81
   ASSERT_EQ(ready.size(), 1u);
   EXPECT_DOUBLE_EQ(ready[0].timestamp, 0.8);
   EXPECT_EQ(sync.stats().unpaired, 2);

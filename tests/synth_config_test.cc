@@ -26,7 +26,8 @@ SynthConfig WithRoute(std::vector<std::vector<double>> waypoints) {
 }
 
 TEST(SynthConfigTest, EveryParseChecksTheLayout) {  // scene.h's CheckFields: lslam-synth --check runs it
-  const std::string e = testing::ErrorOf<ConfigError>([] { config::Load<SynthConfig>("", {"scene.open_area.y_max=90"}); });
+  const std::string e =
+      testing::ErrorOf<ConfigError>([] { config::Load<SynthConfig>("", {"scene.open_area.y_max=90"}); });
   EXPECT_EQ(e, "--set scene.open_area.y_max=90: scene.open_area.y_max: beyond the hall's length");
 }
 
@@ -42,7 +43,8 @@ TEST(SynthConfigTest, EveryPresetIsValidAndTheTestRouteIsNotATrainingRoute) {
   for (const auto& n : names) {
     const SynthConfig c = config::Load<SynthConfig>(PresetPath(n).string());
     EXPECT_EQ(CheckError(c), "") << n;
-    EXPECT_EQ(c.camera_effects.enabled, n.rfind("lab-train-dr-", 0) == 0) << n << ": randomised only in the -dr- presets";
+    EXPECT_EQ(c.camera_effects.enabled, n.rfind("lab-train-dr-", 0) == 0)
+        << n << ": randomised only in the -dr- presets";
     if (n.rfind("lab-train-dr-", 0) == 0) {
       // lab-train-dr-N is lab-train-N with its camera randomised, nothing else.
       SynthConfig base = config::Load<SynthConfig>(PresetPath("lab-train-" + n.substr(13)).string());
@@ -92,7 +94,8 @@ TEST(SynthConfigTest, MalformedRoutes) {
 TEST(SynthConfigTest, ARouteOverItsBudgetIsRefused) {
   std::vector<std::vector<double>> zigzag;
   for (int i = 0; i < 1001; ++i) zigzag.push_back({4.5, i % 2 == 0 ? 13.5 : 28.0});
-  EXPECT_EQ(CheckError(WithRoute(zigzag)), "cfg.json: route.waypoints: 1001 waypoints, more than the route's budget of 1000");
+  EXPECT_EQ(CheckError(WithRoute(zigzag)),
+            "cfg.json: route.waypoints: 1001 waypoints, more than the route's budget of 1000");
   zigzag.pop_back();
   EXPECT_EQ(CheckError(WithRoute(zigzag)), "");
 }
@@ -108,7 +111,8 @@ TEST(SynthConfigTest, ZeroFramesAndUnknownPreset) {
     PresetPath("lab-tset");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("--preset lab-tset: unknown preset (known: lab-eval-1, lab-eval-2, "), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("--preset lab-tset: unknown preset (known: lab-eval-1, lab-eval-2, "),
+              std::string::npos)
         << e.what();
   }
 }

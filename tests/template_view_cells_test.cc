@@ -11,7 +11,7 @@
 namespace lslam {
 namespace {
 
-constexpr int kW = 120;   // 2 pixels per template column at the default width 60
+constexpr int kW = 120;  // 2 pixels per template column at the default width 60
 constexpr int kH = 40;
 
 // A random scene of grey and coloured blocks (4 x 8 pixels), RGB.
@@ -42,8 +42,7 @@ std::vector<std::uint8_t> Rolled(const std::vector<std::uint8_t>& img, int px) {
     for (int x = 0; x < kW; ++x) {
       const int from = ((x - px) % kW + kW) % kW;
       for (int c = 0; c < 3; ++c) {
-        out[(static_cast<size_t>(y) * kW + x) * 3 + c] =
-            img[(static_cast<size_t>(y) * kW + from) * 3 + c];
+        out[(static_cast<size_t>(y) * kW + x) * 3 + c] = img[(static_cast<size_t>(y) * kW + from) * 3 + c];
       }
     }
   }
@@ -108,7 +107,7 @@ TEST(TemplateViewCellsTest, ShiftBeyondTheRangeOrADifferentSceneMakesANewCell) {
   const ViewCellMatch m = cells.Observe(b.data(), kW, kH);
   EXPECT_TRUE(m.created);
   EXPECT_EQ(m.cell, 1);
-  EXPECT_EQ(m.best_cell, 0);   // reported even though a new cell was made
+  EXPECT_EQ(m.best_cell, 0);  // reported even though a new cell was made
   EXPECT_GT(m.best_distance, 0.03);
   EXPECT_LT(m.best_distance, 1.0);
   // Scene 2 again matches its own cell, not scene 1's.
@@ -139,8 +138,7 @@ TEST(TemplateViewCellsTest, NoisyOrLargerCopyMatches) {
   for (int y = 0; y < 2 * kH; ++y) {
     for (int x = 0; x < 2 * kW; ++x) {
       for (int c = 0; c < 3; ++c) {
-        big[(static_cast<size_t>(y) * 2 * kW + x) * 3 + c] =
-            img[(static_cast<size_t>(y / 2) * kW + x / 2) * 3 + c];
+        big[(static_cast<size_t>(y) * 2 * kW + x) * 3 + c] = img[(static_cast<size_t>(y / 2) * kW + x / 2) * 3 + c];
       }
     }
   }

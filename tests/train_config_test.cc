@@ -52,8 +52,9 @@ TEST(TrainConfigTest, TheDecoderNeedsOneStageFewerThanTheEncoder) {
 // Every parse runs them, not only lslam-train's LoadTrainConfig: lslam-train export parses a
 // checkpoint's config with config::Parse alone.
 TEST(TrainConfigTest, EveryParseRunsTheCrossFieldChecks) {
-  EXPECT_EQ(testing::ErrorOf<ConfigError>([] { config::Load<TrainConfig>("", {"model.decoder_channels=[8]"}); }),
-            "--set model.decoder_channels=[8]: model.decoder_channels: has 1 entries; with 5 encoder layers it needs 4");
+  EXPECT_EQ(
+      testing::ErrorOf<ConfigError>([] { config::Load<TrainConfig>("", {"model.decoder_channels=[8]"}); }),
+      "--set model.decoder_channels=[8]: model.decoder_channels: has 1 entries; with 5 encoder layers it needs 4");
   const std::string budget =
       testing::ErrorOf<ConfigError>([] { config::Load<TrainConfig>("", {"train.memory_budget_gib=0.01"}); });
   EXPECT_NE(budget.find("above train.memory_budget_gib 0.01"), std::string::npos) << budget;

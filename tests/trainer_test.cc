@@ -61,8 +61,8 @@ TEST_F(TrainerTest, SmokeRunLearnsAndExportsAWorkingModel) {
   const fs::path run = dir_ / "run";
   const auto r = testing::RunCommand(Train("--out " + run.string()));
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* f : {"config.json", "metrics.jsonl", "checkpoints/checkpoint.pt", "model.pt", "loss.png",
-                        "reconstructions.png"}) {
+  for (const char* f :
+       {"config.json", "metrics.jsonl", "checkpoints/checkpoint.pt", "model.pt", "loss.png", "reconstructions.png"}) {
     EXPECT_TRUE(fs::exists(run / f)) << f;
   }
   const auto rows = Metrics(run);
@@ -182,8 +182,9 @@ TEST_F(TrainerTest, TrainingRunsWithBoundedOpenMpSpinning) {
 TEST_F(TrainerTest, ABatchTheFlightsCannotFillNamesTheKeyAndTheFlights) {
   const auto r = testing::RunCommand(Train("--out " + (dir_ / "big").string() + " --set train.batch_size=512"));
   EXPECT_EQ(r.status, 2) << r.output;
-  testing::ExpectOneLineWith(r.output.substr(0, r.output.find_last_not_of('\n') + 1),
-                             {"train.batch_size: 512 windows of", "(train.sequence_length) do not fit", (dir_ / "a.h5").string()});
+  testing::ExpectOneLineWith(
+      r.output.substr(0, r.output.find_last_not_of('\n') + 1),
+      {"train.batch_size: 512 windows of", "(train.sequence_length) do not fit", (dir_ / "a.h5").string()});
   EXPECT_FALSE(fs::exists(dir_ / "big"));
 }
 
@@ -209,7 +210,9 @@ std::string Resume(const fs::path& run, const std::string& args = "") {
 }
 
 // The error line of a failed run (the output without its last newline).
-std::string ErrorLine(const testing::CommandResult& r) { return r.output.substr(0, r.output.find_last_not_of('\n') + 1); }
+std::string ErrorLine(const testing::CommandResult& r) {
+  return r.output.substr(0, r.output.find_last_not_of('\n') + 1);
+}
 
 // A checkpoint with a few flipped bytes resumed and trained on silently to another result; now
 // resuming and exporting refuse it (exit 3, naming the file), and nothing is written.
@@ -222,11 +225,11 @@ TEST_F(TrainerTest, ADamagedCheckpointIsRefusedNotTrainedOnOrExported) {
   ASSERT_NE(size_at, std::string::npos);
   model[size_at + 14] ^= 0x01;
   std::ofstream(dir_ / "flipped.pt", std::ios::binary) << model;
-  auto e = testing::RunCommand(App("train") + " --log-level warn export --checkpoint " + (dir_ / "flipped.pt").string() +
-                               " --out " + (dir_ / "m.pt").string());
+  auto e = testing::RunCommand(App("train") + " --log-level warn export --checkpoint " +
+                               (dir_ / "flipped.pt").string() + " --out " + (dir_ / "m.pt").string());
   EXPECT_EQ(e.status, 3) << e.output;
-  testing::ExpectOneLineWith(ErrorLine(e), {(dir_ / "flipped.pt").string() + ": the weights' checksum is", "metadata.json",
-                                            "the file is damaged"});
+  testing::ExpectOneLineWith(ErrorLine(e), {(dir_ / "flipped.pt").string() + ": the weights' checksum is",
+                                            "metadata.json", "the file is damaged"});
   EXPECT_FALSE(fs::exists(dir_ / "m.pt"));
   fs::remove(run / "model.pt");
   const std::string good = FileBytes(CheckpointPath(run));
@@ -236,8 +239,9 @@ TEST_F(TrainerTest, ADamagedCheckpointIsRefusedNotTrainedOnOrExported) {
   const std::string metrics = FileBytes(run / "metrics.jsonl"), config = FileBytes(run / "config.json");
   auto r = testing::RunCommand(Resume(run, "--set train.max_steps=0"));
   EXPECT_EQ(r.status, 3) << r.output;
-  testing::ExpectOneLineWith(ErrorLine(r), {"lslam-train: error: " + CheckpointPath(run).string() + ": the checkpoint's checksum is",
-                                            "the file is damaged"});
+  testing::ExpectOneLineWith(ErrorLine(r),
+                             {"lslam-train: error: " + CheckpointPath(run).string() + ": the checkpoint's checksum is",
+                              "the file is damaged"});
   EXPECT_FALSE(fs::exists(run / "model.pt"));
   EXPECT_EQ(FileBytes(run / "metrics.jsonl"), metrics);
   EXPECT_EQ(FileBytes(run / "config.json"), config);
@@ -288,9 +292,10 @@ TEST_F(TrainerTest, AResumeMayChangeOnlyTheScheduleAndLogging) {
            {"train.seed=5", "train.seed"}}) {
     const auto r = testing::RunCommand(Resume(run, "--set " + set));
     EXPECT_EQ(r.status, 2) << r.output;
-    testing::ExpectOneLineWith(ErrorLine(r), {"lslam-train: error: --set " + set + ": " + key + ": cannot change on --resume (" +
-                                                  (run / "config.json").string() + " has",
-                                              "a resume may change only train.epochs, train.max_steps"});
+    testing::ExpectOneLineWith(ErrorLine(r),
+                               {"lslam-train: error: --set " + set + ": " + key + ": cannot change on --resume (" +
+                                    (run / "config.json").string() + " has",
+                                "a resume may change only train.epochs, train.max_steps"});
   }
   auto r = testing::RunCommand(Resume(run, "--data " + (dir_ / "a.h5").string()));
   EXPECT_EQ(r.status, 2) << r.output;
@@ -303,10 +308,12 @@ TEST_F(TrainerTest, AResumeMayChangeOnlyTheScheduleAndLogging) {
   std::ofstream(run / "config.json") << edited.dump(2);
   r = testing::RunCommand(Resume(run));
   EXPECT_EQ(r.status, 2) << r.output;
-  testing::ExpectOneLineWith(ErrorLine(r), {(run / "config.json").string() + ": train.batch_size: cannot change on --resume (" +
-                                            CheckpointPath(run).string() + " has 8, now 4)"});
+  testing::ExpectOneLineWith(ErrorLine(r),
+                             {(run / "config.json").string() + ": train.batch_size: cannot change on --resume (" +
+                              CheckpointPath(run).string() + " has 8, now 4)"});
   std::ofstream(run / "config.json") << config;
-  r = testing::RunCommand(Resume(run, "--set train.max_steps=15 --set train.log_every=3 --set train.checkpoint_every=7"));
+  r = testing::RunCommand(
+      Resume(run, "--set train.max_steps=15 --set train.log_every=3 --set train.checkpoint_every=7"));
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(Metrics(run).back()["step"], 15);
 }
@@ -344,7 +351,8 @@ TEST_F(TrainerTest, ABadMetricsRowIsOneLineNamingTheFileAndLine) {
     std::ofstream(run / "metrics.jsonl", std::ios::binary) << first << row << "\n" << rest;
     const auto r = testing::RunCommand(Resume(run));
     EXPECT_EQ(r.status, 3) << r.output;
-    testing::ExpectOneLineWith(ErrorLine(r), {"lslam-train: error: " + (run / "metrics.jsonl").string() + ": " + problem});
+    testing::ExpectOneLineWith(ErrorLine(r),
+                               {"lslam-train: error: " + (run / "metrics.jsonl").string() + ": " + problem});
   }
   std::ofstream(run / "metrics.jsonl", std::ios::binary) << metrics << R"({"step": 9, "kl)";
   const auto r = testing::RunCommand(Resume(run, "--set train.max_steps=12"));
@@ -362,7 +370,8 @@ TEST_F(TrainerTest, ATrainingOverItsMemoryBudgetOrWithoutWindowsIsRefusedBeforeA
                                             "train.sequence_length, model.image_size: the training would need about",
                                             "above train.memory_budget_gib 4", "32768 frames per step"});
   EXPECT_FALSE(fs::exists(run));
-  r = testing::RunCommand(Train("--out " + run.string() + " --set model.latent_size=4096 --set model.encoder_hidden=16384"));
+  r = testing::RunCommand(
+      Train("--out " + run.string() + " --set model.latent_size=4096 --set model.encoder_hidden=16384"));
   EXPECT_EQ(r.status, 2) << r.output;
   testing::ExpectOneLineWith(ErrorLine(r), {"--set model.latent_size=4096: model.latent_size, model.encoder_hidden, "
                                             "model.prior_hidden, model.encoder_channels, model.decoder_channels: "
@@ -371,7 +380,8 @@ TEST_F(TrainerTest, ATrainingOverItsMemoryBudgetOrWithoutWindowsIsRefusedBeforeA
   // --check refuses it as well, and a larger budget lets the estimate through.
   r = testing::RunCommand(Train("--check --set model.latent_size=4096 --set model.encoder_hidden=16384"));
   EXPECT_EQ(r.status, 2) << r.output;
-  r = testing::RunCommand(Train("--check --set model.latent_size=4096 --set model.encoder_hidden=16384 "
+  r =
+      testing::RunCommand(Train("--check --set model.latent_size=4096 --set model.encoder_hidden=16384 "
                                 "--set train.memory_budget_gib=64"));
   EXPECT_EQ(r.status, 0) << r.output;
   // Within the budget, but longer than the flights: one line, no run folder.
@@ -381,7 +391,8 @@ TEST_F(TrainerTest, ATrainingOverItsMemoryBudgetOrWithoutWindowsIsRefusedBeforeA
   EXPECT_EQ(r.status, 2) << r.output;
   testing::ExpectOneLineWith(ErrorLine(r), {"train.sequence_length: 1000 frames: the one flight", "too few"});
   EXPECT_FALSE(fs::exists(run));
-  r = testing::RunCommand(Train("--out " + run.string() + " --set train.sequence_length=1000 --set train.batch_size=1"));
+  r = testing::RunCommand(
+      Train("--out " + run.string() + " --set train.sequence_length=1000 --set train.batch_size=1"));
   EXPECT_EQ(r.status, 2) << r.output;
   testing::ExpectOneLineWith(ErrorLine(r), {"train.sequence_length"});
   EXPECT_FALSE(fs::exists(run));
@@ -393,12 +404,12 @@ TEST_F(TrainerTest, ATrainingOverItsMemoryBudgetOrWithoutWindowsIsRefusedBeforeA
 // in parallel). Debian's torchrun needs --redirects/--tee 1 or 2 (PLATFORM-NOTES.md), which is
 // what tools/lslam-torchrun adds.
 std::string Torchrun(int ranks) {
-  return std::string(LSLAM_SOURCE_DIR) + "/tools/lslam-torchrun --no_python --nproc_per_node=" +
-         std::to_string(ranks) + " --master_port=" + std::to_string(testing::FreeTcpPort()) + " ";
+  return std::string(LSLAM_SOURCE_DIR) + "/tools/lslam-torchrun --no_python --nproc_per_node=" + std::to_string(ranks) +
+         " --master_port=" + std::to_string(testing::FreeTcpPort()) + " ";
 }
 
-#define LSLAM_SKIP_WITHOUT_TORCHRUN()                                   \
-  if (testing::RunCommand("command -v torchrun").status != 0)           \
+#define LSLAM_SKIP_WITHOUT_TORCHRUN()                         \
+  if (testing::RunCommand("command -v torchrun").status != 0) \
   GTEST_SKIP() << "torchrun not found (Debian's python3-torch ships it)"
 
 std::map<std::string, torch::Tensor> Parameters(const fs::path& run) {
@@ -455,7 +466,8 @@ TEST_F(TrainerTest, AKilledDistributedRunResumesToTheSameResult) {
   // setsid: torchrun and its workers form one process group, killed together.
   r = testing::RunCommand("(setsid " + Torchrun(2) + Train("--out " + killed.string() + every) + " > " +
                           (dir_ / "killed.log").string() + " 2>&1 & pid=$!; for i in $(seq 1200); do [ -f " +
-                          CheckpointPath(killed).string() + " ] && break; sleep 0.05; done; kill -KILL -$pid; wait $pid)");
+                          CheckpointPath(killed).string() +
+                          " ] && break; sleep 0.05; done; kill -KILL -$pid; wait $pid)");
   ASSERT_TRUE(fs::exists(CheckpointPath(killed))) << r.output;
   ASSERT_FALSE(fs::exists(killed / "model.pt")) << "the run ended before it was killed";
   fs::copy(killed, moved, fs::copy_options::recursive);
@@ -482,8 +494,7 @@ TEST_F(TrainerTest, ABadWorldIsAConfigErrorBeforeAnyOutput) {
   r = testing::RunCommand(world + "MASTER_PORT=" + std::to_string(testing::FreeTcpPort()) + " " +
                           Train("--out " + run.string() + " --set train.batch_size=7"));
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("train.batch_size: 7 (the global batch) is not divisible by WORLD_SIZE 2"),
-            std::string::npos)
+  EXPECT_NE(r.output.find("train.batch_size: 7 (the global batch) is not divisible by WORLD_SIZE 2"), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(run));
 }
@@ -495,10 +506,10 @@ TEST_F(TrainerTest, ARankThatDiesStopsTheOthersWithAClearMessage) {
   const std::string world = "WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=" + std::to_string(testing::FreeTcpPort());
   const std::string train = Train("--out " + run.string() + " --set train.checkpoint_every=5 --dist-timeout 60");
   const auto t0 = std::chrono::steady_clock::now();
-  const auto r = testing::RunCommand(
-      "(env RANK=1 " + world + " " + train + " > /dev/null 2>&1 & one=$!; env RANK=0 " + world + " " + train +
-      " & zero=$!; for i in $(seq 1200); do [ -f " + CheckpointPath(run).string() +
-      " ] && break; sleep 0.05; done; kill -KILL $one; wait $zero; echo \"rank 0 exit $?\")");
+  const auto r =
+      testing::RunCommand("(env RANK=1 " + world + " " + train + " > /dev/null 2>&1 & one=$!; env RANK=0 " + world +
+                          " " + train + " & zero=$!; for i in $(seq 1200); do [ -f " + CheckpointPath(run).string() +
+                          " ] && break; sleep 0.05; done; kill -KILL $one; wait $zero; echo \"rank 0 exit $?\")");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_NE(r.output.find("rank 0 exit 1"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("lslam-train: error: rank 0/2: distributed training stopped while"), std::string::npos)
@@ -550,7 +561,8 @@ TEST_F(TrainerTest, TheMetricsAreInTensorBoardsFormatToo) {
     const bool epoch = row.contains("val_free_energy");
     for (const auto& [key, value] : row.items()) {
       if (!value.is_number() || key == "step" || key == "epoch" || key == "world_size") continue;
-      const std::string tag = key.rfind("val_", 0) == 0 ? "validation/" + key.substr(4) : (epoch ? "epoch/" : "train/") + key;
+      const std::string tag =
+          key.rfind("val_", 0) == 0 ? "validation/" + key.substr(4) : (epoch ? "epoch/" : "train/") + key;
       expected[tag].emplace_back(row["step"], double(float(value.get<double>())));
     }
   }
@@ -600,16 +612,18 @@ TEST_F(TrainerTest, FineTuningAnotherModelIsRefusedNamingTheKey) {
   const fs::path base = dir_ / "base", run = dir_ / "run";
   ASSERT_EQ(testing::RunCommand(Train("--out " + base.string())).status, 0);
   for (const fs::path& source : {base, base / "model.pt"}) {
-    const auto r = testing::RunCommand(Train("--out " + run.string() + " --init " + source.string() +
-                                             " --set model.latent_size=8"));
+    const auto r = testing::RunCommand(
+        Train("--out " + run.string() + " --init " + source.string() + " --set model.latent_size=8"));
     EXPECT_EQ(r.status, 2) << r.output;
-    testing::ExpectOneLineWith(ErrorLine(r), {"train.init: ", "was trained with model.latent_size 16, this config "
+    testing::ExpectOneLineWith(ErrorLine(r), {"train.init: ",
+                                              "was trained with model.latent_size 16, this config "
                                               "has 8"});
     EXPECT_FALSE(fs::exists(run)) << source << ": nothing is written before the source is checked";
   }
   auto r = testing::RunCommand(Train("--out " + run.string() + " --set train.init=" + (dir_ / "nothing").string()));
   EXPECT_EQ(r.status, 2) << r.output;
-  testing::ExpectOneLineWith(ErrorLine(r), {"train.init: " + (dir_ / "nothing").string(), "no such run folder or model"});
+  testing::ExpectOneLineWith(ErrorLine(r),
+                             {"train.init: " + (dir_ / "nothing").string(), "no such run folder or model"});
   r = testing::RunCommand(Train("--out " + run.string() + " --init " + (dir_ / "a.h5").string()));
   EXPECT_EQ(r.status, 3) << r.output;
   testing::ExpectOneLineWith(ErrorLine(r), {(dir_ / "a.h5").string() + ": not a TorchScript model"});
@@ -627,10 +641,10 @@ TEST_F(TrainerTest, AFlightWithoutCommandsTrainsOnZeroCommands) {
   const FlightFrames frames = LoadFlightFrames(video.string(), config.model);
   EXPECT_EQ(frames.prev_actions.sizes(), (std::vector<int64_t>{60, 4}));
   EXPECT_EQ(frames.prev_actions.abs().sum().item<float>(), 0.0f);
-  const auto r = testing::RunCommand(App("train") + " --threads 1 --log-level info --config " + LSLAM_SOURCE_DIR +
-                                     "/configs/train/tiny.json --set train.epochs=2 --data " + video.string() + " " +
-                                     (dir_ / "a.h5").string() + " " + (dir_ / "b.h5").string() + " --out " +
-                                     run.string());
+  const auto r =
+      testing::RunCommand(App("train") + " --threads 1 --log-level info --config " + LSLAM_SOURCE_DIR +
+                          "/configs/train/tiny.json --set train.epochs=2 --data " + video.string() + " " +
+                          (dir_ / "a.h5").string() + " " + (dir_ / "b.h5").string() + " --out " + run.string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find(video.string() + ": no commands; trained on zeros"), std::string::npos) << r.output;
   torch::jit::ExtraFilesMap extra{{"metadata.json", ""}};
@@ -642,8 +656,10 @@ TEST_F(TrainerTest, AFlightWithoutCommandsTrainsOnZeroCommands) {
 // odometry (pairs seen 5 s apart), logged per row as "place"; the run exports a model.
 TEST_F(TrainerTest, ThePlaceLossTrainsBesideTheFreeEnergy) {
   const fs::path run = dir_ / "run";
-  const auto r = testing::RunCommand(Train("--set train.epochs=2 --set train.place.weight=10 --set train.place.gap_s=5 "
-                                           "--out " + run.string() + " 2>&1"));
+  const auto r =
+      testing::RunCommand(Train("--set train.epochs=2 --set train.place.weight=10 --set train.place.gap_s=5 "
+                                "--out " +
+                                run.string() + " 2>&1"));
   ASSERT_EQ(r.status, 0) << r.output;
   const auto rows = Metrics(run);
   ASSERT_FALSE(rows.empty());

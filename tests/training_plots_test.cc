@@ -25,9 +25,11 @@ int RedPixels(const cv::Mat& img) {
 
 TEST(TrainingPlotsTest, LossCurvesDrawKlAndNllForTrainAndValidation) {
   const auto dir = lslam::testing::TestDir("training-plots-loss");
-  std::vector<nlohmann::json> rows = {{{"step", 0}, {"val_free_energy", 41170.0}, {"val_kl", 3.0}, {"val_nll", 41167.0}}};
+  std::vector<nlohmann::json> rows = {
+      {{"step", 0}, {"val_free_energy", 41170.0}, {"val_kl", 3.0}, {"val_nll", 41167.0}}};
   for (int s = 10; s <= 300; s += 10) {
-    rows.push_back({{"step", s}, {"free_energy", 40000.0 / s + 50}, {"kl", 20.0 - 10.0 / s}, {"nll", 40000.0 / s + 30}});
+    rows.push_back(
+        {{"step", s}, {"free_energy", 40000.0 / s + 50}, {"kl", 20.0 - 10.0 / s}, {"nll", 40000.0 / s + 30}});
     if (s % 100 == 0) rows.push_back({{"step", s}, {"val_free_energy", 1.0}, {"val_kl", 19.0}, {"val_nll", 400.0 / s}});
   }
   WriteLossCurves(dir / "loss.png", rows);

@@ -27,7 +27,9 @@ TEST(TrajectoryFileTest, OneRowPerFrameWithEmptyUnknowns) {
   std::getline(in, header);
   std::getline(in, row);
   EXPECT_FALSE(std::getline(in, extra));
-  EXPECT_EQ(header, "frame,timestamp,map_x,map_y,map_yaw,odom_x,odom_y,odom_z,odom_yaw,gt_x,gt_y,gt_z,gt_yaw,view_cell,experience");
+  EXPECT_EQ(
+      header,
+      "frame,timestamp,map_x,map_y,map_yaw,odom_x,odom_y,odom_z,odom_yaw,gt_x,gt_y,gt_z,gt_yaw,view_cell,experience");
   EXPECT_EQ(row, "3,0.300000,1.50000,-2.25000,0.50000,1.00000,2.00000,3.00000,0.25000,,,,,4,7");
 }
 

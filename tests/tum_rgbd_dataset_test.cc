@@ -112,21 +112,22 @@ TEST(TumRgbdDatasetTest, CameraAttitudesAreTheOpticalAxisHeadingAndTheTiltsFromI
   const fs::path root = testing::TestDir("tum-attitudes");
   const double deg = M_PI / 180;
   struct Case {
-    double yaw, pitch, roll;         // as built
-    double want_yaw, want_roll;      // as stored
+    double yaw, pitch, roll;     // as built
+    double want_yaw, want_roll;  // as stored
   };
   const auto top = [](double yaw, double pitch, double roll) {
-    return Wrap(yaw + std::atan2(std::copysign(std::sin(roll), std::sin(pitch)), std::abs(std::sin(pitch)) * std::cos(roll)));
+    return Wrap(yaw +
+                std::atan2(std::copysign(std::sin(roll), std::sin(pitch)), std::abs(std::sin(pitch)) * std::cos(roll)));
   };
   const std::vector<Case> cases = {
       {30 * deg, 0, 0, 30 * deg, 0},
       {-150 * deg, 20 * deg, 10 * deg, -150 * deg, 10 * deg},
       {100 * deg, -60 * deg, -35 * deg, 100 * deg, -35 * deg},
       {170 * deg, 45 * deg, 120 * deg, 170 * deg, 120 * deg},  // upside down, looking up
-      {40 * deg, -89 * deg, 25 * deg, 40 * deg, 25 * deg},    // 1 degree from vertical: still the axis
+      {40 * deg, -89 * deg, 25 * deg, 40 * deg, 25 * deg},     // 1 degree from vertical: still the axis
       {40 * deg, -89.8 * deg, 25 * deg, top(40 * deg, -89.8 * deg, 25 * deg), 0},  // looking down
       {40 * deg, 89.8 * deg, 25 * deg, top(40 * deg, 89.8 * deg, 25 * deg), 0},    // looking up
-      {40 * deg, -90 * deg, 25 * deg, 15 * deg, 0},                                  // straight down
+      {40 * deg, -90 * deg, 25 * deg, 15 * deg, 0},                                // straight down
   };
   {
     std::ofstream(root / "rgb.txt") << fmt::format("{:.6f} rgb/a.png\n", kStart);
@@ -183,8 +184,8 @@ TEST(TumRgbdDatasetTest, TheRealSequenceStoresTheOpticalAxisHeadingComputedApart
   EXPECT_LT(worst, 1e-6) << "float32's half ulp of pi is 1.2e-7";
 
   const fs::path out = testing::TestDir("tum-real") / "fr1rpy.h5";
-  const auto imported = testing::RunCommand(App("import") + " --log-level warn tum --root " + root.string() +
-                                            " --out " + out.string());
+  const auto imported =
+      testing::RunCommand(App("import") + " --log-level warn tum --root " + root.string() + " --out " + out.string());
   ASSERT_EQ(imported.status, 0) << imported.output;
   const FlightReader flight(out);
   const auto& t = flight.tracks();
@@ -216,13 +217,9 @@ TEST(TumRgbdDatasetTest, BrokenSequencesNameTheFileTheLineAndTheProblem) {
   LSLAM_SKIP_UNLESS_EXISTS(testing::RealDataDir() + "/corridor/query");
   const fs::path root = WriteSequence("bad");
   const auto error = [&] { return testing::ErrorOf<DataError>([&] { ReadTumRgbdDataset(root); }); };
-  {
-    std::ofstream(root / "groundtruth.txt", std::ios::app) << "1305031103.0 0 0 1.5 0 0 zero 1\n";
-  }
+  { std::ofstream(root / "groundtruth.txt", std::ios::app) << "1305031103.0 0 0 1.5 0 0 zero 1\n"; }
   testing::ExpectOneLineWith(error(), {(root / "groundtruth.txt").string(), "line 66", "qz", "'zero' is not a number"});
-  {
-    std::ofstream(root / "rgb.txt", std::ios::app) << "1305031102.000000 rgb/early.png\n";
-  }
+  { std::ofstream(root / "rgb.txt", std::ios::app) << "1305031102.000000 rgb/early.png\n"; }
   testing::ExpectOneLineWith(error(), {(root / "rgb.txt").string(), "line 19", "does not increase"});
   fs::remove(root / "rgb.txt");
   testing::ExpectOneLineWith(error(), {(root / "rgb.txt").string(), "not found"});

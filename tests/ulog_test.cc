@@ -75,7 +75,9 @@ class BadULogTest : public ::testing::Test {
     std::ifstream in(Sample(sample), std::ios::binary);
     std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     edit(bytes);
-    const fs::path out = testing::TestDir("ulog-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name())) / sample;
+    const fs::path out =
+        testing::TestDir("ulog-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name())) /
+        sample;
     std::ofstream(out, std::ios::binary) << bytes;
     return out.string();
   }

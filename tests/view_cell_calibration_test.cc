@@ -29,7 +29,8 @@ CalibrationRecording TwoLaps(double noise, double offset) {
   for (int lap = 0; lap < 2; ++lap) {
     for (int k = 0; k < kPlaces; ++k) {
       const int i = lap * kPlaces + k;
-      for (int d = 0; d < kDim; ++d) r.descriptors(i, d) = places(k, d) + float(noise) * n01(rng) + (d == 0 ? float(offset) : 0.f);
+      for (int d = 0; d < kDim; ++d)
+        r.descriptors(i, d) = places(k, d) + float(noise) * n01(rng) + (d == 0 ? float(offset) : 0.f);
       r.uncertainty.push_back(0.01f * float(i + 1));
       r.timestamps.push_back(100.0 * lap + k);
       r.groundtruth.push_back({double(k), 0, 0});

@@ -7,10 +7,10 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "latentslam/util/errors.h"
 #include "latentslam/source/capture_source.h"
 #include "latentslam/source/flight_source.h"
 #include "latentslam/source/image_folder_source.h"
+#include "latentslam/util/errors.h"
 
 namespace lslam {
 namespace {
@@ -28,13 +28,9 @@ cv::Mat Texture() {
 }
 
 // The view of the texture with the scene moved `shift` pixels to the right.
-cv::Mat View(const cv::Mat& texture, int shift) {
-  return texture(cv::Rect(50 - shift, 0, kWidth, kHeight)).clone();
-}
+cv::Mat View(const cv::Mat& texture, int shift) { return texture(cv::Rect(50 - shift, 0, kWidth, kHeight)).clone(); }
 
-double RadPerPixel(const VisualOdometryOptions& o, int width) {
-  return o.field_of_view_deg * kPi / 180.0 / width;
-}
+double RadPerPixel(const VisualOdometryOptions& o, int width) { return o.field_of_view_deg * kPi / 180.0 / width; }
 
 TEST(VisualOdometryTest, FirstAndIdenticalFramesGiveNoMotion) {
   VisualOdometry vo(VisualOdometryOptions{});
@@ -70,14 +66,14 @@ TEST(VisualOdometryTest, HorizontalShiftIsARotationOfShiftTimesFovOverWidth) {
 
 TEST(VisualOdometryTest, RotationRegionAloneDecidesTheTurn) {
   VisualOdometryOptions o;
-  o.rotation_region.x_min = 0.5;   // right half only
-  o.rotation_region.y_max = 0.5;   // top half only
+  o.rotation_region.x_min = 0.5;  // right half only
+  o.rotation_region.y_max = 0.5;  // top half only
   o.max_shift_px = 30;
   const cv::Mat t = Texture();
   VisualOdometry vo(o);
   vo.Step(View(t, 0));
   cv::Mat next = View(t, 6);
-  next(cv::Rect(0, kHeight / 2, kWidth, kHeight / 2)).setTo(cv::Scalar(0, 0, 0));   // outside
+  next(cv::Rect(0, kHeight / 2, kWidth, kHeight / 2)).setTo(cv::Scalar(0, 0, 0));  // outside
   const Motion m = vo.Step(next);
   EXPECT_NEAR(m.yaw_rad, 6 * RadPerPixel(o, kWidth), 1e-12);
   EXPECT_GT(m.forward_m, 0.0) << "the translation region (whole image) did change";
@@ -130,8 +126,7 @@ TEST(VisualOdometryTest, BadOptionsAndImagesAreErrors) {
 }
 
 TEST(VisualOdometryTest, DroneClipGivesFiniteBoundedMotion) {
-  const std::string clip =
-      std::string(LSLAM_SOURCE_DIR) + "/../shared/data/real/drone-clip/dataset_drone.mp4";
+  const std::string clip = std::string(LSLAM_SOURCE_DIR) + "/../shared/data/real/drone-clip/dataset_drone.mp4";
   if (!std::filesystem::exists(clip)) GTEST_SKIP() << "real sample data not found: " << clip;
   const VisualOdometryOptions o;
   auto source = OpenVideoSource(clip, cv::Rect(160, 174, 291, 218));

@@ -24,6 +24,7 @@ PACKAGES=(
   pybind11-dev python3-dev python3-pytest   # the latentslam Python module (python/) and its tests
   chromium                # the map viewer's test in a real browser (tests/browser)
   shellcheck              # the shell scripts' check (ctest shellcheck)
+  clang-format clang-tidy # the house style (tools/style.sh)
   # ROS 1 (Debian's own packages, ROS core 1.15-1.16): lslam-ros, its test's roscore, rosbag and bag writer
   ros-core libroscpp-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
   libvisualization-msgs-dev libtf2-msgs-dev libstd-srvs-dev libstd-msgs-dev

@@ -1,9 +1,9 @@
 // Uses the installed headers and libraries: the flight reader's validation and libtorch threads.
 #include <iostream>
 
-#include "latentslam/util/errors.h"
-#include "latentslam/io/flight.h"
 #include "latentslam/infer/torch_threads.h"
+#include "latentslam/io/flight.h"
+#include "latentslam/util/errors.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) return 2;

@@ -29,7 +29,8 @@ inline void CheckMessage(const std::exception& e) {
 // A per-process file holding `data`, rewritten on each call.
 inline std::string AsFile(const uint8_t* data, size_t size, const char* suffix) {
   const std::string path = "/tmp/lslam-fuzz-" + std::to_string(::getpid()) + suffix;
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data), std::streamsize(size));
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(data), std::streamsize(size));
   return path;
 }
 

@@ -9,7 +9,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
-    const lslam::ModelMetadata m = lslam::ParseModelMetadata(std::string(reinterpret_cast<const char*>(data), size), "model.pt");
+    const lslam::ModelMetadata m =
+        lslam::ParseModelMetadata(std::string(reinterpret_cast<const char*>(data), size), "model.pt");
     (void)lslam::ToJson(m).dump();  // throws on invalid UTF-8: accepted names must be writable
   } catch (const lslam::DataError& e) {
     lslam::fuzz::CheckMessage(e);

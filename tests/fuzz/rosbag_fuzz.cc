@@ -13,8 +13,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     uint64_t time_ns = 0;
     const uint8_t* message = nullptr;
     size_t bytes = 0;
-    while (cursor.Next(connection, time_ns, message, bytes)) {
-    }
+    while (cursor.Next(connection, time_ns, message, bytes)) {}
   } catch (const lslam::DataError& e) {
     lslam::fuzz::CheckMessage(e);
   }

@@ -19,8 +19,8 @@ __attribute__((target("avx512f"))) void Fma(benchmark::State& state) {
     }
     for (int k = 0; k < kChains; ++k) benchmark::DoNotOptimize(acc[k]);
   }
-  state.counters["GFLOP/s"] = benchmark::Counter(double(state.iterations()) * kRounds * kChains * 16 * 2 / 1e9,
-                                                 benchmark::Counter::kIsRate);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(double(state.iterations()) * kRounds * kChains * 16 * 2 / 1e9, benchmark::Counter::kIsRate);
 }
 
 void BM_Avx512FmaPeak(benchmark::State& state) {

@@ -14,7 +14,8 @@ namespace {
 
 void BM_PosteriorEncode(benchmark::State& state) {
   SetTorchThreads(int(state.range(1)));
-  PosteriorFilter filter(DefaultModelPath(), state.range(2) == 0 ? PosteriorBackend::kNative : PosteriorBackend::kLibtorch);
+  PosteriorFilter filter(DefaultModelPath(),
+                         state.range(2) == 0 ? PosteriorBackend::kNative : PosteriorBackend::kLibtorch);
   const int w = int(state.range(0)), h = w * 3 / 4;
   std::vector<uint8_t> rgb(size_t(w) * size_t(h) * 3);
   for (size_t i = 0; i < rgb.size(); ++i) rgb[i] = uint8_t((i * 2654435761u) >> 13);
@@ -25,8 +26,13 @@ void BM_PosteriorEncode(benchmark::State& state) {
   state.SetLabel(filter.info().backend);
 }
 BENCHMARK(BM_PosteriorEncode)
-    ->Args({64, 1, 0})->Args({160, 1, 0})->Args({160, 2, 0})->Args({160, 1, 1})->Args({160, 2, 1})
-    ->Unit(benchmark::kMillisecond)->MinTime(2.0);
+    ->Args({64, 1, 0})
+    ->Args({160, 1, 0})
+    ->Args({160, 2, 0})
+    ->Args({160, 1, 1})
+    ->Args({160, 2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 void BM_PosteriorPreprocess(benchmark::State& state) {
   SetTorchThreads(1);

@@ -71,7 +71,8 @@ void BM_ExperienceMapCeres(benchmark::State& state) {
   ExperienceMapOptions options;
   options.least_squares_solver = GraphSolver::kCeres;
   options.least_squares_closure_loss_m = 0.3;
-  OnALoopedChain(state, [](ExperienceMap& map) { map.SolveLeastSquares(1); }, options);
+  OnALoopedChain(
+      state, [](ExperienceMap& map) { map.SolveLeastSquares(1); }, options);
 }
 BENCHMARK(BM_ExperienceMapCeres)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 

@@ -42,7 +42,7 @@ struct NativePosterior::Impl {
   std::vector<float> head_in;   // [features, h, s, a]: the head's input
   std::vector<float> head_out;  // [mean, raw std]
   std::vector<float> mean, stddev;
-  std::optional<Call> reorder_frame;  // the frame into the first convolution's layout, if it differs
+  std::optional<Call> reorder_frame;             // the frame into the first convolution's layout, if it differs
   std::vector<Call> gates_calls, encoder_calls;  // the LSTM's inner product; convolutions, features, head
   std::vector<std::string> kernels;
 
@@ -104,7 +104,9 @@ NativePosterior::NativePosterior(const PosteriorWeights& w) : impl_(std::make_un
   d.head_out.assign(2 * D, 0.0f);
   d.mean.assign(D, 0.0f);
   d.stddev.assign(D, 0.0f);
-  const auto plain = [&](std::vector<float>& v, int64_t n) { return memory({{1, n}, kF32, Tag::nc}, d.engine, v.data()); };
+  const auto plain = [&](std::vector<float>& v, int64_t n) {
+    return memory({{1, n}, kF32, Tag::nc}, d.engine, v.data());
+  };
 
   // The LSTM cell's gates as one inner product on [s, a, h]: W = [W_ih | W_hh], b = b_ih + b_hh.
   std::vector<float> lstm_w(4 * R * (D + A + R)), lstm_b(4 * R);
@@ -126,11 +128,11 @@ NativePosterior::NativePosterior(const PosteriorWeights& w) : impl_(std::make_un
     Expect("conv" + std::to_string(i) + "_w", w.conv_w[i], size_t(out * in * 9));
     Expect("conv" + std::to_string(i) + "_b", w.conv_b[i], size_t(out));
     const memory::dims wdims = {out, in, 3, 3};
-    const dnnl::convolution_forward::desc cd(
-        dnnl::prop_kind::forward_inference, dnnl::algorithm::convolution_direct,
-        memory::desc({1, in, side, side}, kF32, Tag::any), memory::desc(wdims, kF32, Tag::any),
-        memory::desc({out}, kF32, Tag::x), memory::desc({1, out, side / 2, side / 2}, kF32, Tag::any), {2, 2}, {1, 1},
-        {1, 1});
+    const dnnl::convolution_forward::desc cd(dnnl::prop_kind::forward_inference, dnnl::algorithm::convolution_direct,
+                                             memory::desc({1, in, side, side}, kF32, Tag::any),
+                                             memory::desc(wdims, kF32, Tag::any), memory::desc({out}, kF32, Tag::x),
+                                             memory::desc({1, out, side / 2, side / 2}, kF32, Tag::any), {2, 2}, {1, 1},
+                                             {1, 1});
     const dnnl::convolution_forward::primitive_desc pd(cd, Impl::LeakyRelu(slope), d.engine);
     d.kernels.push_back(pd.impl_info_str());
     if (i == 0 && pd.src_desc() != user_frame.get_desc()) {

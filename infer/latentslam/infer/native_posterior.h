@@ -19,11 +19,11 @@ struct PosteriorWeights {
   int image_size = 0, latent_size = 0, action_size = 0, recurrent_size = 0;
   double leaky_slope = 0.02, min_std = 1e-6;
   std::vector<float> lstm_w_ih, lstm_w_hh, lstm_b_ih, lstm_b_hh;  // [4R, D + A], [4R, R], [4R], [4R]
-  std::vector<int> channels;                                        // each convolution's outputs
-  std::vector<std::vector<float>> conv_w, conv_b;                   // [C_i, C_i-1, 3, 3], [C_i]
-  int hidden = 0;                                                   // the features layer's outputs
-  std::vector<float> features_w, features_b;                        // [hidden, C_last * side^2]
-  std::vector<float> head_w, head_b;                                // [2D, hidden + R + D + A]
+  std::vector<int> channels;                                      // each convolution's outputs
+  std::vector<std::vector<float>> conv_w, conv_b;                 // [C_i, C_i-1, 3, 3], [C_i]
+  int hidden = 0;                                                 // the features layer's outputs
+  std::vector<float> features_w, features_b;                      // [hidden, C_last * side^2]
+  std::vector<float> head_w, head_b;                              // [2D, hidden + R + D + A]
 };
 
 class NativePosterior {

@@ -83,9 +83,10 @@ ExactStep StepExactly(const PosteriorWeights& w, const torch::Tensor& frame, con
   const torch::Tensor sa = torch::cat({s, prev_action}, 1).to(torch::kDouble), hd = h.to(torch::kDouble);
   const torch::Tensor w_ih = Exact(w.lstm_w_ih, {4 * R, D + A}), w_hh = Exact(w.lstm_w_hh, {4 * R, R});
   const torch::Tensor b_ih = Exact(w.lstm_b_ih, {4 * R}), b_hh = Exact(w.lstm_b_hh, {4 * R});
-  const Bounded gates{torch::linear(sa, w_ih, b_ih) + torch::linear(hd, w_hh, b_hh),
-                      std::sqrt(double(D + A + R + 2)) * kU *
-                          (torch::linear(sa.abs(), w_ih.abs(), b_ih.abs()) + torch::linear(hd.abs(), w_hh.abs(), b_hh.abs()))};
+  const Bounded gates{
+      torch::linear(sa, w_ih, b_ih) + torch::linear(hd, w_hh, b_hh),
+      std::sqrt(double(D + A + R + 2)) * kU *
+          (torch::linear(sa.abs(), w_ih.abs(), b_ih.abs()) + torch::linear(hd.abs(), w_hh.abs(), b_hh.abs()))};
   const Bounded in = Sigmoid(Slice(gates, 0, R)), forget = Sigmoid(Slice(gates, R, 2 * R));
   const Bounded cand = Tanh(Slice(gates, 2 * R, 3 * R)), out = Sigmoid(Slice(gates, 3 * R, 4 * R));
   const torch::Tensor cd = c.to(torch::kDouble);
@@ -103,9 +104,9 @@ ExactStep StepExactly(const PosteriorWeights& w, const torch::Tensor& frame, con
   int64_t in_channels = 3;
   for (size_t i = 0; i < w.channels.size(); ++i) {
     const int64_t out_channels = w.channels[i];
-    x = LeakyRelu(Convolution(x, Exact(w.conv_w[i], {out_channels, in_channels, 3, 3}),
-                              Exact(w.conv_b[i], {out_channels})),
-                  w.leaky_slope);
+    x = LeakyRelu(
+        Convolution(x, Exact(w.conv_w[i], {out_channels, in_channels, 3, 3}), Exact(w.conv_b[i], {out_channels})),
+        w.leaky_slope);
     in_channels = out_channels;
   }
   x = {x.value.flatten(1), x.sd.flatten(1)};
@@ -171,12 +172,14 @@ StepAgreement CompareSteps(torch::jit::Method& step, const c10::IValue& initial_
     const torch::Tensor their_mean = out->elements()[0].toTensor().contiguous();
     const torch::Tensor their_std = out->elements()[1].toTensor().contiguous();
     const ExactStep exact = StepExactly(w, frame, action, s, h, c);
-    result.worst_ratio = std::max({result.worst_ratio, Ratio(mean, their_mean, exact.mean),
-                                   Ratio(native.std(), their_std, exact.std)});
-    const torch::Tensor a = torch::from_blob(const_cast<float*>(mean), their_mean.sizes(), torch::kFloat).to(torch::kDouble);
+    result.worst_ratio =
+        std::max({result.worst_ratio, Ratio(mean, their_mean, exact.mean), Ratio(native.std(), their_std, exact.std)});
+    const torch::Tensor a =
+        torch::from_blob(const_cast<float*>(mean), their_mean.sizes(), torch::kFloat).to(torch::kDouble);
     const torch::Tensor b = their_mean.to(torch::kDouble);
     result.worst_difference = std::max(result.worst_difference, (a - b).abs().max().item<double>());
-    const double cosine = (a * b).sum().item<double>() / std::max(a.norm().item<double>() * b.norm().item<double>(), 1e-300);
+    const double cosine =
+        (a * b).sum().item<double>() / std::max(a.norm().item<double>() * b.norm().item<double>(), 1e-300);
     result.worst_cosine_distance = std::max(result.worst_cosine_distance, 1.0 - cosine);
     result.largest = std::max(result.largest, b.abs().max().item<double>());
     state = out->elements()[2];

@@ -61,8 +61,8 @@ struct StepAgreement {
 // The weights the native backend needs, from an exported archive's parameters (export.cc names
 // them) and the model config in its metadata (`model`: leaky_slope, min_std). Throws
 // std::exception when they are not all there.
-PosteriorWeights ReadPosteriorWeights(const torch::jit::Module& module, const nlohmann::json& model_config, int image_size,
-                                      int latent_size, int action_size);
+PosteriorWeights ReadPosteriorWeights(const torch::jit::Module& module, const nlohmann::json& model_config,
+                                      int image_size, int latent_size, int action_size);
 
 // Steps `frames` ([T, 3, S, S], preprocessed) with `prev_actions` ([T, A]) through the archive's
 // `step` and through `native` (built from `weights`), both from libtorch's state before each

@@ -23,11 +23,11 @@ struct PosteriorFilter::Impl {
   torch::jit::Module module;
   std::optional<torch::jit::Method> step;
   c10::IValue initial, state;
-  torch::Tensor action;     // [1, A], reused every frame
-  torch::Tensor input;      // [1, 3, S, S], reused every frame
+  torch::Tensor action;  // [1, A], reused every frame
+  torch::Tensor input;   // [1, 3, S, S], reused every frame
   double pixel_mean = 0.5, pixel_std = 0.25;
-  std::vector<float> mean;  // the last descriptor
-  std::vector<float> stddev;  // and its posterior std (libtorch path)
+  std::vector<float> mean;          // the last descriptor
+  std::vector<float> stddev;        // and its posterior std (libtorch path)
   std::vector<float> preprocessed;  // Preprocess's result, channel-major
   // Area resize: output row/column i averages input rows/columns [begin[i], end[i]), the windows
   // of adaptive_avg_pool2d, for the frame size they were made for.
@@ -41,9 +41,7 @@ struct PosteriorFilter::Impl {
 };
 
 namespace {
-[[noreturn]] void Bad(const std::string& path, const std::string& problem) {
-  throw DataError(path + ": " + problem);
-}
+[[noreturn]] void Bad(const std::string& path, const std::string& problem) { throw DataError(path + ": " + problem); }
 
 }  // namespace
 
@@ -102,12 +100,13 @@ PosteriorFilter::PosteriorFilter(const std::string& path, PosteriorBackend backe
     const auto out = (*d.step)({frame, d.action, d.initial}).toTuple();
     const auto mean = out->elements()[0].toTensor();
     if (mean.dim() != 2 || mean.size(1) != d.info.latent_size) {
-      Bad(path, "metadata.json: latent_size " + std::to_string(d.info.latent_size) +
-                    " but the model outputs " + std::to_string(mean.dim() == 2 ? mean.size(1) : -1));
+      Bad(path, "metadata.json: latent_size " + std::to_string(d.info.latent_size) + " but the model outputs " +
+                    std::to_string(mean.dim() == 2 ? mean.size(1) : -1));
     }
   } catch (const DataError&) {
     throw;
-  } catch (const std::exception& e) {  // c10::Error, or the TorchScript interpreter's traceback (its last line says why)
+  } catch (
+      const std::exception& e) {  // c10::Error, or the TorchScript interpreter's traceback (its last line says why)
     const auto* c10 = dynamic_cast<const c10::Error*>(&e);
     std::string why = c10 != nullptr ? FirstLine(c10->what_without_backtrace()) : e.what();
     why = why.substr(0, why.find_last_not_of("\n ") + 1);
@@ -158,15 +157,17 @@ bool PosteriorFilter::Impl::UseNative() {
   const auto prev_actions = at::randn({3, info.action_size}, gen);
   const StepAgreement agreement = CompareSteps(*step, initial, *native, weights, frames, prev_actions);
   if (!agreement.agrees()) {
-    spdlog::warn("{}: the native backend's step differs from libtorch's by {:.3g}, {:.3g} times what fp32 rounding "
-                 "explains; running it through libtorch",
-                 info.path, agreement.worst_difference, agreement.worst_ratio);
+    spdlog::warn(
+        "{}: the native backend's step differs from libtorch's by {:.3g}, {:.3g} times what fp32 rounding "
+        "explains; running it through libtorch",
+        info.path, agreement.worst_difference, agreement.worst_ratio);
     native.reset();
     return false;
   }
-  spdlog::debug("{}: native step (largest difference from libtorch {:.2g}, {:.2g} of the fp32 rounding bound), "
-                "oneDNN kernels: {}",
-                info.path, agreement.worst_difference, agreement.worst_ratio, native->kernels());
+  spdlog::debug(
+      "{}: native step (largest difference from libtorch {:.2g}, {:.2g} of the fp32 rounding bound), "
+      "oneDNN kernels: {}",
+      info.path, agreement.worst_difference, agreement.worst_ratio, native->kernels());
   return true;
 }
 
@@ -184,8 +185,8 @@ void PosteriorFilter::CheckActions(const std::vector<std::string>& names, const 
       for (const auto& n : v) s += (s.empty() ? "" : ", ") + n;
       return s;
     };
-    throw DataError(source + ": gives the actions (" + list(names) + ") but the model " + m.path +
-                    " was trained on (" + list(m.action_names) + ")");
+    throw DataError(source + ": gives the actions (" + list(names) + ") but the model " + m.path + " was trained on (" +
+                    list(m.action_names) + ")");
   }
 }
 

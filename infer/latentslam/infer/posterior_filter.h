@@ -19,12 +19,12 @@ enum class PosteriorBackend { kNative, kLibtorch };
 
 struct ModelInfo {
   std::string path;
-  std::string backend;       // "native" or "libtorch": what Encode runs
+  std::string backend;  // "native" or "libtorch": what Encode runs
   int image_size = 0;
   int latent_size = 0;
   int action_size = 0;
   std::vector<std::string> action_names;
-  nlohmann::json metadata;   // the archive's metadata.json (lib/latentslam/io/model_metadata.h)
+  nlohmann::json metadata;  // the archive's metadata.json (lib/latentslam/io/model_metadata.h)
 };
 
 // The model that ships with latentslam (data/models/lab/model.pt): installed under
@@ -52,7 +52,7 @@ class PosteriorFilter : public DescriptorProvider {
   // The model's input for a frame (what Encode feeds the model): 3 x S x S floats, channel-major,
   // valid until the next Preprocess or Encode. Does not step the filter.
   const float* Preprocess(const FrameView& frame);
-  void Reset();                                           // back to the initial state
+  void Reset();  // back to the initial state
   const ModelInfo& info() const;
 
  private:

@@ -38,8 +38,10 @@ void VerifyModelChecksum(const torch::jit::Module& module, const nlohmann::json&
   const std::string said = stated != metadata.end() && stated->is_string() ? stated->get<std::string>() : "nothing";
   const std::string checksum = ModelChecksum(module, metadata);
   if (checksum != said && said == WeightsOnlyChecksum(module)) {  // intact, from before the metadata was covered
-    throw DataError(file + ": its checksum covers the weights only (exported before the checksum covered "
-                    "metadata.json): stamp it again with lslam-train export --checkpoint " + file + " --out NEW.pt");
+    throw DataError(file +
+                    ": its checksum covers the weights only (exported before the checksum covered "
+                    "metadata.json): stamp it again with lslam-train export --checkpoint " +
+                    file + " --out NEW.pt");
   }
   if (checksum != said) {
     throw DataError(file + ": the weights' checksum is " + checksum + " but metadata.json says " + said +

@@ -29,15 +29,16 @@ double PrecisionRecallCurve(std::vector<std::pair<double, bool>> scored, int pos
   return auc;
 }
 
-LoopClosureMetrics EvaluateLoopClosures(const std::vector<FrameObservation>& f, double threshold,
-                                        const EvalOptions& c, int loaded_cells) {
+LoopClosureMetrics EvaluateLoopClosures(const std::vector<FrameObservation>& f, double threshold, const EvalOptions& c,
+                                        int loaded_cells) {
   LoopClosureMetrics m;
   m.frames = int(f.size());
   // Where and when each view cell was made (-1: in the loaded map, before the run).
   std::vector<int> made_at(size_t(std::max(loaded_cells, 0)), -1);
   for (size_t i = 0; i < f.size(); ++i) {
     if (f[i].new_cell) {
-      if (f[i].view_cell != int(made_at.size())) throw std::invalid_argument("view cells must be made in order 0, 1, ...");
+      if (f[i].view_cell != int(made_at.size()))
+        throw std::invalid_argument("view cells must be made in order 0, 1, ...");
       made_at.push_back(int(i));
     }
   }

@@ -23,10 +23,10 @@ namespace lslam {
 struct FrameObservation {
   double timestamp = 0;
   Pose2 groundtruth;
-  int view_cell = -1;       // the frame's cell
+  int view_cell = -1;  // the frame's cell
   bool new_cell = false;
-  int best_cell = -1;       // nearest cell that existed before the frame (-1: none)
-  double distance = 0;      // to best_cell
+  int best_cell = -1;   // nearest cell that existed before the frame (-1: none)
+  double distance = 0;  // to best_cell
 };
 
 struct PrPoint {
@@ -36,8 +36,8 @@ struct PrPoint {
 struct LoopClosureMetrics {
   int frames = 0;
   int revisits = 0;
-  int local_matches = 0;            // at the run's threshold
-  int loaded_map_matches = 0;       // at the run's threshold, onto a cell of a --load-map map (not scored)
+  int local_matches = 0;       // at the run's threshold
+  int loaded_map_matches = 0;  // at the run's threshold, onto a cell of a --load-map map (not scored)
   int matches = 0, true_matches = 0, false_matches = 0, far_merges = 0;  // at the run's threshold
   double precision = 0, recall = 0;  // at the run's threshold (precision 1 with no match)
   std::vector<PrPoint> curve;        // increasing threshold

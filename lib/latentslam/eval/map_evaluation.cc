@@ -4,16 +4,16 @@
 #include <cmath>
 #include <fstream>
 
-#include "latentslam/util/alignment.h"
-#include "latentslam/util/atomic_file.h"
-#include "latentslam/util/errors.h"
-#include "latentslam/util/json_integer.h"
-#include "latentslam/util/utf8.h"
 #include "latentslam/io/frame_log.h"
 #include "latentslam/io/map_file.h"
 #include "latentslam/io/run_manifest.h"
 #include "latentslam/slam/dead_reckoning.h"
 #include "latentslam/slam/slam_config.h"
+#include "latentslam/util/alignment.h"
+#include "latentslam/util/atomic_file.h"
+#include "latentslam/util/errors.h"
+#include "latentslam/util/json_integer.h"
+#include "latentslam/util/utf8.h"
 
 namespace lslam {
 namespace fs = std::filesystem;
@@ -28,7 +28,6 @@ Json ReadJsonFile(const fs::path& p) {
   if (j.is_discarded()) throw DataError(p.string() + ": not valid JSON");
   return j;
 }
-
 
 // The run's odometry handling over the logged frames (rows of the flight), no loop closures.
 std::vector<Eigen::Vector2d> DeadReckoningTrack(const FlightTracks& t, const std::vector<int>& rows,
@@ -58,10 +57,10 @@ std::vector<ClosureCheck> CheckClosures(const std::vector<FrameLogRow>& log, con
     k.experience = e;
     const int j = e >= 0 ? made_at[size_t(e)] : -1;
     if (j >= 0) k.groundtruth_distance_m = (gt[i] - gt[size_t(j)]).norm();
-    k.verdict = j < 0 ? ClosureVerdict::kUnclear
+    k.verdict = j < 0                                          ? ClosureVerdict::kUnclear
                 : k.groundtruth_distance_m <= c.match_radius_m ? ClosureVerdict::kTrue
-                : k.groundtruth_distance_m > c.far_merge_m   ? ClosureVerdict::kFalse
-                                                              : ClosureVerdict::kUnclear;
+                : k.groundtruth_distance_m > c.far_merge_m     ? ClosureVerdict::kFalse
+                                                               : ClosureVerdict::kUnclear;
     out.push_back(k);
   }
   return out;
@@ -123,7 +122,8 @@ LoggedFrames ReadLoggedFrames(const fs::path& dir, const FlightReader& flight, i
                 (loaded_cells > 0 ? " (after the " + std::to_string(loaded_cells) + " of the loaded map)" : ""));
     }
     if (row.best_cell >= cells) {
-      throw bad("best_cell " + std::to_string(row.best_cell) + " did not exist yet (" + std::to_string(cells) + " cells)");
+      throw bad("best_cell " + std::to_string(row.best_cell) + " did not exist yet (" + std::to_string(cells) +
+                " cells)");
     }
     cells += row.new_cell ? 1 : 0;
     if (row.view_cell >= cells) throw bad("view_cell " + std::to_string(row.view_cell) + " does not exist");
@@ -174,7 +174,8 @@ void ScoreTracks(const fs::path& dir, const MapSnapshot& map, const FlightTracks
   for (size_t i = 0; i < logged.rows.size(); ++i) {
     const FrameLogRow& row = logged.rows[i];
     const int e = row.experience;
-    if (e < 0 || size_t(e) >= exps.size()) throw DataError((dir / "frames.jsonl").string() + ": experience out of range");
+    if (e < 0 || size_t(e) >= exps.size())
+      throw DataError((dir / "frames.jsonl").string() + ": experience out of range");
     const Pose2 p = Apply(exps[size_t(e)].pose, Motion{row.offset.x, row.offset.y, row.offset.yaw});
     mapped.emplace_back(p.x, p.y);
     r.groundtruth.emplace_back(logged.observations[i].groundtruth.x, logged.observations[i].groundtruth.y);
@@ -209,7 +210,8 @@ MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const
   const MapSnapshot map = ReadMapFile(map_path);
   r.summary = ReadJsonFile(dir / "summary.json");
   const FlightTracks& t = flight.tracks();
-  if (!t.has_groundtruth()) throw DataError(flight.path().string() + ": /groundtruth/pose: missing; evaluation needs it");
+  if (!t.has_groundtruth())
+    throw DataError(flight.path().string() + ": /groundtruth/pose: missing; evaluation needs it");
   CheckRunFlight(dir, r.summary, flight);
   const int loaded_cells = LoadedViewCells(dir, r.summary, map);
   r.kind = map.kind;
@@ -238,8 +240,10 @@ Json MapEvaluation::ToJson() const {
   for (const auto& p : loops.curve) curve.push_back({p.threshold, p.precision, p.recall});
   Json closure_list = Json::array();
   for (const auto& c : closures) {
-    closure_list.push_back({{"frame", c.frame}, {"experience", c.experience},
-                            {"groundtruth_distance_m", c.groundtruth_distance_m}, {"verdict", Name(c.verdict)}});
+    closure_list.push_back({{"frame", c.frame},
+                            {"experience", c.experience},
+                            {"groundtruth_distance_m", c.groundtruth_distance_m},
+                            {"verdict", Name(c.verdict)}});
   }
   return {{"name", name},
           {"view_cells", Name(kind)},
@@ -262,13 +266,19 @@ Json MapEvaluation::ToJson() const {
           {"dead_reckoning_error_m", {{"rms", dead_reckoning_rms}, {"max", dead_reckoning_max}}},
           {"map_rms_vs_dead_reckoning", RatioToDeadReckoning() ? Json(*RatioToDeadReckoning()) : Json()},
           {"shape_error_m", {{"map", map_shape_rms}, {"dead_reckoning", dead_reckoning_shape_rms}}},
-          {"node_error_m", {{"nodes", nodes}, {"rms", node_rms}, {"max", node_max},
-                            {"vs_map", map_rms > 0 ? Json(node_rms / map_rms) : Json()}}},
+          {"node_error_m",
+           {{"nodes", nodes},
+            {"rms", node_rms},
+            {"max", node_max},
+            {"vs_map", map_rms > 0 ? Json(node_rms / map_rms) : Json()}}},
           {"offset_m", {{"p50", offset_p50}, {"p95", offset_p95}, {"max", offset_max}}},
-          {"accepted_closures", {{"true", true_closures}, {"false", false_closures}, {"unclear", unclear_closures},
-                                 {"list", closure_list}}},
-          {"counts", {{"view_cells", summary.value("view_cells", Json(0))}, {"experiences", summary.value("experiences", Json(0))},
-                      {"links", summary.value("links", Json(0))}, {"loop_closures", summary.value("loop_closures", Json(0))}}},
+          {"accepted_closures",
+           {{"true", true_closures}, {"false", false_closures}, {"unclear", unclear_closures}, {"list", closure_list}}},
+          {"counts",
+           {{"view_cells", summary.value("view_cells", Json(0))},
+            {"experiences", summary.value("experiences", Json(0))},
+            {"links", summary.value("links", Json(0))},
+            {"loop_closures", summary.value("loop_closures", Json(0))}}},
           {"latency_ms", summary.value("latency_ms", Json::object())},
           {"pr_curve", curve}};
 }

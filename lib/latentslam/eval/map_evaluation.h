@@ -12,8 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "latentslam/eval/eval_options.h"
-#include "latentslam/io/flight.h"
 #include "latentslam/eval/loop_closure_metrics.h"
+#include "latentslam/io/flight.h"
 #include "latentslam/slam/view_cell_kind.h"
 
 namespace lslam {
@@ -30,12 +30,12 @@ inline const char* Name(ClosureVerdict v) { return config::NameOf(v, kClosureVer
 struct ClosureCheck {
   int64_t frame = 0;
   int experience = -1;
-  double groundtruth_distance_m = -1;   // -1: unknown
+  double groundtruth_distance_m = -1;  // -1: unknown
   ClosureVerdict verdict = ClosureVerdict::kUnclear;
 };
 
 struct MapEvaluation {
-  std::string name;            // the run folder's name
+  std::string name;  // the run folder's name
   ViewCellKind kind = ViewCellKind::kLatent;
   double threshold = 0;
   LoopClosureMetrics loops;
@@ -63,7 +63,7 @@ struct MapEvaluation {
   std::vector<ClosureCheck> closures;
   int true_closures = 0, false_closures = 0, unclear_closures = 0;
   std::vector<Eigen::Vector2d> groundtruth, map_aligned, dead_reckoning_aligned;  // per frame, for the overlay
-  nlohmann::json summary;      // the run's summary.json (counts, latency)
+  nlohmann::json summary;  // the run's summary.json (counts, latency)
   nlohmann::json ToJson() const;
 };
 

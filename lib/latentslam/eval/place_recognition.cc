@@ -14,7 +14,10 @@ using Json = nlohmann::json;
 Json PlaceRecognitionResult::ToJson() const {
   Json c = Json::array();
   for (const auto& p : curve) c.push_back({p.threshold, p.precision, p.recall});
-  return {{"queries", queries}, {"correct_at_1", correct_at_1}, {"recall_at_1", recall_at_1}, {"pr_auc", pr_auc},
+  return {{"queries", queries},
+          {"correct_at_1", correct_at_1},
+          {"recall_at_1", recall_at_1},
+          {"pr_auc", pr_auc},
           {"pr_curve", c}};
 }
 
@@ -32,7 +35,6 @@ PlaceRecognitionResult ScorePlaceRecognition(const std::vector<int>& best, const
   r.pr_auc = PrecisionRecallCurve(std::move(scored), r.queries, r.curve);
   return r;
 }
-
 
 PlaceRecognitionResult EvaluatePlaceRecognition(const std::filesystem::path& reference_run,
                                                 const std::filesystem::path& query_run,

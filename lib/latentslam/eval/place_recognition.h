@@ -20,7 +20,7 @@ struct PlaceRecognitionResult {
   int queries = 0;
   int correct_at_1 = 0;
   double recall_at_1 = 0;
-  std::vector<PrPoint> curve;   // accept a query's best match when its distance <= threshold
+  std::vector<PrPoint> curve;  // accept a query's best match when its distance <= threshold
   double pr_auc = 0;
   nlohmann::json ToJson() const;
 };

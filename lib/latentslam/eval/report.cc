@@ -39,8 +39,7 @@ void WritePrCurves(const fs::path& png, const std::vector<MapEvaluation>& runs) 
     const MapEvaluation& r = runs[k];
     std::vector<plot::Point> curve;
     for (const PrPoint& p : r.loops.curve) curve.push_back({p.recall, p.precision});
-    ax.Line(curve, plot::Palette(k), 2,
-            r.name + " (" + Name(r.kind) + "): PR-AUC " + Fixed(r.loops.pr_auc, 3));
+    ax.Line(curve, plot::Palette(k), 2, r.name + " (" + Name(r.kind) + "): PR-AUC " + Fixed(r.loops.pr_auc, 3));
     ax.Markers({{r.loops.recall, r.loops.precision}}, plot::Palette(k), plot::Marker::kCircle, 7);
   }
   ax.Markers({}, plot::kGray, plot::Marker::kCircle, 7, "each run's own threshold");
@@ -50,13 +49,14 @@ void WritePrCurves(const fs::path& png, const std::vector<MapEvaluation>& runs) 
 // One run's map, aligned, over the ground truth.
 void WriteMapOverlay(const fs::path& png, const MapEvaluation& r) {
   plot::Figure fig(760, 680);
-  fig.SetTitle(r.name + " (" + Name(r.kind) + " view cells): map aligned to ground truth, RMS " +
-               Fixed(r.map_rms, 2) + " m, max " + Fixed(r.map_max, 2) + " m");
+  fig.SetTitle(r.name + " (" + Name(r.kind) + " view cells): map aligned to ground truth, RMS " + Fixed(r.map_rms, 2) +
+               " m, max " + Fixed(r.map_max, 2) + " m");
   plot::Axes& ax = fig.AddAxes(plot::DataArea({0, 24, 760, 656}));
   ax.SetEqualAspect(true).SetXLabel("x (m)").SetYLabel("y (m)");
   ax.Line(Points(r.groundtruth), plot::kGreen, 3, "ground truth");
   ax.Line(Points(r.map_aligned), plot::kBlue, 1, "map (aligned)");
-  if (!r.groundtruth.empty()) ax.Markers(Points({r.groundtruth.front()}), plot::kBlack, plot::Marker::kSquare, 6, "start");
+  if (!r.groundtruth.empty())
+    ax.Markers(Points({r.groundtruth.front()}), plot::kBlack, plot::Marker::kSquare, 6, "start");
   fig.Save(png);
 }
 
@@ -77,7 +77,8 @@ MapViewerData EvaluationViewerData(const MapEvaluation& r) {
     const std::string color = c.verdict == ClosureVerdict::kTrue    ? "#8e24aa"
                               : c.verdict == ClosureVerdict::kFalse ? "#d50000"
                                                                     : "#ff9800";
-    d.marks.push_back({size_t(c.frame), color, std::string(Name(c.verdict)) + " closure at experience " + std::to_string(c.experience)});
+    d.marks.push_back({size_t(c.frame), color,
+                       std::string(Name(c.verdict)) + " closure at experience " + std::to_string(c.experience)});
   }
   return d;
 }
@@ -104,7 +105,8 @@ void WriteReport(const fs::path& out, const std::vector<MapEvaluation>& evaluate
   std::ostringstream md;
   md.precision(3);
   md << "# lslam-eval report\n\n";
-  for (auto it = context.begin(); it != context.end(); ++it) md << "- " << it.key() << ": " << it.value().dump() << "\n";
+  for (auto it = context.begin(); it != context.end(); ++it)
+    md << "- " << it.key() << ": " << it.value().dump() << "\n";
   md << "\n| run | view cells | threshold | precision | recall | PR-AUC | matches (true / false / far) | revisits |"
         " map RMS / max (m) | map RMS / dead reckoning | accepted closures (true / false / unclear) |"
         " view cells made | frames without view | total ms p50 |\n"
@@ -145,10 +147,11 @@ void WriteReport(const fs::path& out, const std::vector<MapEvaluation>& evaluate
     }
     md << ".\n";
   }
-  md << "\nPrecision and recall: docs/evaluation.md. The curves: pr_curves.png; maps over ground truth: maps/<run>.png, "
+  md << "\nPrecision and recall: docs/evaluation.md. The curves: pr_curves.png; maps over ground truth: "
+        "maps/<run>.png, "
         "and interactive: maps/<run>.html.\n";
   staged.Write("report.md", md.str());
-  staged.Write("config.json", config.dump(2) + "\n");   // as config::WriteResolved writes it
+  staged.Write("config.json", config.dump(2) + "\n");  // as config::WriteResolved writes it
   WritePrCurves(staged.Stage("pr_curves.png"), runs);
   for (const auto& r : runs) {
     WriteMapOverlay(staged.Stage("maps/" + r.name + ".png"), r);

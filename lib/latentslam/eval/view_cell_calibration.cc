@@ -20,14 +20,16 @@ double UncertaintyLimit(std::vector<float> u, double refused) {
 
 }  // namespace
 
-ViewCellCalibration CalibrateViewCells(const std::vector<CalibrationRecording>& recordings,
-                                       const CalibrationRule& rule, const EvalOptions& eval) {
+ViewCellCalibration CalibrateViewCells(const std::vector<CalibrationRecording>& recordings, const CalibrationRule& rule,
+                                       const EvalOptions& eval) {
   ViewCellCalibration c;
   std::vector<float> all;
   for (const CalibrationRecording& r : recordings) {
     const size_t n = size_t(r.descriptors.rows());
-    if (r.uncertainty.size() != n || r.timestamps.size() != n || (!r.groundtruth.empty() && r.groundtruth.size() != n)) {
-      throw std::invalid_argument(r.name + ": descriptors, uncertainties, timestamps and ground truth differ in length");
+    if (r.uncertainty.size() != n || r.timestamps.size() != n ||
+        (!r.groundtruth.empty() && r.groundtruth.size() != n)) {
+      throw std::invalid_argument(r.name +
+                                  ": descriptors, uncertainties, timestamps and ground truth differ in length");
     }
     all.insert(all.end(), r.uncertainty.begin(), r.uncertainty.end());
   }
@@ -59,8 +61,10 @@ ViewCellCalibration CalibrateViewCells(const std::vector<CalibrationRecording>& 
     }
   }
   if (scored.empty()) {
-    throw DataError("calibration: no frame with ground truth has an earlier view to match (the threshold needs "
-                    "tuning recordings with ground truth, longer than " + std::to_string(eval.exclude_recent_s) + " s)");
+    throw DataError(
+        "calibration: no frame with ground truth has an earlier view to match (the threshold needs "
+        "tuning recordings with ground truth, longer than " +
+        std::to_string(eval.exclude_recent_s) + " s)");
   }
   c.scored = int(scored.size());
   std::vector<PrPoint>& curve = c.curve;

@@ -30,10 +30,10 @@ namespace lslam {
 
 struct CalibrationRecording {
   std::string name;
-  Eigen::MatrixXf descriptors;          // frames x dimensions (the posterior means)
-  std::vector<float> uncertainty;       // per frame
-  std::vector<double> timestamps;       // seconds, increasing
-  std::vector<Pose2> groundtruth;       // per frame, or empty (no ground truth)
+  Eigen::MatrixXf descriptors;     // frames x dimensions (the posterior means)
+  std::vector<float> uncertainty;  // per frame
+  std::vector<double> timestamps;  // seconds, increasing
+  std::vector<Pose2> groundtruth;  // per frame, or empty (no ground truth)
 };
 
 struct CalibrationRule {
@@ -56,7 +56,7 @@ struct ViewCellCalibration {
 };
 
 // Throws std::invalid_argument when a recording's sizes disagree or there are no frames.
-ViewCellCalibration CalibrateViewCells(const std::vector<CalibrationRecording>& recordings,
-                                       const CalibrationRule& rule, const EvalOptions& eval);
+ViewCellCalibration CalibrateViewCells(const std::vector<CalibrationRecording>& recordings, const CalibrationRule& rule,
+                                       const EvalOptions& eval);
 
 }  // namespace lslam

@@ -52,10 +52,10 @@ Eigen::Quaterniond ReadEurocCameraRotation(const fs::path& sensor_yaml) {
   // The published extrinsics are orthonormal to 1e-12; 1e-6 only lets their rounding through.
   const double error = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (error > 1e-6 || r.determinant() < 0 || t.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) {
-    throw DataError(fmt::format("{}: line {}: T_BS is not a rigid transform (rotation off orthonormal by {:.3g}, "
-                                "determinant {:.6g}, last row {} {} {} {})",
-                                sensor_yaml.string(), line_of(data), error, r.determinant(), t(3, 0), t(3, 1),
-                                t(3, 2), t(3, 3)));
+    throw DataError(
+        fmt::format("{}: line {}: T_BS is not a rigid transform (rotation off orthonormal by {:.3g}, "
+                    "determinant {:.6g}, last row {} {} {} {})",
+                    sensor_yaml.string(), line_of(data), error, r.determinant(), t(3, 0), t(3, 1), t(3, 2), t(3, 3)));
   }
   return Eigen::Quaterniond(r).normalized();
 }
@@ -64,7 +64,9 @@ DatasetRecording ReadEurocDataset(const fs::path& root, const std::string& camer
   const fs::path mav0 = fs::exists(root / "mav0") ? root / "mav0" : root;
   const fs::path cam_csv = mav0 / camera / "data.csv", gt_csv = mav0 / "state_groundtruth_estimate0" / "data.csv";
   for (const auto& f : {cam_csv, gt_csv}) {
-    if (!fs::exists(f)) throw DataError(f.string() + ": not found (an EuRoC ASL folder holds mav0/" + camera + "/data.csv and mav0/state_groundtruth_estimate0/data.csv)");
+    if (!fs::exists(f))
+      throw DataError(f.string() + ": not found (an EuRoC ASL folder holds mav0/" + camera +
+                      "/data.csv and mav0/state_groundtruth_estimate0/data.csv)");
   }
   DatasetRecording d;
   d.tracks.source = gt_csv.string();

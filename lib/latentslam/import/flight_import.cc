@@ -74,7 +74,8 @@ ImportSummary ImportFlight(FrameSource& frames, const TimedTracks& tracks, doubl
     if (std::isnan(first_frame)) first_frame = t;
     last_frame = t;
     if (t <= previous) {
-      throw DataError(fmt::format("{}: frame {} time {:.6f} s does not increase", frames.label(), f.index, f.timestamp));
+      throw DataError(
+          fmt::format("{}: frame {} time {:.6f} s does not increase", frames.label(), f.index, f.timestamp));
     }
     previous = t;
     if (t < begin) {
@@ -97,17 +98,18 @@ ImportSummary ImportFlight(FrameSource& frames, const TimedTracks& tracks, doubl
     }
     const Eigen::VectorXf odometry = Interpolate(tracks.odometry, t, {3}, tracks.odometry_resets);
     const Eigen::VectorXf action = tracks.actions.empty() ? Eigen::VectorXf::Zero(1) : Hold(tracks.actions, t);
-    const Eigen::VectorXf gt = tracks.groundtruth.empty() ? Eigen::VectorXf()
-                                                          : Interpolate(tracks.groundtruth, t, gt_angles, {});
+    const Eigen::VectorXf gt =
+        tracks.groundtruth.empty() ? Eigen::VectorXf() : Interpolate(tracks.groundtruth, t, gt_angles, {});
     writer->Append(f.rgb.ptr<uint8_t>(), t, action.data(), odometry.data(), gt.size() > 0 ? gt.data() : nullptr);
     summary.last_s = t;
     ++summary.frames;
   }
   if (!writer) {
-    throw DataError(fmt::format(
-        "{} (frames at {:.3f} ... {:.3f} s with --offset {:g}) and {} (odometry at {:.3f} ... {:.3f} s) do not overlap; "
-        "choose --offset so that they do",
-        frames.label(), first_frame, last_frame, offset_s, tracks.source, begin, end));
+    throw DataError(
+        fmt::format("{} (frames at {:.3f} ... {:.3f} s with --offset {:g}) and {} (odometry at {:.3f} ... {:.3f} s) do "
+                    "not overlap; "
+                    "choose --offset so that they do",
+                    frames.label(), first_frame, last_frame, offset_s, tracks.source, begin, end));
   }
   for (const double r : tracks.odometry_resets) summary.resets += r > summary.first_s && r <= summary.last_s ? 1 : 0;
   writer->Finish();

@@ -10,10 +10,10 @@
 namespace lslam {
 
 struct ImportSummary {
-  size_t frames = 0;         // written
-  size_t before = 0;         // frames skipped because they came before the odometry began
-  size_t after = 0;          // ... or after it ended
-  size_t resets = 0;         // odometry resets between the written frames
+  size_t frames = 0;               // written
+  size_t before = 0;               // frames skipped because they came before the odometry began
+  size_t after = 0;                // ... or after it ended
+  size_t resets = 0;               // odometry resets between the written frames
   double first_s = 0, last_s = 0;  // the written frames' times on the tracks' clock
 };
 

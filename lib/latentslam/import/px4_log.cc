@@ -149,9 +149,9 @@ bool ReadActions(const ULogFile& log, const std::string& kind, TimedTracks& out,
 }  // namespace
 
 TimedTracks ReadPx4Tracks(const ULogFile& log, const std::string& actions) {
-  const bool known = actions == "auto" || actions == "none" ||
-                     std::find(std::begin(kPx4ActionSources), std::end(kPx4ActionSources), actions) !=
-                         std::end(kPx4ActionSources);
+  const bool known =
+      actions == "auto" || actions == "none" ||
+      std::find(std::begin(kPx4ActionSources), std::end(kPx4ActionSources), actions) != std::end(kPx4ActionSources);
   if (!known) {
     std::string kinds = "auto";
     for (const char* k : kPx4ActionSources) kinds += std::string(", ") + k;

@@ -15,8 +15,7 @@ namespace {
 
 constexpr char kVersionLine[] = "#ROSBAG V2.0\n";
 constexpr size_t kVersionBytes = sizeof(kVersionLine) - 1;
-constexpr uint8_t kOpMessage = 0x02, kOpBagHeader = 0x03, kOpChunk = 0x05, kOpChunkInfo = 0x06,
-                  kOpConnection = 0x07;
+constexpr uint8_t kOpMessage = 0x02, kOpBagHeader = 0x03, kOpChunk = 0x05, kOpChunkInfo = 0x06, kOpConnection = 0x07;
 constexpr uint32_t kMaxRecordPart = 1u << 30;  // a header or data part of at most 1 GiB
 
 using Fields = std::map<std::string, std::string>;
@@ -71,7 +70,8 @@ uint64_t ReadRecord(std::ifstream& in, const std::string& file, uint64_t offset,
     in.read(reinterpret_cast<char*>(len_bytes), 4);
     const uint32_t len = Get<uint32_t>(len_bytes);
     pos += 4;
-    if (len > kMaxRecordPart || len > size - pos) fail(fmt::format("truncated: a part of {} bytes runs past the end", len));
+    if (len > kMaxRecordPart || len > size - pos)
+      fail(fmt::format("truncated: a part of {} bytes runs past the end", len));
     out.resize(len);
     in.read(reinterpret_cast<char*>(out.data()), std::streamsize(len));
     if (!in) fail("cannot be read");
@@ -105,11 +105,13 @@ bool ParseRecordIn(const std::vector<uint8_t>& buf, size_t& pos, Fields& header,
   return true;
 }
 
-void Decompress(const std::string& compression, const std::vector<uint8_t>& in, uint32_t size, std::vector<uint8_t>& out,
-                const std::string& where) {
-  if (size > kMaxRecordPart) throw DataError(fmt::format("{}: {} bytes uncompressed, over the 1 GiB limit of a chunk", where, size));
+void Decompress(const std::string& compression, const std::vector<uint8_t>& in, uint32_t size,
+                std::vector<uint8_t>& out, const std::string& where) {
+  if (size > kMaxRecordPart)
+    throw DataError(fmt::format("{}: {} bytes uncompressed, over the 1 GiB limit of a chunk", where, size));
   if (compression == "none" && in.size() != size) {
-    throw DataError(where + ": uncompressed chunk of " + std::to_string(in.size()) + " bytes, its header says " + std::to_string(size));
+    throw DataError(where + ": uncompressed chunk of " + std::to_string(in.size()) + " bytes, its header says " +
+                    std::to_string(size));
   }
   out.resize(size);
   if (compression == "none") {
@@ -121,7 +123,8 @@ void Decompress(const std::string& compression, const std::vector<uint8_t>& in, 
     const int rc = BZ2_bzBuffToBuffDecompress(reinterpret_cast<char*>(out.data()), &n,
                                               const_cast<char*>(reinterpret_cast<const char*>(in.data())),
                                               unsigned(in.size()), 0, 0);
-    if (rc != BZ_OK || n != size) throw DataError(fmt::format("{}: bz2 chunk does not decompress (bzip2 error {})", where, rc));
+    if (rc != BZ_OK || n != size)
+      throw DataError(fmt::format("{}: bz2 chunk does not decompress (bzip2 error {})", where, rc));
     return;
   }
   if (compression == "lz4") {

@@ -41,10 +41,10 @@ class RosBagFile {
    private:
     const RosBagFile& bag_;
     std::ifstream in_;
-    uint64_t offset_ = 0;           // of the next top-level record
-    std::vector<uint8_t> chunk_;    // the current chunk, decompressed
-    size_t in_chunk_ = 0;           // position in it
-    std::string chunk_where_;       // "<file>: chunk at byte N", for messages
+    uint64_t offset_ = 0;         // of the next top-level record
+    std::vector<uint8_t> chunk_;  // the current chunk, decompressed
+    size_t in_chunk_ = 0;         // position in it
+    std::string chunk_where_;     // "<file>: chunk at byte N", for messages
   };
 
  private:

@@ -1,7 +1,7 @@
 #include "latentslam/import/timed_tracks.h"
 
-#include <cmath>
 #include <charconv>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -62,8 +62,8 @@ std::vector<IndexRow> ReadIndex(const std::filesystem::path& file, char separato
       row.fields.push_back(a == std::string::npos ? std::string() : f.substr(a, b - a + 1));
     }
     if (row.fields.size() < columns) {
-      throw DataError(fmt::format("{}: line {}: {} fields, expected at least {}", file.string(), n, row.fields.size(),
-                                  columns));
+      throw DataError(
+          fmt::format("{}: line {}: {} fields, expected at least {}", file.string(), n, row.fields.size(), columns));
     }
     rows.push_back(std::move(row));
   }
@@ -77,7 +77,8 @@ double IndexNumber(const std::filesystem::path& file, const IndexRow& row, size_
   char* end = nullptr;
   const double v = std::strtod(f.c_str(), &end);
   if (f.empty() || end != f.c_str() + f.size() || !std::isfinite(v)) {
-    throw DataError(fmt::format("{}: line {}: {}: '{}' is not a number", file.string(), row.line, column, Printable(f)));
+    throw DataError(
+        fmt::format("{}: line {}: {}: '{}' is not a number", file.string(), row.line, column, Printable(f)));
   }
   return v;
 }
@@ -87,7 +88,8 @@ int64_t IndexInteger(const std::filesystem::path& file, const IndexRow& row, siz
   int64_t v = 0;
   const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
   if (f.empty() || ec != std::errc() || end != f.data() + f.size()) {
-    throw DataError(fmt::format("{}: line {}: {}: '{}' is not an integer", file.string(), row.line, column, Printable(f)));
+    throw DataError(
+        fmt::format("{}: line {}: {}: '{}' is not an integer", file.string(), row.line, column, Printable(f)));
   }
   return v;
 }

@@ -22,10 +22,10 @@ struct TimedSeries {
 };
 
 struct TimedTracks {
-  std::string source;                      // the recording, for messages ("<file> (vehicle_local_position)")
-  TimedSeries odometry;                    // x, y, z (m, z up), yaw (rad, from x towards y)
-  std::vector<double> odometry_resets;     // times at which the odometry was reset (a jump, not motion)
-  std::vector<std::string> action_names;   // empty: no commands
+  std::string source;                     // the recording, for messages ("<file> (vehicle_local_position)")
+  TimedSeries odometry;                   // x, y, z (m, z up), yaw (rad, from x towards y)
+  std::vector<double> odometry_resets;    // times at which the odometry was reset (a jump, not motion)
+  std::vector<std::string> action_names;  // empty: no commands
   TimedSeries actions;
   std::vector<std::string> groundtruth_columns;  // empty: no ground truth
   TimedSeries groundtruth;

@@ -11,7 +11,8 @@ namespace fs = std::filesystem;
 DatasetRecording ReadTumRgbdDataset(const fs::path& root) {
   const fs::path rgb = root / "rgb.txt", gt = root / "groundtruth.txt";
   for (const auto& f : {rgb, gt}) {
-    if (!fs::exists(f)) throw DataError(f.string() + ": not found (a TUM RGB-D sequence holds rgb.txt and groundtruth.txt)");
+    if (!fs::exists(f))
+      throw DataError(f.string() + ": not found (a TUM RGB-D sequence holds rgb.txt and groundtruth.txt)");
   }
   DatasetRecording d;
   d.tracks.source = gt.string();
@@ -20,7 +21,8 @@ DatasetRecording ReadTumRgbdDataset(const fs::path& root) {
   for (const auto& row : images) {
     const double t = IndexNumber(rgb, row, 0, "timestamp") - t0;
     if (!d.times.empty() && t <= d.times.back()) {
-      throw DataError(fmt::format("{}: line {}: timestamp {} does not increase", rgb.string(), row.line, row.fields[0]));
+      throw DataError(
+          fmt::format("{}: line {}: timestamp {} does not increase", rgb.string(), row.line, row.fields[0]));
     }
     d.times.push_back(t);
     d.images.push_back(root / row.fields[1]);

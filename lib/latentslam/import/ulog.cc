@@ -24,7 +24,7 @@ constexpr int kMaxNesting = 16;
 struct Field {
   std::string type;  // a base type or another format's name
   std::string name;
-  int count = 1;     // array length (1 for a scalar)
+  int count = 1;  // array length (1 for a scalar)
 };
 
 struct Format {
@@ -39,9 +39,9 @@ struct Subscription {
 };
 
 size_t BaseSize(const std::string& type) {
-  static const std::map<std::string, size_t> sizes = {
-      {"int8_t", 1},  {"uint8_t", 1},  {"int16_t", 2}, {"uint16_t", 2}, {"int32_t", 4}, {"uint32_t", 4},
-      {"int64_t", 8}, {"uint64_t", 8}, {"float", 4},   {"double", 8},   {"bool", 1},    {"char", 1}};
+  static const std::map<std::string, size_t> sizes = {{"int8_t", 1},  {"uint8_t", 1},  {"int16_t", 2}, {"uint16_t", 2},
+                                                      {"int32_t", 4}, {"uint32_t", 4}, {"int64_t", 8}, {"uint64_t", 8},
+                                                      {"float", 4},   {"double", 8},   {"bool", 1},    {"char", 1}};
   const auto it = sizes.find(type);
   return it == sizes.end() ? 0 : it->second;
 }
@@ -100,15 +100,16 @@ struct ULogFile::Impl {
       if (item.empty()) continue;
       const size_t space = item.find(' ');
       if (space == std::string::npos || space == 0 || space + 1 == item.size()) {
-        Bad(fmt::format("format '{}' at byte {}: field '{}' is not 'type name'", Printable(f.name), at, Printable(item)));
+        Bad(fmt::format("format '{}' at byte {}: field '{}' is not 'type name'", Printable(f.name), at,
+                        Printable(item)));
       }
       Field field;
       field.type = item.substr(0, space);
       field.name = item.substr(space + 1);
       if (const size_t bracket = field.type.find('['); bracket != std::string::npos) {
         const std::string n = field.type.substr(bracket + 1, field.type.size() - bracket - 2);
-        if (field.type.back() != ']' || n.empty() || n.size() > 6 || n.find_first_not_of("0123456789") != std::string::npos ||
-            std::stoi(n) < 1) {
+        if (field.type.back() != ']' || n.empty() || n.size() > 6 ||
+            n.find_first_not_of("0123456789") != std::string::npos || std::stoi(n) < 1) {
           Bad(fmt::format("format '{}' at byte {}: bad array type '{}'", Printable(f.name), at, Printable(field.type)));
         }
         field.count = std::stoi(n);
@@ -145,10 +146,10 @@ struct ULogFile::Impl {
       const uint8_t* incompat = &bytes[body + 8];
       if ((incompat[0] & ~kIncompatDataAppended) != 0 ||
           std::any_of(incompat + 1, incompat + 8, [](uint8_t b) { return b != 0; })) {
-        Bad(fmt::format("uses incompatible ULog flags this reader does not know (incompat_flags "
-                        "{:02x}{:02x}{:02x}{:02x}{:02x}{:02x}{:02x}{:02x})",
-                        incompat[0], incompat[1], incompat[2], incompat[3], incompat[4], incompat[5], incompat[6],
-                        incompat[7]));
+        Bad(fmt::format(
+            "uses incompatible ULog flags this reader does not know (incompat_flags "
+            "{:02x}{:02x}{:02x}{:02x}{:02x}{:02x}{:02x}{:02x})",
+            incompat[0], incompat[1], incompat[2], incompat[3], incompat[4], incompat[5], incompat[6], incompat[7]));
       }
       if ((incompat[0] & kIncompatDataAppended) != 0) {
         for (int i = 0; i < 3; ++i) {
@@ -170,7 +171,8 @@ struct ULogFile::Impl {
   void ParseMessages(size_t begin, size_t end, bool partial_tail) {
     size_t pos = begin;
     while (pos < end) {
-      if (partial_tail && (pos + kMessageHeaderBytes > end || pos + kMessageHeaderBytes + Get<uint16_t>(&bytes[pos]) > end)) {
+      if (partial_tail &&
+          (pos + kMessageHeaderBytes > end || pos + kMessageHeaderBytes + Get<uint16_t>(&bytes[pos]) > end)) {
         return;
       }
       if (pos + kMessageHeaderBytes > end) {
@@ -203,7 +205,8 @@ struct ULogFile::Impl {
           const std::string key(reinterpret_cast<const char*>(p + 1), key_len);
           const size_t space = key.find(' ');
           if (space != std::string::npos && key.rfind("char[", 0) == 0) {
-            info[key.substr(space + 1)] = std::string(reinterpret_cast<const char*>(p + 1 + key_len), size - 1 - key_len);
+            info[key.substr(space + 1)] =
+                std::string(reinterpret_cast<const char*>(p + 1 + key_len), size - 1 - key_len);
           }
           break;
         }

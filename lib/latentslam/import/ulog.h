@@ -27,8 +27,8 @@ class ULogFile {
   const std::filesystem::path& path() const;
   int version() const;
   uint64_t start_us() const;  // the header's timestamp (microseconds since boot)
-  int dropouts() const;        // dropout messages (the logger lost data)
-  double dropout_ms() const;   // their total duration
+  int dropouts() const;       // dropout messages (the logger lost data)
+  double dropout_ms() const;  // their total duration
   // Info messages whose value is text (sys_name, ver_hw, ...).
   const std::map<std::string, std::string>& info() const;
 

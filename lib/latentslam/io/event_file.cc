@@ -54,8 +54,9 @@ uint32_t BigEndian32(const std::string& s, size_t at) {
 
 EventFileWriter::EventFileWriter(const std::filesystem::path& dir, int64_t start_step) {
   const auto now = std::chrono::system_clock::now().time_since_epoch();
-  path_ = dir / ("events.out.tfevents." + std::to_string(std::chrono::duration_cast<std::chrono::seconds>(now).count()) +
-                 "." + HostName() + "." + std::to_string(getpid()));
+  path_ =
+      dir / ("events.out.tfevents." + std::to_string(std::chrono::duration_cast<std::chrono::seconds>(now).count()) +
+             "." + HostName() + "." + std::to_string(getpid()));
   out_.open(path_, std::ios::binary | std::ios::trunc);
   if (!out_) throw std::runtime_error(path_.string() + ": cannot be written: " + std::strerror(errno));
   std::string version;
@@ -84,8 +85,8 @@ void EventFileWriter::AddPngImage(const std::string& tag, const std::string& png
     throw std::invalid_argument(tag + ": not a PNG image");
   }
   std::string image, v, summary, event;
-  IntField(image, 1, BigEndian32(png, 20));  // height
-  IntField(image, 2, BigEndian32(png, 16));  // width
+  IntField(image, 1, BigEndian32(png, 20));                     // height
+  IntField(image, 2, BigEndian32(png, 16));                     // width
   IntField(image, 3, png[25] == 6 ? 4 : png[25] == 2 ? 3 : 1);  // colorspace: RGBA, RGB, grey
   BytesField(image, 4, png);
   BytesField(v, 1, tag);
@@ -96,8 +97,7 @@ void EventFileWriter::AddPngImage(const std::string& tag, const std::string& png
 }
 
 void EventFileWriter::WriteEvent(const std::string& fields_after_time, int64_t step) {
-  const double wall_time =
-      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const double wall_time = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   std::string data;
   Key(data, 1, 1);
   Fixed(data, wall_time);

@@ -3,8 +3,8 @@
 #include <H5Cpp.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 #include <system_error>
@@ -19,9 +19,7 @@ namespace fs = std::filesystem;
 
 std::vector<std::string> DefaultActionNames() { return {"yaw", "pitch", "roll", "thrust"}; }
 std::vector<std::string> OdometryColumns() { return {"x", "y", "z", "yaw"}; }
-std::vector<std::string> DefaultGroundTruthColumns() {
-  return {"x", "y", "z", "yaw", "roll", "pitch"};
-}
+std::vector<std::string> DefaultGroundTruthColumns() { return {"x", "y", "z", "yaw", "roll", "pitch"}; }
 
 namespace {
 
@@ -77,9 +75,12 @@ enum class Kind { kUint8, kFloat32, kFloat64 };
 
 const char* KindName(Kind k) {
   switch (k) {
-    case Kind::kUint8: return "uint8";
-    case Kind::kFloat32: return "float32";
-    case Kind::kFloat64: return "float64";
+    case Kind::kUint8:
+      return "uint8";
+    case Kind::kFloat32:
+      return "float32";
+    case Kind::kFloat64:
+      return "float64";
   }
   return "?";
 }
@@ -90,10 +91,14 @@ std::string TypeDescription(const H5::DataSet& ds) {
   switch (ds.getTypeClass()) {
     case H5T_INTEGER:
       return (H5Tget_sign(t.getId()) == H5T_SGN_NONE ? "uint" : "int") + std::to_string(bits);
-    case H5T_FLOAT: return "float" + std::to_string(bits);
-    case H5T_STRING: return "string";
-    case H5T_COMPOUND: return "compound";
-    default: return "a non-numeric type";
+    case H5T_FLOAT:
+      return "float" + std::to_string(bits);
+    case H5T_STRING:
+      return "string";
+    case H5T_COMPOUND:
+      return "compound";
+    default:
+      return "a non-numeric type";
   }
 }
 
@@ -101,17 +106,18 @@ bool HasKind(const H5::DataSet& ds, Kind k) {
   const H5::DataType t = ds.getDataType();
   switch (k) {
     case Kind::kUint8:
-      return ds.getTypeClass() == H5T_INTEGER && t.getSize() == 1 &&
-             H5Tget_sign(t.getId()) == H5T_SGN_NONE;
-    case Kind::kFloat32: return ds.getTypeClass() == H5T_FLOAT && t.getSize() == 4;
-    case Kind::kFloat64: return ds.getTypeClass() == H5T_FLOAT && t.getSize() == 8;
+      return ds.getTypeClass() == H5T_INTEGER && t.getSize() == 1 && H5Tget_sign(t.getId()) == H5T_SGN_NONE;
+    case Kind::kFloat32:
+      return ds.getTypeClass() == H5T_FLOAT && t.getSize() == 4;
+    case Kind::kFloat64:
+      return ds.getTypeClass() == H5T_FLOAT && t.getSize() == 8;
   }
   return false;
 }
 
 // Opens a dataset and checks its element type and rank.
-H5::DataSet OpenChecked(const H5::H5File& f, const fs::path& file, const char* name, Kind kind,
-                        int rank, std::vector<hsize_t>& dims) {
+H5::DataSet OpenChecked(const H5::H5File& f, const fs::path& file, const char* name, Kind kind, int rank,
+                        std::vector<hsize_t>& dims) {
   if (!LinkExists(f, name)) Fail(file, name, "missing dataset");
   H5::DataSet ds;
   try {
@@ -124,23 +130,21 @@ H5::DataSet OpenChecked(const H5::H5File& f, const fs::path& file, const char* n
   }
   dims = Dims(ds);
   if (static_cast<int>(dims.size()) != rank) {
-    Fail(file, name, "expected rank " + std::to_string(rank) + ", got rank " +
-                         std::to_string(dims.size()) + " " + Shape(dims));
+    Fail(file, name,
+         "expected rank " + std::to_string(rank) + ", got rank " + std::to_string(dims.size()) + " " + Shape(dims));
   }
   return ds;
 }
 
-void CheckRows(const fs::path& file, const char* name, const std::vector<hsize_t>& dims,
-               hsize_t frames) {
+void CheckRows(const fs::path& file, const char* name, const std::vector<hsize_t>& dims, hsize_t frames) {
   if (dims[0] != frames) {
-    Fail(file, name, "has " + std::to_string(dims[0]) + " rows but " + kRgb + " has " +
-                         std::to_string(frames) + " frames");
+    Fail(file, name,
+         "has " + std::to_string(dims[0]) + " rows but " + kRgb + " has " + std::to_string(frames) + " frames");
   }
 }
 
 template <class T>
-void ReadAll(const fs::path& file, const char* name, const H5::DataSet& ds,
-             const H5::PredType& type, T* dst) {
+void ReadAll(const fs::path& file, const char* name, const H5::DataSet& ds, const H5::PredType& type, T* dst) {
   try {
     ds.read(dst, type);
   } catch (const H5::Exception& e) {
@@ -155,8 +159,9 @@ RowMatrixXf ReadMatrix(const fs::path& file, const char* name, const H5::DataSet
   for (Eigen::Index r = 0; r < m.rows(); ++r) {
     for (Eigen::Index c = 0; c < m.cols(); ++c) {
       if (!std::isfinite(m(r, c))) {
-        Fail(file, name, "non-finite value (" + std::to_string(m(r, c)) + ") at row " +
-                             std::to_string(r) + ", column " + std::to_string(c));
+        Fail(file, name,
+             "non-finite value (" + std::to_string(m(r, c)) + ") at row " + std::to_string(r) + ", column " +
+                 std::to_string(c));
       }
     }
   }
@@ -200,8 +205,7 @@ std::vector<std::string> ReadNames(const fs::path& file, const H5::DataSet& ds, 
   try {
     return ReadStrings(ds.openAttribute(attr_name));
   } catch (...) {  // std::exception or H5::Exception
-    Fail(file, std::string(where) + " attribute '" + attr_name + "'",
-         "expected an array of strings");
+    Fail(file, std::string(where) + " attribute '" + attr_name + "'", "expected an array of strings");
   }
 }
 
@@ -264,12 +268,11 @@ H5::DSetCreatPropList ChecksummedProps(int rank, const hsize_t* dims) {
   return props;
 }
 
-void WriteFloatMatrix(H5::Group& group, const char* name, const std::vector<float>& data,
-                      hsize_t rows, hsize_t cols, const std::vector<std::string>& columns,
-                      const char* columns_attr) {
+void WriteFloatMatrix(H5::Group& group, const char* name, const std::vector<float>& data, hsize_t rows, hsize_t cols,
+                      const std::vector<std::string>& columns, const char* columns_attr) {
   const hsize_t dims[2] = {rows, cols};
-  H5::DataSet ds = group.createDataSet(name, H5::PredType::IEEE_F32LE, H5::DataSpace(2, dims),
-                                       ChecksummedProps(2, dims));
+  H5::DataSet ds =
+      group.createDataSet(name, H5::PredType::IEEE_F32LE, H5::DataSpace(2, dims), ChecksummedProps(2, dims));
   ds.write(data.data(), H5::PredType::NATIVE_FLOAT);
   WriteStringsAttr(ds, columns_attr, columns);
 }
@@ -297,8 +300,8 @@ namespace {
 void CheckFormatAttributes(const H5::H5File& file, const fs::path& path) {
   const H5::Group root = file.openGroup("/");
   if (!root.attrExists("format")) {
-    Fail(path, "attribute /format", std::string("missing (expected \"") + kFlightFormatName +
-                                        "\"; is this a flight file?)");
+    Fail(path, "attribute /format",
+         std::string("missing (expected \"") + kFlightFormatName + "\"; is this a flight file?)");
   }
   std::vector<std::string> format;
   try {
@@ -308,8 +311,8 @@ void CheckFormatAttributes(const H5::H5File& file, const fs::path& path) {
   }
   if (format.size() != 1 || format[0] != kFlightFormatName) {
     Fail(path, "attribute /format",
-         std::string("expected \"") + kFlightFormatName + "\", got \"" +
-             (format.empty() ? "" : Printable(format[0])) + "\"");
+         std::string("expected \"") + kFlightFormatName + "\", got \"" + (format.empty() ? "" : Printable(format[0])) +
+             "\"");
   }
   if (!root.attrExists("version")) Fail(path, "attribute /version", "missing");
   {
@@ -340,8 +343,7 @@ void ReadTimestamps(const H5::H5File& file, const fs::path& path, hsize_t n, std
     if (i > 0 && !(t > timestamps[i - 1])) {
       std::ostringstream s;
       s.precision(17);
-      s << "not strictly increasing at frame " << i << " (" << t << " after "
-        << timestamps[i - 1] << ")";
+      s << "not strictly increasing at frame " << i << " (" << t << " after " << timestamps[i - 1] << ")";
       Fail(path, kTimestamp, s.str());
     }
   }
@@ -353,7 +355,9 @@ void ReadActions(const H5::H5File& file, const fs::path& path, hsize_t n, Flight
   const H5::DataSet act = OpenChecked(file, path, kAction, Kind::kFloat32, 2, dims);
   CheckRows(path, kAction, dims, n);
   if (dims[1] == 0) Fail(path, kAction, "has zero columns");
-  if (dims[1] > kMaxActions) Fail(path, kAction, "has " + std::to_string(dims[1]) + " columns, over the " + std::to_string(kMaxActions) + " a flight may have");
+  if (dims[1] > kMaxActions)
+    Fail(path, kAction,
+         "has " + std::to_string(dims[1]) + " columns, over the " + std::to_string(kMaxActions) + " a flight may have");
   tracks.action_names = ReadNames(path, act, kAction, "names");
   if (tracks.action_names.size() != dims[1]) {
     Fail(path, std::string(kAction) + " attribute 'names'",
@@ -361,7 +365,8 @@ void ReadActions(const H5::H5File& file, const fs::path& path, hsize_t n, Flight
              std::to_string(dims[1]));
   }
   for (const auto& name : tracks.action_names) {
-    if (name.empty() || !IsValidUtf8(name)) Fail(path, std::string(kAction) + " attribute 'names'", "holds an empty or non-UTF-8 name");
+    if (name.empty() || !IsValidUtf8(name))
+      Fail(path, std::string(kAction) + " attribute 'names'", "holds an empty or non-UTF-8 name");
   }
   tracks.actions = ReadMatrix(path, kAction, act, dims);
 }
@@ -380,14 +385,13 @@ void ReadGroundTruth(const H5::H5File& file, const fs::path& path, hsize_t n, Fl
       tracks.groundtruth_columns = ReadNames(path, gt, kGroundTruth, "columns");
       if (tracks.groundtruth_columns.size() != dims[1]) {
         Fail(path, std::string(kGroundTruth) + " attribute 'columns'",
-             "names " + std::to_string(tracks.groundtruth_columns.size()) +
-                 " columns but the dataset has " + std::to_string(dims[1]));
+             "names " + std::to_string(tracks.groundtruth_columns.size()) + " columns but the dataset has " +
+                 std::to_string(dims[1]));
       }
     } else {
       const auto defaults = DefaultGroundTruthColumns();
       for (hsize_t c = 0; c < dims[1]; ++c) {
-        tracks.groundtruth_columns.push_back(c < defaults.size() ? defaults[c]
-                                                                   : "c" + std::to_string(c));
+        tracks.groundtruth_columns.push_back(c < defaults.size() ? defaults[c] : "c" + std::to_string(c));
       }
     }
   }
@@ -409,8 +413,7 @@ FlightReader::FlightReader(const fs::path& path, TrialRead trial_read) try : imp
   try {
     d.file.openFile(path.string(), H5F_ACC_RDONLY);
   } catch (const H5::Exception& e) {
-    Fail(path, "", "cannot open as HDF5, truncated or damaged (" +
-                           std::string(e.getCDetailMsg()) + ")");
+    Fail(path, "", "cannot open as HDF5, truncated or damaged (" + std::string(e.getCDetailMsg()) + ")");
   }
 
   CheckFormatAttributes(d.file, path);
@@ -422,10 +425,13 @@ FlightReader::FlightReader(const fs::path& path, TrialRead trial_read) try : imp
   if (dims[0] == 0) Fail(path, kRgb, "zero frames");
   if (dims[1] == 0 || dims[2] == 0) Fail(path, kRgb, "empty image size " + Shape(dims));
   if (dims[1] > kMaxFrameSide || dims[2] > kMaxFrameSide) {
-    Fail(path, kRgb, "image size " + Shape(dims) + " is over the " + std::to_string(kMaxFrameSide) + " pixels per side a flight may have");
+    Fail(path, kRgb,
+         "image size " + Shape(dims) + " is over the " + std::to_string(kMaxFrameSide) +
+             " pixels per side a flight may have");
   }
   if (dims[0] > kMaxFrames) {
-    Fail(path, kRgb, std::to_string(dims[0]) + " frames is over the " + std::to_string(kMaxFrames) + " a flight may have");
+    Fail(path, kRgb,
+         std::to_string(dims[0]) + " frames is over the " + std::to_string(kMaxFrames) + " a flight may have");
   }
   d.frames = dims[0];
   d.height = static_cast<int>(dims[1]);
@@ -460,8 +466,9 @@ void FlightReader::ReadFrames(size_t first, size_t count, uint8_t* rgb) const {
   const Impl& d = *impl_;
   if (count == 0) return;
   if (first >= d.frames || count > d.frames - first) {
-    Fail(d.path, kRgb, "frames [" + std::to_string(first) + ", " + std::to_string(first + count) +
-                           ") outside the flight's " + std::to_string(d.frames) + " frames");
+    Fail(d.path, kRgb,
+         "frames [" + std::to_string(first) + ", " + std::to_string(first + count) + ") outside the flight's " +
+             std::to_string(d.frames) + " frames");
   }
   const hsize_t start[4] = {first, 0, 0, 0};
   const hsize_t extent[4] = {count, hsize_t(d.height), hsize_t(d.width), 3};
@@ -471,16 +478,17 @@ void FlightReader::ReadFrames(size_t first, size_t count, uint8_t* rgb) const {
     const H5::DataSpace memory_space(4, extent);
     d.rgb.read(rgb, H5::PredType::NATIVE_UINT8, memory_space, file_space);
   } catch (const H5::Exception& e) {
-    Fail(d.path, kRgb, "cannot read frames [" + std::to_string(first) + ", " +
-                           std::to_string(first + count) + ") (" + e.getCDetailMsg() + ")");
+    Fail(d.path, kRgb,
+         "cannot read frames [" + std::to_string(first) + ", " + std::to_string(first + count) + ") (" +
+             e.getCDetailMsg() + ")");
   }
 }
 
 std::string Summarize(const FlightReader& flight) {
   const FlightTracks& t = flight.tracks();
   std::ostringstream s;
-  s << flight.path().string() << ": " << flight.size() << " frames " << flight.width() << "x"
-    << flight.height() << ", actions (";
+  s << flight.path().string() << ": " << flight.size() << " frames " << flight.width() << "x" << flight.height()
+    << ", actions (";
   for (size_t i = 0; i < t.action_names.size(); ++i) s << (i ? ", " : "") << t.action_names[i];
   s << "), " << (t.has_groundtruth() ? "with" : "no") << " ground truth, "
     << (t.timestamps.back() - t.timestamps.front()) << " s";
@@ -507,8 +515,7 @@ struct FlightWriter::Impl {
     try {
       rgb.close();
       file.close();
-    } catch (const H5::Exception&) {
-    }
+    } catch (const H5::Exception&) {}
     std::error_code ec;
     fs::remove(temporary, ec);
   }
@@ -543,8 +550,7 @@ FlightWriter::FlightWriter(const fs::path& path, Options options) : impl_(std::m
     WriteStringAttr(root, "format", kFlightFormatName);
     {
       const int version = kFlightFormatVersion;
-      H5::Attribute a =
-          root.createAttribute("version", H5::PredType::STD_I32LE, H5::DataSpace(H5S_SCALAR));
+      H5::Attribute a = root.createAttribute("version", H5::PredType::STD_I32LE, H5::DataSpace(H5S_SCALAR));
       a.write(H5::PredType::NATIVE_INT, &version);
     }
     H5::Group camera = CreateGroup(d.file, "/camera");
@@ -556,8 +562,7 @@ FlightWriter::FlightWriter(const fs::path& path, Options options) : impl_(std::m
     props.setChunk(4, chunk);
     if (d.options.compression_level > 0) props.setDeflate(d.options.compression_level);
     props.setFletcher32();  // after deflate: the checksum covers the stored bytes
-    d.rgb = camera.createDataSet("rgb", H5::PredType::STD_U8LE, H5::DataSpace(4, dims, max_dims),
-                                 props);
+    d.rgb = camera.createDataSet("rgb", H5::PredType::STD_U8LE, H5::DataSpace(4, dims, max_dims), props);
     WriteStringAttr(d.rgb, "channels", "RGB");
   } catch (const H5::Exception& e) {
     const std::string why = WriteFailure(e);
@@ -570,8 +575,8 @@ FlightWriter::~FlightWriter() { impl_->Discard(); }
 
 size_t FlightWriter::size() const { return impl_->frames; }
 
-void FlightWriter::Append(const uint8_t* rgb, double timestamp, const float* action,
-                          const float* odometry, const float* groundtruth) {
+void FlightWriter::Append(const uint8_t* rgb, double timestamp, const float* action, const float* odometry,
+                          const float* groundtruth) {
   Impl& d = *impl_;
   if (!d.open) throw std::logic_error(d.path.string() + ": Append after Finish");
   if (!d.options.groundtruth_columns.empty() && groundtruth == nullptr) {
@@ -596,8 +601,7 @@ void FlightWriter::Append(const uint8_t* rgb, double timestamp, const float* act
   d.actions.insert(d.actions.end(), action, action + d.options.action_names.size());
   d.odometry.insert(d.odometry.end(), odometry, odometry + 4);
   if (groundtruth != nullptr && !d.options.groundtruth_columns.empty()) {
-    d.groundtruth.insert(d.groundtruth.end(), groundtruth,
-                         groundtruth + d.options.groundtruth_columns.size());
+    d.groundtruth.insert(d.groundtruth.end(), groundtruth, groundtruth + d.options.groundtruth_columns.size());
   }
   ++d.frames;
 }
@@ -614,13 +618,12 @@ void FlightWriter::Finish() {
   try {
     const hsize_t n = d.frames;
     H5::Group camera = d.file.openGroup("/camera");
-    H5::DataSet ts = camera.createDataSet("timestamp", H5::PredType::IEEE_F64LE, H5::DataSpace(1, &n),
-                                          ChecksummedProps(1, &n));
+    H5::DataSet ts =
+        camera.createDataSet("timestamp", H5::PredType::IEEE_F64LE, H5::DataSpace(1, &n), ChecksummedProps(1, &n));
     ts.write(d.timestamps.data(), H5::PredType::NATIVE_DOUBLE);
     WriteStringAttr(ts, "units", "s");
     H5::Group root = d.file.openGroup("/");
-    WriteFloatMatrix(root, "action", d.actions, n, d.options.action_names.size(),
-                     d.options.action_names, "names");
+    WriteFloatMatrix(root, "action", d.actions, n, d.options.action_names.size(), d.options.action_names, "names");
     H5::Group odometry = CreateGroup(d.file, "/odometry");
     WriteFloatMatrix(odometry, "pose", d.odometry, n, 4, OdometryColumns(), "columns");
     if (!d.options.groundtruth_columns.empty()) {

@@ -27,18 +27,18 @@ using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::
 inline constexpr const char* kNoCommandsAction = "none";
 
 // Column names used when a writer is not told otherwise.
-std::vector<std::string> DefaultActionNames();       // yaw, pitch, roll, thrust
-std::vector<std::string> OdometryColumns();          // x, y, z, yaw
+std::vector<std::string> DefaultActionNames();         // yaw, pitch, roll, thrust
+std::vector<std::string> OdometryColumns();            // x, y, z, yaw
 std::vector<std::string> DefaultGroundTruthColumns();  // x, y, z, yaw, roll, pitch
 
 // Everything of a flight except its frames: a few numbers per frame, held in memory.
 struct FlightTracks {
-  std::vector<double> timestamps;          // [N] seconds, strictly increasing
-  std::vector<std::string> action_names;   // [A]
-  RowMatrixXf actions;                     // [N, A]
-  RowMatrixXf odometry;                    // [N, 4]: x, y, z (m), yaw (rad)
+  std::vector<double> timestamps;                // [N] seconds, strictly increasing
+  std::vector<std::string> action_names;         // [A]
+  RowMatrixXf actions;                           // [N, A]
+  RowMatrixXf odometry;                          // [N, 4]: x, y, z (m), yaw (rad)
   std::vector<std::string> groundtruth_columns;  // empty when the flight has no ground truth
-  RowMatrixXf groundtruth;                 // [N, G], G >= 4, or 0 x 0
+  RowMatrixXf groundtruth;                       // [N, G], G >= 4, or 0 x 0
   bool has_groundtruth() const { return groundtruth.rows() > 0; }
 };
 

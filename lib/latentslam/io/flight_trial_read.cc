@@ -37,7 +37,8 @@ namespace {
     const FlightReader r(path, FlightReader::TrialRead::kSkip);
     const size_t batch = std::max<size_t>(1, (16u << 20) / r.frame_bytes());
     std::vector<uint8_t> frames(batch * r.frame_bytes());
-    for (size_t first = 0; first < r.size(); first += batch) r.ReadFrames(first, std::min(batch, r.size() - first), frames.data());
+    for (size_t first = 0; first < r.size(); first += batch)
+      r.ReadFrames(first, std::min(batch, r.size() - first), frames.data());
   } catch (const DataError& e) {
     message = e.what();
     code = 3;
@@ -86,7 +87,8 @@ void TrialReadInChildProcess(const fs::path& path, double seconds) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   bool finished = false;
   while (!finished) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) break;
     pollfd p{fds[0], POLLIN, 0};
     const int ready = ::poll(&p, 1, int(std::min<long long>(left.count(), 1000)));
@@ -114,8 +116,7 @@ void TrialReadInChildProcess(const fs::path& path, double seconds) {
                     ": its HDF5 structure is damaged (a flight without checksums)");
   }
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
   if (WIFSIGNALED(status)) {
     throw DataError(path.string() + ": libhdf5 crashed reading it (" + ::strsignal(WTERMSIG(status)) +
                     "): its HDF5 structure is damaged (a flight without checksums)");

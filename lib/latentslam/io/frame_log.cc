@@ -27,8 +27,11 @@ void FrameLogWriter::Add(int64_t frame, double timestamp, const FrameResult& r) 
                     {"refused_closure", r.experience.refused_closure},
                     {"odometry_bridged", r.odometry.bridged},
                     {"odometry_reset", r.odometry.reset},
-                    {"ms", {{"view_cells", r.ms_view}, {"pose_cells", r.ms_pose_cells},
-                            {"experience_map", r.ms_experience}, {"total", r.ms_total}}}};
+                    {"ms",
+                     {{"view_cells", r.ms_view},
+                      {"pose_cells", r.ms_pose_cells},
+                      {"experience_map", r.ms_experience},
+                      {"total", r.ms_total}}}};
   const std::string line = row.dump() + "\n";
   std::fputs(line.c_str(), file_.get());
 }

@@ -20,13 +20,13 @@ struct FrameLogRow {
   double timestamp = 0;
   int view_cell = -1;
   bool new_cell = false;
-  int best_cell = -1;                                          // -1: there was no cell yet
+  int best_cell = -1;                                         // -1: there was no cell yet
   double distance = std::numeric_limits<double>::infinity();  // to best_cell
   int experience = -1;
-  Pose2 offset;               // odometry since the experience, in its frame (0 in older logs)
+  Pose2 offset;  // odometry since the experience, in its frame (0 in older logs)
   bool new_experience = false;
   bool loop_closure = false;
-  bool refused_closure = false;   // the odometry gate refused a closure here
+  bool refused_closure = false;  // the odometry gate refused a closure here
   bool odometry_bridged = false;
   bool odometry_reset = false;
 };

@@ -24,8 +24,8 @@ double Number(const Json& j, const std::string& what, double min, double max) {
   if (!j.is_number()) throw std::runtime_error(what + ": expected a number, got " + Printable(j.dump(), 40));
   const double v = j.get<double>();
   if (!(v >= min && v <= max)) {
-    throw std::runtime_error(what + ": " + Printable(j.dump(), 40) + " is out of range [" + Printable(Json(min).dump(), 24) +
-                             ", " + Printable(Json(max).dump(), 24) + "]");
+    throw std::runtime_error(what + ": " + Printable(j.dump(), 40) + " is out of range [" +
+                             Printable(Json(min).dump(), 24) + ", " + Printable(Json(max).dump(), 24) + "]");
   }
   return v;
 }
@@ -52,8 +52,9 @@ PoseCellPosition PoseCell(const Json& j, const PoseCellGrid& grid) {
 // within the config's own bounds (slam/pose_cells.h).
 PoseCellGrid MapGrid(const Json& j) {
   PoseCellGrid grid;
-  const Json pc = j.contains("parameters") && j["parameters"].is_object() ? j["parameters"].value("pose_cells", Json::object())
-                                                                          : Json::object();
+  const Json pc = j.contains("parameters") && j["parameters"].is_object()
+                      ? j["parameters"].value("pose_cells", Json::object())
+                      : Json::object();
   if (!pc.is_object()) throw DataError("parameters.pose_cells: expected an object");
   try {
     if (pc.contains("dim_xy")) grid.dim_xy = int(JsonInteger(pc["dim_xy"], 3, 256));
@@ -102,9 +103,11 @@ Json ReadMapJson(const std::string& path) {
   if (!in) throw DataError(path + ": cannot open map file");
   const Json j = Json::parse(in, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded()) throw DataError(path + ": not valid JSON");
-  if (!j.is_object()) throw DataError(path + ": expected a JSON object (an lslam-run map.json), got " + std::string(j.type_name()));
+  if (!j.is_object())
+    throw DataError(path + ": expected a JSON object (an lslam-run map.json), got " + std::string(j.type_name()));
   // Compared as JSON values: a format or version of another type is unsupported, not an exception.
-  if (j.value("format", Json()) != Json("lslam-map")) throw DataError(path + ": format: expected \"lslam-map\" (an lslam-run map.json)");
+  if (j.value("format", Json()) != Json("lslam-map"))
+    throw DataError(path + ": format: expected \"lslam-map\" (an lslam-run map.json)");
   if (j.value("version", Json()) != Json(1)) throw DataError(path + ": version: unsupported (this build reads 1)");
   return j;
 }
@@ -115,22 +118,33 @@ void WriteMapFile(const std::filesystem::path& path, const MapSnapshot& m, const
   Json experiences = Json::array(), links = Json::array(), cells = Json::array();
   for (size_t i = 0; i < m.experiences.size(); ++i) {
     const Experience& e = m.experiences[i];
-    experiences.push_back({{"id", i}, {"x", e.pose.x}, {"y", e.pose.y}, {"yaw", e.pose.yaw}, {"view_cell", e.view_cell},
+    experiences.push_back({{"id", i},
+                           {"x", e.pose.x},
+                           {"y", e.pose.y},
+                           {"yaw", e.pose.yaw},
+                           {"view_cell", e.view_cell},
                            {"pose_cell", {e.pose_cells.x, e.pose_cells.y, e.pose_cells.th}}});
   }
   for (const ExperienceLink& l : m.links) {
-    links.push_back({{"from", l.from}, {"to", l.to}, {"distance_m", l.distance_m}, {"heading_rad", l.heading_rad},
-                     {"facing_rad", l.facing_rad}, {"loop_closure", l.loop_closure}});
+    links.push_back({{"from", l.from},
+                     {"to", l.to},
+                     {"distance_m", l.distance_m},
+                     {"heading_rad", l.heading_rad},
+                     {"facing_rad", l.facing_rad},
+                     {"loop_closure", l.loop_closure}});
   }
   for (int id = 0; id < m.view_cells(); ++id) {
     const float* d = m.descriptors.data() + size_t(id) * size_t(m.descriptor_size);
     const PoseCellPosition& at = m.view_cell_poses[size_t(id)];
-    cells.push_back({{"id", id}, {"pose_cell", {at.x, at.y, at.th}},
-                     {"descriptor", std::vector<float>(d, d + m.descriptor_size)}});
+    cells.push_back(
+        {{"id", id}, {"pose_cell", {at.x, at.y, at.th}}, {"descriptor", std::vector<float>(d, d + m.descriptor_size)}});
   }
-  const Json map = {{"format", "lslam-map"}, {"version", 1}, {"parameters", parameters},
+  const Json map = {{"format", "lslam-map"},
+                    {"version", 1},
+                    {"parameters", parameters},
                     {"view_cells", {{"kind", Name(m.kind)}, {"descriptor_size", m.descriptor_size}, {"cells", cells}}},
-                    {"experiences", experiences}, {"links", links}};
+                    {"experiences", experiences},
+                    {"links", links}};
   WriteFileAtomically(path, map.dump() + "\n");
 }
 
@@ -148,9 +162,12 @@ MapSnapshot ReadMapFile(const std::string& path, const PoseCellGrid* run_grid) {
   try {
     const PoseCellGrid grid = MapGrid(j);
     if (run_grid != nullptr && (grid.dim_xy != run_grid->dim_xy || grid.dim_th != run_grid->dim_th)) {
-      const auto text = [](const PoseCellGrid& g) { return std::to_string(g.dim_xy) + " x " + std::to_string(g.dim_xy) + " x " + std::to_string(g.dim_th); };
-      throw std::runtime_error("the map's pose-cell grid is " + text(grid) + " (dim_xy x dim_xy x dim_th), this run's " +
-                               text(*run_grid) + ": its places would land elsewhere");
+      const auto text = [](const PoseCellGrid& g) {
+        return std::to_string(g.dim_xy) + " x " + std::to_string(g.dim_xy) + " x " + std::to_string(g.dim_th);
+      };
+      throw std::runtime_error("the map's pose-cell grid is " + text(grid) +
+                               " (dim_xy x dim_xy x dim_th), this run's " + text(*run_grid) +
+                               ": its places would land elsewhere");
     }
     field = "view_cells";
     const Json& vc = j.at("view_cells");
@@ -163,7 +180,8 @@ MapSnapshot ReadMapFile(const std::string& path, const PoseCellGrid* run_grid) {
       field = "view_cells.cells[" + std::to_string(i) + "]";
       CheckId(cells[i], i);
       const auto d = cells[i].at("descriptor").get<std::vector<float>>();
-      if (int(d.size()) != m.descriptor_size) throw std::runtime_error("descriptor has " + std::to_string(d.size()) + " values, not descriptor_size");
+      if (int(d.size()) != m.descriptor_size)
+        throw std::runtime_error("descriptor has " + std::to_string(d.size()) + " values, not descriptor_size");
       CheckDescriptor(d, m.kind);
       m.descriptors.insert(m.descriptors.end(), d.begin(), d.end());
       m.view_cell_poses.push_back(PoseCell(cells[i].at("pose_cell"), grid));

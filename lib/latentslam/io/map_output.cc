@@ -6,10 +6,10 @@
 #include <regex>
 #include <stdexcept>
 
-#include "latentslam/util/alignment.h"
 #include "latentslam/io/map_file.h"
 #include "latentslam/io/run_manifest.h"
 #include "latentslam/io/trajectory_export.h"
+#include "latentslam/util/alignment.h"
 #include "latentslam/util/atomic_file.h"
 #include "latentslam/util/config.h"
 #include "latentslam/util/errors.h"
@@ -26,7 +26,9 @@ namespace {
 Json Percentiles(std::vector<double> v) {
   if (v.empty()) return Json::object();
   std::sort(v.begin(), v.end());
-  const auto at = [&](double q) { return v[std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5))]; };
+  const auto at = [&](double q) {
+    return v[std::min(v.size() - 1, size_t(std::floor(q * double(v.size() - 1) + 0.5)))];
+  };
   return {{"p50", at(0.5)}, {"p95", at(0.95)}, {"max", v.back()}};
 }
 
@@ -53,10 +55,22 @@ namespace {
 
 // The files lslam-run writes into its folder (summary.json lists the others).
 const std::vector<std::string>& RunFileNames() {
-  static const std::vector<std::string> names = {
-      "summary.json", "config.json", "map.json", "map.png", "map.html", "frames.jsonl", "trajectory.csv", "map.g2o",
-      "trajectory_online.tum", "trajectory_online.kitti", "trajectory_map.tum", "trajectory_map.kitti",
-      "odometry.tum", "odometry.kitti", "groundtruth.tum", "groundtruth.kitti"};
+  static const std::vector<std::string> names = {"summary.json",
+                                                 "config.json",
+                                                 "map.json",
+                                                 "map.png",
+                                                 "map.html",
+                                                 "frames.jsonl",
+                                                 "trajectory.csv",
+                                                 "map.g2o",
+                                                 "trajectory_online.tum",
+                                                 "trajectory_online.kitti",
+                                                 "trajectory_map.tum",
+                                                 "trajectory_map.kitti",
+                                                 "odometry.tum",
+                                                 "odometry.kitti",
+                                                 "groundtruth.tum",
+                                                 "groundtruth.kitti"};
   return names;
 }
 
@@ -87,7 +101,8 @@ void CheckRunOutputFolder(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
     if (!IsRunEntry(name)) {
-      throw ConfigError(out + ": holds " + Printable(name, 60) + ", which lslam-run does not write: not an lslam-run "
+      throw ConfigError(out + ": holds " + Printable(name, 60) +
+                        ", which lslam-run does not write: not an lslam-run "
                         "output folder (a run replaces the files of the one before); choose a new or empty folder");
     }
     any = any || (name.find(".tmp-") == std::string::npos && name.rfind(".staging-", 0) != 0);
@@ -95,7 +110,8 @@ void CheckRunOutputFolder(const fs::path& dir) {
   if (!any) return;
   if (fs::exists(dir / "summary.json")) {
     if (!IsRunSummary(dir / "summary.json")) {
-      throw ConfigError(out + ": summary.json is not an lslam-run summary (no \"files\"): not an lslam-run output "
+      throw ConfigError(out +
+                        ": summary.json is not an lslam-run summary (no \"files\"): not an lslam-run output "
                         "folder, and a run would replace it; choose a new or empty folder");
     }
     return;
@@ -103,7 +119,8 @@ void CheckRunOutputFolder(const fs::path& dir) {
   try {
     ReadMapParameters((dir / "map.json").string());  // a killed run's last saved map
   } catch (const DataError&) {
-    throw ConfigError(out + ": neither an lslam-run summary.json nor map.json: not an lslam-run output folder, and a "
+    throw ConfigError(out +
+                      ": neither an lslam-run summary.json nor map.json: not an lslam-run output folder, and a "
                       "run would replace its files; choose a new or empty folder");
   }
 }
@@ -212,7 +229,7 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   const ExperienceMap& em = rt.experience_map();
   const ViewCells& vc = rt.view_cells();
   WriteMapFile(staged.Stage("map.json"), rt.Snapshot(), parameters_);
-  staged.Write("config.json", parameters_.dump(2) + "\n");   // as config::WriteResolved writes it
+  staged.Write("config.json", parameters_.dump(2) + "\n");  // as config::WriteResolved writes it
   staged.ExitIfStoppedTwice();
 
   Json summary = SummaryCounts(em, vc.size(), extra_summary);
@@ -245,8 +262,8 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   // The standard formats (io/trajectory_export.h): the estimate as it was at each frame
   // (online), each frame where the final map puts it (what lslam-eval scores), the raw odometry
   // and the ground truth where every frame has them, and the map graph.
-  std::vector<std::string> files = {"config.json", "map.json", "map.png", "map.html", "frames.jsonl", "trajectory.csv",
-                                    "map.g2o"};
+  std::vector<std::string> files = {"config.json",  "map.json",       "map.png", "map.html",
+                                    "frames.jsonl", "trajectory.csv", "map.g2o"};
   const auto both = [&](const std::string& name, const std::vector<StampedPose>& poses) {
     WriteTum(staged.Stage(name + ".tum"), poses);
     WriteKitti(staged.Stage(name + ".kitti"), poses);
@@ -278,15 +295,17 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
 Json MapOutput::SummaryCounts(const ExperienceMap& em, size_t view_cells, const Json& extra) const {
   Json summary = extra;
   summary["frames"] = online_.size();
-  summary["frames_without_view"] = without_view_;   // view_cell -1 in frames.jsonl (the uncertainty limit)
+  summary["frames_without_view"] = without_view_;  // view_cell -1 in frames.jsonl (the uncertainty limit)
   summary["view_cells"] = view_cells;
   summary["experiences"] = em.experiences().size();
   summary["links"] = em.links().size();
   summary["loop_closures"] = loop_closures_;
   summary["odometry_bridged_frames"] = bridged_;
   summary["odometry_resets"] = resets_;
-  summary["latency_ms"] = {{"view_cells", Percentiles(ms_view_)}, {"pose_cells", Percentiles(ms_pose_)},
-                           {"experience_map", Percentiles(ms_map_)}, {"total", Percentiles(ms_total_)}};
+  summary["latency_ms"] = {{"view_cells", Percentiles(ms_view_)},
+                           {"pose_cells", Percentiles(ms_pose_)},
+                           {"experience_map", Percentiles(ms_map_)},
+                           {"total", Percentiles(ms_total_)}};
   return summary;
 }
 
@@ -298,7 +317,8 @@ MapViewerData MapOutput::ViewerData(const ExperienceMap& em, size_t view_cells, 
   MapViewerData d;
   d.title = to_gt ? "experience map (aligned to ground truth)" : "experience map";
   d.note = std::to_string(em.experiences().size()) + " experiences, " + std::to_string(loop_closures_) +
-           " loop closures, " + std::to_string(view_cells) + " view cells, " + std::to_string(online_.size()) + " frames";
+           " loop closures, " + std::to_string(view_cells) + " view cells, " + std::to_string(online_.size()) +
+           " frames";
   for (const Experience& e : em.experiences()) {
     d.experiences.push_back(placed({e.pose.x, e.pose.y}));
     d.experience_view_cell.push_back(e.view_cell);
@@ -352,7 +372,8 @@ void MapOutput::WriteFigure(const ExperienceMap& em, size_t view_cells, const Si
   if (!raw.empty()) odo.Markers({P(raw.front())}, plot::kBlack, plot::Marker::kSquare, 6, "start");
   odo.Markers(At(raw, before_reset), plot::kRed, plot::Marker::kCross, 6, "reset (lost here)" + resets);
 
-  plot::Axes& map = Panel(fig, 2, kPanel, kHeight, to_gt ? "experience map (aligned to ground truth)" : "experience map");
+  plot::Axes& map =
+      Panel(fig, 2, kPanel, kHeight, to_gt ? "experience map (aligned to ground truth)" : "experience map");
   std::vector<Eigen::Vector2d> nodes;
   for (const Experience& e : em.experiences()) {
     nodes.push_back(to_gt ? to_gt->Apply({e.pose.x, e.pose.y}) : Eigen::Vector2d(e.pose.x, e.pose.y));

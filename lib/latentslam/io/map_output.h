@@ -33,9 +33,9 @@ namespace lslam {
 struct FrameRecord {
   int64_t index = 0;
   double timestamp = 0;
-  std::optional<Eigen::Vector4f> odometry;    // raw x, y, z, yaw
-  std::optional<Eigen::Vector4f> groundtruth; // x, y, z, yaw
-  cv::Mat rgb;  // the frame (may be empty): map.html's thumbnail of each new view cell
+  std::optional<Eigen::Vector4f> odometry;     // raw x, y, z, yaw
+  std::optional<Eigen::Vector4f> groundtruth;  // x, y, z, yaw
+  cv::Mat rgb;                                 // the frame (may be empty): map.html's thumbnail of each new view cell
 };
 
 // When --save-every saves the map while running: every `frames` frames, or every `seconds`.
@@ -112,12 +112,12 @@ class MapOutput {
   // Per frame: the online map pose, and the raw odometry and ground truth where known.
   std::vector<StampedPose> online_, odometry_poses_, gt_poses_;
   std::vector<int> experience_of_frame_, view_cell_of_frame_;
-  std::map<int, std::string> thumbnails_;  // view cell -> JPEG of the frame that made it
-  std::vector<Pose2> offset_of_frame_;   // odometry since the experience, for the final map pose
+  std::map<int, std::string> thumbnails_;           // view cell -> JPEG of the frame that made it
+  std::vector<Pose2> offset_of_frame_;              // odometry since the experience, for the final map pose
   std::vector<size_t> loop_frames_, reset_frames_;  // frames that closed a loop / reset the odometry
   std::vector<double> ms_view_, ms_pose_, ms_map_, ms_total_;
   int loop_closures_ = 0, bridged_ = 0, resets_ = 0;
-  int without_view_ = 0;   // frames that were no view (ViewCellMatch::cell -1: the uncertainty limit)
+  int without_view_ = 0;  // frames that were no view (ViewCellMatch::cell -1: the uncertainty limit)
 };
 
 }  // namespace lslam

@@ -65,7 +65,10 @@ std::string MapViewerPage(const MapViewerData& d) {
   }
   for (const bool c : d.link_is_closure) closure.push_back(c ? 1 : 0);
   for (const ViewerTrack& t : d.tracks) {
-    tracks.push_back({{"name", t.name}, {"color", t.color}, {"visible", t.visible}, {"points", Flat(t.points)},
+    tracks.push_back({{"name", t.name},
+                      {"color", t.color},
+                      {"visible", t.visible},
+                      {"points", Flat(t.points)},
                       {"breaks", t.breaks}});
   }
   Json marks = Json::array();

@@ -16,11 +16,11 @@
 namespace lslam {
 
 struct ViewerTrack {
-  std::string name;                      // as the layer's check box says it
-  std::string color;                     // CSS colour
-  bool visible = true;                   // shown when the page opens
-  std::vector<Eigen::Vector2d> points;   // one per frame, or any polyline
-  std::vector<size_t> breaks;            // a point that starts a new line (no segment into it)
+  std::string name;                     // as the layer's check box says it
+  std::string color;                    // CSS colour
+  bool visible = true;                  // shown when the page opens
+  std::vector<Eigen::Vector2d> points;  // one per frame, or any polyline
+  std::vector<size_t> breaks;           // a point that starts a new line (no segment into it)
 };
 
 // A frame picked out on the platform's track (e.g. a closure lslam-eval judged).
@@ -37,10 +37,10 @@ struct MapViewerData {
   std::vector<std::pair<int, int>> links;
   std::vector<bool> link_is_closure;
   std::vector<ViewerTrack> tracks;
-  std::vector<Eigen::Vector2d> platform;     // per frame: where the map puts the platform
+  std::vector<Eigen::Vector2d> platform;               // per frame: where the map puts the platform
   std::vector<int> frame_experience, frame_view_cell;  // per frame, or empty (not known)
   std::vector<size_t> closure_frames;
-  std::map<int, std::string> thumbnails;     // view cell -> JPEG bytes
+  std::map<int, std::string> thumbnails;  // view cell -> JPEG bytes
   std::vector<ViewerMark> marks;
 };
 

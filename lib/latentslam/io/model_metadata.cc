@@ -44,7 +44,8 @@ class Reader {
   // A finite number.
   double Number(const Json& parent, const std::string& key, const std::string& prefix) const {
     const Json& v = At(parent, key, prefix + key);
-    if (!v.is_number() || !std::isfinite(v.get<double>())) Bad(prefix + key, "expected a finite number, got " + Printable(v.dump(), 60));
+    if (!v.is_number() || !std::isfinite(v.get<double>()))
+      Bad(prefix + key, "expected a finite number, got " + Printable(v.dump(), 60));
     return v.get<double>();
   }
   // A string that must be exactly `wanted` (a contract this build follows).
@@ -69,8 +70,12 @@ Json ToJson(const ModelMetadata& m) {
          {"recurrent_size", m.recurrent_size},
          {"action_names", m.action_names},
          {"normalisation",
-          {{"scale", n.scale}, {"mean", n.mean}, {"std", n.std}, {"resize", n.resize},
-           {"channels", n.channels}, {"layout", n.layout}}},
+          {{"scale", n.scale},
+           {"mean", n.mean},
+           {"std", n.std},
+           {"resize", n.resize},
+           {"channels", n.channels},
+           {"layout", n.layout}}},
          {"config", m.config},
          {"flights", m.flights},
          {"step", m.step},
@@ -97,7 +102,8 @@ ModelMetadata ModelMetadata::FromJson(const Json& j, const std::string& file) {
   m.recurrent_size = int(r.Int(j, "recurrent_size", 1, kMaxModelWidth));
   m.action_names = r.Get<std::vector<std::string>>(j, "action_names");
   if (int(m.action_names.size()) != m.action_size) {
-    r.Bad("action_names", "has " + std::to_string(m.action_names.size()) + " names for action_size " + std::to_string(m.action_size));
+    r.Bad("action_names",
+          "has " + std::to_string(m.action_names.size()) + " names for action_size " + std::to_string(m.action_size));
   }
   for (const auto& name : m.action_names) {
     if (name.empty() || !IsValidUtf8(name)) r.Bad("action_names", "holds an empty or non-UTF-8 name");
@@ -115,8 +121,9 @@ ModelMetadata ModelMetadata::FromJson(const Json& j, const std::string& file) {
   m.flights = r.Get<std::vector<std::string>>(j, "flights");
   m.step = r.Int(j, "step", 0, std::numeric_limits<int64_t>::max());
   if (!j.contains("weights_checksum")) {
-    r.Bad("weights_checksum", "missing (a model exported before checksums: lslam-train export --checkpoint OLD.pt "
-                              "--out NEW.pt stamps one)");
+    r.Bad("weights_checksum",
+          "missing (a model exported before checksums: lslam-train export --checkpoint OLD.pt "
+          "--out NEW.pt stamps one)");
   }
   m.weights_checksum = r.Get<std::string>(j, "weights_checksum");
   if (j.contains("calibration")) {

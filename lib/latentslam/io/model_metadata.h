@@ -26,9 +26,9 @@ namespace lslam {
 inline constexpr const char* kModelFormatName = "lslam-posterior";
 inline constexpr int kModelFormatVersion = 1;
 // Bounds on the sizes a model may declare, checked before anything is allocated for it.
-inline constexpr int kMaxModelSide = 1024;     // image_size
-inline constexpr int kMaxModelWidth = 16384;   // latent_size, recurrent_size
-inline constexpr int kMaxModelActions = 64;    // action_size
+inline constexpr int kMaxModelSide = 1024;    // image_size
+inline constexpr int kMaxModelWidth = 16384;  // latent_size, recurrent_size
+inline constexpr int kMaxModelActions = 64;   // action_size
 
 // The "normalisation" object: how a frame becomes the model's input (the contract above).
 struct ImageNormalisation {
@@ -44,8 +44,8 @@ struct ImageNormalisation {
 // recordings (lslam-train calibrate; the rule: lib/latentslam/eval/view_cell_calibration.h).
 // lslam-run and lslam-ros use them where the config does not set its own.
 struct ModelCalibration {
-  double latent_threshold = 0;        // view_cells.latent_threshold, in [0, 2]
-  double latent_max_uncertainty = 0;  // view_cells.latent_max_uncertainty, > 0
+  double latent_threshold = 0;                         // view_cells.latent_threshold, in [0, 2]
+  double latent_max_uncertainty = 0;                   // view_cells.latent_max_uncertainty, > 0
   nlohmann::json evidence = nlohmann::json::object();  // the rule, the recordings, what it measured
 };
 
@@ -59,8 +59,8 @@ struct ModelMetadata {
   std::vector<std::string> action_names;  // the action columns, in order
   ImageNormalisation normalisation;
   nlohmann::json config = nlohmann::json::object();  // the resolved training config
-  std::vector<std::string> flights;       // the flight files it was trained on
-  int64_t step = 0;                       // optimiser steps trained
+  std::vector<std::string> flights;                  // the flight files it was trained on
+  int64_t step = 0;                                  // optimiser steps trained
   // FNV-1a 64 of the parameters and buffers and of the rest of this metadata
   // (infer/latentslam/infer/weights_checksum.h), as 16 hex digits: the filter recomputes it on
   // load, so that a damaged archive (weights or metadata) is refused.

@@ -16,9 +16,7 @@ namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
 namespace {
-Json Entry(const fs::path& file) {
-  return {{"bytes", fs::file_size(file)}, {"fnv1a64", FileChecksum(file)}};
-}
+Json Entry(const fs::path& file) { return {{"bytes", fs::file_size(file)}, {"fnv1a64", FileChecksum(file)}}; }
 
 }  // namespace
 
@@ -32,8 +30,9 @@ void CheckRunFolder(const fs::path& dir) {
   const fs::path summary_path = dir / "summary.json";
   std::ifstream in(summary_path);
   if (!in) {
-    throw DataError(dir.string() + ": no summary.json: not a finished lslam-run output (the run was stopped "
-                                   "before it finished writing, or this is another folder)");
+    throw DataError(dir.string() +
+                    ": no summary.json: not a finished lslam-run output (the run was stopped "
+                    "before it finished writing, or this is another folder)");
   }
   const Json summary = Json::parse(in, nullptr, /*allow_exceptions=*/false);
   if (!summary.is_object()) throw DataError(summary_path.string() + ": not a JSON object");
@@ -45,8 +44,9 @@ void CheckRunFolder(const fs::path& dir) {
     std::error_code ec;
     if (!fs::is_regular_file(file, ec)) throw DataError(file.string() + ": missing, but summary.json lists it");
     if (Entry(file) != want) {
-      throw DataError(file.string() + ": is not the file summary.json lists (another run's, or changed since): "
-                                      "the folder does not hold one run");
+      throw DataError(file.string() +
+                      ": is not the file summary.json lists (another run's, or changed since): "
+                      "the folder does not hold one run");
     }
   }
 }
@@ -85,20 +85,24 @@ void CheckRunFlight(const fs::path& run_dir, const Json& summary, const FlightRe
   const std::string given = flight.path().string() + " (tracks fnv1a64 " + TracksChecksum(flight.tracks()) + ")";
   const Json mapped = summary.is_object() ? summary.value("flight", Json()) : Json();
   if (!mapped.is_object() || !mapped.value("tracks_fnv1a64", Json()).is_string()) {
-    throw DataError(where + ": flight: missing: the run did not map a flight file (or was written by an older "
-                            "lslam-run), so it cannot be scored against " + flight.path().string());
+    throw DataError(where +
+                    ": flight: missing: the run did not map a flight file (or was written by an older "
+                    "lslam-run), so it cannot be scored against " +
+                    flight.path().string());
   }
   if (mapped["tracks_fnv1a64"] != TracksChecksum(flight.tracks())) {
     const std::string path = mapped.value("path", Json()).is_string() ? mapped["path"].get<std::string>() : "?";
     throw DataError(where + ": flight: the run mapped " + Printable(path, 200) + " (tracks fnv1a64 " +
-                    Printable(mapped["tracks_fnv1a64"].get<std::string>(), 40) + "), not " + given + ": another flight");
+                    Printable(mapped["tracks_fnv1a64"].get<std::string>(), 40) + "), not " + given +
+                    ": another flight");
   }
 }
 
 StagedOutputs::StagedOutputs(fs::path dir) : dir_(std::move(dir)) {
   // The folders this creates, outermost first, to remove them again when nothing is committed.
   std::vector<fs::path> missing;
-  for (fs::path p = fs::absolute(dir_); !p.empty() && !fs::exists(p); p = p.parent_path()) missing.insert(missing.begin(), p);
+  for (fs::path p = fs::absolute(dir_); !p.empty() && !fs::exists(p); p = p.parent_path())
+    missing.insert(missing.begin(), p);
   fs::create_directories(dir_);
   RemoveStaleStaging(dir_);
   made_ = missing;
@@ -141,7 +145,8 @@ void StagedOutputs::CheckTargets(const std::vector<std::string>& also) const {
     for (const auto& name : *names) {
       std::error_code ec;
       if (fs::is_directory(dir_ / name, ec)) {
-        throw std::runtime_error((dir_ / name).string() + ": is a folder: cannot write this output over it (nothing was written)");
+        throw std::runtime_error((dir_ / name).string() +
+                                 ": is a folder: cannot write this output over it (nothing was written)");
       }
     }
   }

@@ -78,7 +78,7 @@ class StagedOutputs {
  private:
   std::filesystem::path dir_, staging_;
   std::vector<std::string> names_;
-  std::vector<std::filesystem::path> made_;   // folders this object created (dir_, subfolders), outermost first
+  std::vector<std::filesystem::path> made_;  // folders this object created (dir_, subfolders), outermost first
   bool committed_ = false;
 };
 

@@ -55,8 +55,7 @@ bool ClosureGate::SequenceAgrees(const std::vector<Experience>& experiences) con
     ++length;
     chain = &*c;
   }
-  return length >= options_.closure_sequence &&
-         turn_max - turn_min >= options_.closure_sequence_turn_deg * kPi / 180.0;
+  return length >= options_.closure_sequence && turn_max - turn_min >= options_.closure_sequence_turn_deg * kPi / 180.0;
 }
 
 }  // namespace lslam

@@ -12,9 +12,9 @@
 namespace lslam {
 
 struct Experience {
-  PoseCellPosition pose_cells;   // where the pose-cell peak was when it was made
-  int view_cell = -1;            // -1: made on a frame without a view (no view recalls it)
-  Pose2 pose;                    // map pose, moved by relaxation
+  PoseCellPosition pose_cells;  // where the pose-cell peak was when it was made
+  int view_cell = -1;           // -1: made on a frame without a view (no view recalls it)
+  Pose2 pose;                   // map pose, moved by relaxation
   // Intrusive lists (indices, -1 ends): links out of / into this experience, and the next
   // experience of the same view cell.
   int first_link_out = -1;
@@ -31,8 +31,8 @@ struct ExperienceLink {
   double heading_rad = 0;
   double facing_rad = 0;
   bool loop_closure = false;  // made by a loop closure, not by flying from `from` to `to`
-  int next_out = -1;   // next link out of `from`
-  int next_in = -1;    // next link into `to`
+  int next_out = -1;          // next link out of `from`
+  int next_in = -1;           // next link into `to`
 };
 
 // The link's odometry as a motion in the frame of `from` (forward, left, turn).

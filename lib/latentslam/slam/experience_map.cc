@@ -15,12 +15,10 @@ ExperienceMap::ExperienceMap(const ExperienceMapOptions& options, const PoseCell
 
 Pose2 ExperienceMap::pose() const {
   if (current_ < 0) return since_current_;
-  return Apply(experiences_[current_].pose,
-               {since_current_.x, since_current_.y, since_current_.yaw});
+  return Apply(experiences_[current_].pose, {since_current_.x, since_current_.y, since_current_.yaw});
 }
 
-ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell,
-                                   const PoseCellPosition& peak) {
+ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell, const PoseCellPosition& peak) {
   since_current_ = Apply(since_current_, motion);
   gate_.Fly(motion);
   flown_m_ += std::hypot(motion.forward_m, motion.left_m);
@@ -43,8 +41,7 @@ ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell,
     Create(view_cell, peak);
     step.created = true;
   } else {
-    const double moved =
-        PoseCellDistance(peak, experiences_[current_].pose_cells, dim_xy_, dim_th_);
+    const double moved = PoseCellDistance(peak, experiences_[current_].pose_cells, dim_xy_, dim_th_);
     if (moved > options_.delta_pc_threshold || view_cell != last_view_) {
       // The nearest other experience of this view cell in pose-cell space, among those linked to
       // the current one or made far enough back to close a loop.
@@ -60,8 +57,8 @@ ExperienceStep ExperienceMap::Step(const Motion& motion, int view_cell,
         }
       }
       const bool found = best >= 0 && best_distance < options_.delta_pc_threshold;
-      step.refused_closure = found && !Linked(current_, best) && best >= restored_ &&
-                             !gate_.Plausible(best, pose(), experiences_);
+      step.refused_closure =
+          found && !Linked(current_, best) && best >= restored_ && !gate_.Plausible(best, pose(), experiences_);
       if (found && !step.refused_closure) {
         const Pose2 here = pose();
         step.loop_closure = Link(best);
@@ -147,15 +144,15 @@ bool ExperienceMap::Link(int to) {
   return true;
 }
 
-void ExperienceMap::Restore(const std::vector<Experience>& experiences,
-                            const std::vector<ExperienceLink>& links) {
+void ExperienceMap::Restore(const std::vector<Experience>& experiences, const std::vector<ExperienceLink>& links) {
   experiences_.clear();
   made_at_m_.clear();
   gate_.Reset();
   links_.clear();
   first_of_view_.clear();
   for (const Experience& saved : experiences) {
-    if (saved.view_cell < -1) throw std::invalid_argument("experience with view cell " + std::to_string(saved.view_cell));
+    if (saved.view_cell < -1)
+      throw std::invalid_argument("experience with view cell " + std::to_string(saved.view_cell));
     Experience e;
     e.pose_cells = saved.pose_cells;
     e.view_cell = saved.view_cell;
@@ -214,7 +211,8 @@ void ExperienceMap::SolveLeastSquares(int iterations) {
   graph_.clear();
   for (const Experience& e : experiences_) poses_.push_back(e.pose);
   for (const ExperienceLink& l : links_) {
-    graph_.push_back({l.from, l.to, LinkStep(l), LinkWeight(l), l.loop_closure ? options_.least_squares_closure_loss_m : 0});
+    graph_.push_back(
+        {l.from, l.to, LinkStep(l), LinkWeight(l), l.loop_closure ? options_.least_squares_closure_loss_m : 0});
   }
   if (options_.least_squares_solver == GraphSolver::kCeres) {
     OptimisePoseGraphRobust(poses_, graph_, iterations);

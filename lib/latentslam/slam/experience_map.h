@@ -14,8 +14,8 @@
 #include "latentslam/slam/closure_gate.h"
 #include "latentslam/slam/experience_graph.h"
 #include "latentslam/slam/motion.h"
-#include "latentslam/slam/pose_graph.h"
 #include "latentslam/slam/pose_cell_position.h"
+#include "latentslam/slam/pose_graph.h"
 #include "latentslam/util/config.h"
 
 namespace lslam {
@@ -86,9 +86,9 @@ void VisitFields(V& v, ExperienceMapOptions& o) {
 
 // What one frame did to the map.
 struct ExperienceStep {
-  int experience = -1;        // the current experience after this frame
-  bool created = false;       // it was made this frame
-  bool loop_closure = false;  // a link to an older experience was added (and the map relaxed)
+  int experience = -1;           // the current experience after this frame
+  bool created = false;          // it was made this frame
+  bool loop_closure = false;     // a link to an older experience was added (and the map relaxed)
   bool refused_closure = false;  // a closure the odometry gate refused (a new experience instead)
 };
 
@@ -137,13 +137,13 @@ class ExperienceMap {
   int dim_th_ = 0;
   std::vector<Experience> experiences_;
   std::vector<ExperienceLink> links_;
-  std::vector<int> first_of_view_;   // view cell id -> its first experience, -1 if none
+  std::vector<int> first_of_view_;  // view cell id -> its first experience, -1 if none
   int current_ = -1;
   int last_view_ = -1;
-  Pose2 since_current_;               // odometry since current_, in its frame
+  Pose2 since_current_;  // odometry since current_, in its frame
   bool has_loop_ = false;
-  double flown_m_ = 0;                // distance flown in this session
-  std::vector<double> made_at_m_;     // per experience: flown_m_ when it was made
+  double flown_m_ = 0;             // distance flown in this session
+  std::vector<double> made_at_m_;  // per experience: flown_m_ when it was made
   ClosureGate gate_;
   // SolveLeastSquares's copies of the graph, kept to reuse their memory.
   std::vector<Pose2> poses_;

@@ -39,18 +39,18 @@ class FrameLoop {
 };
 
 struct FrameLoopOptions {
-  int64_t first_frame = 0;   // frames before this one are skipped
-  int64_t max_frames = 0;    // stop after this many mapped frames; 0: all
-  bool realtime = false;     // pace at the source's nominal frame rate
+  int64_t first_frame = 0;  // frames before this one are skipped
+  int64_t max_frames = 0;   // stop after this many mapped frames; 0: all
+  bool realtime = false;    // pace at the source's nominal frame rate
   // Checked before each frame: once true, the loop stops (a safe stop on Ctrl-C). May be null.
   const std::atomic<bool>* stop = nullptr;
 };
 
 struct FrameLoopStats {
-  int64_t frames = 0;        // mapped
-  int64_t overruns = 0;      // with realtime: frames that took longer than their budget
-  double budget_ms = 0;      // 1000 / the source's frame rate
-  bool stopped = false;      // ended by `stop`, not by the source or max_frames
+  int64_t frames = 0;    // mapped
+  int64_t overruns = 0;  // with realtime: frames that took longer than their budget
+  double budget_ms = 0;  // 1000 / the source's frame rate
+  bool stopped = false;  // ended by `stop`, not by the source or max_frames
 };
 
 // `source` without its commands: every frame's action empty and no action names, so that a model

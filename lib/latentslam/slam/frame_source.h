@@ -15,9 +15,9 @@
 namespace lslam {
 
 struct Frame {
-  int64_t index = 0;            // 0, 1, 2, ...
-  double timestamp = 0;         // seconds
-  cv::Mat rgb;                  // CV_8UC3, RGB order (not BGR), continuous
+  int64_t index = 0;                           // 0, 1, 2, ...
+  double timestamp = 0;                        // seconds
+  cv::Mat rgb;                                 // CV_8UC3, RGB order (not BGR), continuous
   std::optional<Eigen::Vector4f> odometry;     // absolute x, y, z, yaw estimate, when known
   std::optional<Eigen::Vector3f> velocity;     // or body-frame velocity: forward, left (m/s), yaw rate (rad/s)
   std::vector<float> action;                   // the command at this frame (empty when unknown)
@@ -29,11 +29,11 @@ struct Frame {
 class FrameSource {
  public:
   virtual ~FrameSource() = default;
-  virtual bool Next(Frame& frame) = 0;          // false at the end (and from then on)
-  virtual double frame_rate_hz() const = 0;     // nominal, for --realtime pacing
+  virtual bool Next(Frame& frame) = 0;               // false at the end (and from then on)
+  virtual double frame_rate_hz() const = 0;          // nominal, for --realtime pacing
   virtual int64_t frame_count() const { return 0; }  // frames in all, 0 when unknown (a camera)
   virtual std::vector<std::string> action_names() const { return {}; }
-  virtual std::string label() const = 0;     // one line for logs
+  virtual std::string label() const = 0;  // one line for logs
 };
 
 }  // namespace lslam

@@ -49,11 +49,11 @@ class LatentViewCells : public ViewCells {
   DescriptorProvider& provider_;
   int dim_;
   int count_ = 0;
-  int64_t observed_ = 0;          // descriptors seen, for messages
-  bool viewed_ = false;           // a frame of this run has been a view
-  std::vector<float> cells_;      // count_ x dim_, unit rows
-  std::vector<float> query_;      // dim_
-  std::vector<float> scores_;     // count_
+  int64_t observed_ = 0;       // descriptors seen, for messages
+  bool viewed_ = false;        // a frame of this run has been a view
+  std::vector<float> cells_;   // count_ x dim_, unit rows
+  std::vector<float> query_;   // dim_
+  std::vector<float> scores_;  // count_
 };
 
 }  // namespace lslam

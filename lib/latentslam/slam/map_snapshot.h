@@ -13,11 +13,11 @@
 namespace lslam {
 
 struct MapSnapshot {
-  std::string source;           // where it came from (a file name), for messages; may be empty
+  std::string source;  // where it came from (a file name), for messages; may be empty
   ViewCellKind kind = ViewCellKind::kLatent;
   int descriptor_size = 0;
-  std::vector<float> descriptors;                // view_cells() x descriptor_size
-  std::vector<PoseCellPosition> view_cell_poses; // where each view cell sits in the pose cells
+  std::vector<float> descriptors;                 // view_cells() x descriptor_size
+  std::vector<PoseCellPosition> view_cell_poses;  // where each view cell sits in the pose cells
   std::vector<Experience> experiences;
   std::vector<ExperienceLink> links;
   int view_cells() const { return static_cast<int>(view_cell_poses.size()); }

@@ -34,8 +34,7 @@ struct Motion {
 // The pose reached from `p` after `m`.
 inline Pose2 Apply(const Pose2& p, const Motion& m) {
   const double c = std::cos(p.yaw), s = std::sin(p.yaw);
-  return {p.x + c * m.forward_m - s * m.left_m, p.y + s * m.forward_m + c * m.left_m,
-          WrapAngle(p.yaw + m.yaw_rad)};
+  return {p.x + c * m.forward_m - s * m.left_m, p.y + s * m.forward_m + c * m.left_m, WrapAngle(p.yaw + m.yaw_rad)};
 }
 
 // The motion that takes `from` to `to` (so Apply(from, Between(from, to)) == to).
@@ -46,9 +45,7 @@ inline Motion Between(const Pose2& from, const Pose2& to) {
 }
 
 // `a` followed by `b`, as one motion.
-inline Motion Compose(const Motion& a, const Motion& b) {
-  return Between(Pose2{}, Apply(Apply(Pose2{}, a), b));
-}
+inline Motion Compose(const Motion& a, const Motion& b) { return Between(Pose2{}, Apply(Apply(Pose2{}, a), b)); }
 
 // The motion that undoes `m`.
 inline Motion Inverse(const Motion& m) { return Between(Apply(Pose2{}, m), Pose2{}); }

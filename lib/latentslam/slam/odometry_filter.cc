@@ -8,8 +8,7 @@ OdometryFilter::OdometryFilter(const OdometryOptions& options)
     : options_(options), bridge_actions_(options.bridge == OdometryBridge::kActions) {}
 
 bool OdometryFilter::Plausible(const Motion& m, int frames) const {
-  return options_.max_step_m <= 0 ||
-         std::hypot(m.forward_m, m.left_m) <= options_.max_step_m * frames;
+  return options_.max_step_m <= 0 || std::hypot(m.forward_m, m.left_m) <= options_.max_step_m * frames;
 }
 
 OdometryStep OdometryFilter::Step(const Pose2& estimate, const Motion& predicted) {

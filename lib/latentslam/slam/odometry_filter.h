@@ -32,10 +32,10 @@ void VisitFields(V& v, OdometryOptions& o) {
 }
 
 struct OdometryStep {
-  Motion motion;          // this frame's motion, to integrate
-  bool bridged = false;   // `motion` is the bridge (still or predicted), not the estimate's
-  bool reset = false;     // the estimate jumped back to the origin this frame
-  bool jump = false;      // the estimate made an implausible step this frame
+  Motion motion;         // this frame's motion, to integrate
+  bool bridged = false;  // `motion` is the bridge (still or predicted), not the estimate's
+  bool reset = false;    // the estimate jumped back to the origin this frame
+  bool jump = false;     // the estimate made an implausible step this frame
 };
 
 class OdometryFilter {
@@ -58,10 +58,10 @@ class OdometryFilter {
   OdometryOptions options_;
   bool bridge_actions_ = false;
   bool started_ = false;
-  Pose2 anchor_;            // the last estimate taken as good
-  Pose2 last_;              // the previous estimate, good or not
-  int since_anchor_ = 0;    // frames since anchor_
-  Motion bridged_;          // motion handed out since anchor_ (bridges)
+  Pose2 anchor_;          // the last estimate taken as good
+  Pose2 last_;            // the previous estimate, good or not
+  int since_anchor_ = 0;  // frames since anchor_
+  Motion bridged_;        // motion handed out since anchor_ (bridges)
 };
 
 }  // namespace lslam

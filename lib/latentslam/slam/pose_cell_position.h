@@ -19,7 +19,6 @@ struct PoseCellPosition {
 };
 
 // Wrapped Euclidean distance between two grid positions, in cells (OpenRatSLAM's delta_pc).
-double PoseCellDistance(const PoseCellPosition& a, const PoseCellPosition& b, int dim_xy,
-                        int dim_th);
+double PoseCellDistance(const PoseCellPosition& a, const PoseCellPosition& b, int dim_xy, int dim_th);
 
 }  // namespace lslam

@@ -56,8 +56,7 @@ PoseCells::Kernel PoseCells::MakeKernel(int size, double sigma, int n_xy, int n_
   return k;
 }
 
-PoseCells::PoseCells(const PoseCellOptions& options)
-    : options_(options), n_xy_(options.dim_xy), n_th_(options.dim_th) {
+PoseCells::PoseCells(const PoseCellOptions& options) : options_(options), n_xy_(options.dim_xy), n_th_(options.dim_th) {
   if (n_xy_ < 1 || n_th_ < 1 || options.excite_kernel < 1 || options.inhibit_kernel < 1) {
     throw std::invalid_argument("PoseCells: dimensions and kernel sizes must be positive");
   }
@@ -107,8 +106,8 @@ const PoseCellPosition& PoseCells::Step(int view_cell, const Motion& motion) {
 void PoseCells::ObserveView(int view_cell) {
   const int known = view_cells();
   if (view_cell > known) {
-    throw std::out_of_range("PoseCells: view cell " + std::to_string(view_cell) +
-                            " skips ids (next new id is " + std::to_string(known) + ")");
+    throw std::out_of_range("PoseCells: view cell " + std::to_string(view_cell) + " skips ids (next new id is " +
+                            std::to_string(known) + ")");
   }
   const double min_decay = options_.view_decay;
   if (view_cell == known) {
@@ -122,8 +121,7 @@ void PoseCells::ObserveView(int view_cell) {
       if (view_cell == last_view_) decay += options_.view_decay;
       const double energy = options_.view_injection * (30.0 - std::exp(1.2 * decay)) / 30.0;
       if (energy > 0) {
-        Inject(static_cast<int>(v.at.x), static_cast<int>(v.at.y), static_cast<int>(v.at.th),
-               energy);
+        Inject(static_cast<int>(v.at.x), static_cast<int>(v.at.y), static_cast<int>(v.at.th), energy);
       }
     }
     v.decay = std::max(min_decay, decay - options_.view_restore);
@@ -270,8 +268,7 @@ void PoseCells::PathIntegrate(const Motion& motion) {
       const double ix = std::floor(dx), iy = std::floor(dy);
       const double fx = dx - ix, fy = dy - iy;
       const int sx = Mod(static_cast<int>(ix), n), sy = Mod(static_cast<int>(iy), n);
-      const double w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy,
-                   w11 = fx * fy;
+      const double w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
       std::fill(plane_.begin(), plane_.end(), 0.0);
       for (int y : y_list_) {
         const double* s = Row(cells_, t, y);

@@ -50,7 +50,6 @@ void VisitFields(V& v, PoseCellOptions& o) {
   v("view_recent", o.view_recent, config::Between(0, 1000000));
 }
 
-
 class PoseCells {
  public:
   // Starts with all activity in the centre cell (dim/2 on each axis).
@@ -63,9 +62,9 @@ class PoseCells {
   const PoseCellPosition& Step(int view_cell, const Motion& motion);
 
   // The parts of Step.
-  void Inject(int x, int y, int th, double energy);   // indices are wrapped into the grid
-  void Attract();                                     // excite, inhibit, global inhibit, normalise
-  void PathIntegrate(const Motion& motion);           // translation in m, rotation in rad
+  void Inject(int x, int y, int th, double energy);  // indices are wrapped into the grid
+  void Attract();                                    // excite, inhibit, global inhibit, normalise
+  void PathIntegrate(const Motion& motion);          // translation in m, rotation in rad
   const PoseCellPosition& UpdatePeak();
 
   const PoseCellPosition& peak() const { return peak_; }
@@ -87,26 +86,24 @@ class PoseCells {
  private:
   struct ViewCell {
     PoseCellPosition at;
-    double decay = 0;   // after the restore of frame `frame`
+    double decay = 0;  // after the restore of frame `frame`
     long long frame = 0;
   };
   struct Kernel {
-    std::vector<double> w;          // 1-D weights, sum 1
-    std::vector<int> xy_wrap, th_wrap;   // source index + tap -> destination index
+    std::vector<double> w;              // 1-D weights, sum 1
+    std::vector<int> xy_wrap, th_wrap;  // source index + tap -> destination index
     int half = 0;
   };
 
-  size_t Index(int x, int y, int th) const {
-    return (static_cast<size_t>(th) * n_xy_ + y) * n_xy_ + x;
-  }
+  size_t Index(int x, int y, int th) const { return (static_cast<size_t>(th) * n_xy_ + y) * n_xy_ + x; }
   double* Row(std::vector<double>& v, int th, int y) { return v.data() + Index(0, y, th); }
   static Kernel MakeKernel(int size, double sigma, int n_xy, int n_th);
   void ObserveView(int view_cell);
   // dst = k * cells_ over the active box; marks the dilated box in box_th_/box_y_ scratch lists.
   void Convolve(const Kernel& k, std::vector<double>& dst);
   void Dilate(const std::vector<char>& in, int half, std::vector<char>& out) const;
-  void ShrinkBox();   // recomputes the active rows exactly
-  void ListBox();     // refreshes th_list_ / y_list_ from the masks
+  void ShrinkBox();  // recomputes the active rows exactly
+  void ListBox();    // refreshes th_list_ / y_list_ from the masks
 
   PoseCellOptions options_;
   int n_xy_ = 0;

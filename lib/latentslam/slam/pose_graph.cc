@@ -7,8 +7,8 @@
 
 namespace lslam {
 
-int OptimisePoseGraph(std::vector<Pose2>& poses, const std::vector<PoseGraphLink>& links, int iterations,
-                      int fixed, double yaw_weight_m) {
+int OptimisePoseGraph(std::vector<Pose2>& poses, const std::vector<PoseGraphLink>& links, int iterations, int fixed,
+                      double yaw_weight_m) {
   const int n = static_cast<int>(poses.size());
   fixed = std::clamp(fixed, 1, n);
   if (n <= fixed || links.empty()) return 0;
@@ -33,7 +33,7 @@ int OptimisePoseGraph(std::vector<Pose2>& poses, const std::vector<PoseGraphLink
       // Residual: b in a's frame minus the link, and the heading disagreement.
       const Eigen::Vector3d e(c * dx + s * dy - l.step.forward_m, -s * dx + c * dy - l.step.left_m,
                               WrapAngle(b.yaw - a.yaw - l.step.yaw_rad));
-      Eigen::Matrix3d ja, jb;  // d e / d a, d e / d b
+      Eigen::Matrix3d ja, jb;          // d e / d a, d e / d b
       ja << -c, -s, -s * dx + c * dy,  //
           s, -c, -c * dx - s * dy,     //
           0, 0, -1;
@@ -69,8 +69,8 @@ int OptimisePoseGraph(std::vector<Pose2>& poses, const std::vector<PoseGraphLink
       q.x += step[column(p)];
       q.y += step[column(p) + 1];
       q.yaw = WrapAngle(q.yaw + step[column(p) + 2]);
-      largest = std::max({largest, std::abs(step[column(p)]), std::abs(step[column(p) + 1]),
-                          std::abs(step[column(p) + 2])});
+      largest =
+          std::max({largest, std::abs(step[column(p)]), std::abs(step[column(p) + 1]), std::abs(step[column(p) + 2])});
     }
     if (largest < 1e-3) break;
   }

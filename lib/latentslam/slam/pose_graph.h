@@ -27,7 +27,7 @@ struct PoseGraphLink {
 // stops once a step moves no pose by more than 1 mm / 0.001 rad). Poses below `fixed` (at least
 // the first) stay where they are: they anchor the map's frame. A yaw error of 1 rad weighs as
 // much as a position error of `yaw_weight_m` metres. Returns the iterations run.
-int OptimisePoseGraph(std::vector<Pose2>& poses, const std::vector<PoseGraphLink>& links, int iterations,
-                      int fixed = 1, double yaw_weight_m = 1.0);
+int OptimisePoseGraph(std::vector<Pose2>& poses, const std::vector<PoseGraphLink>& links, int iterations, int fixed = 1,
+                      double yaw_weight_m = 1.0);
 
 }  // namespace lslam

@@ -58,8 +58,7 @@ int OptimisePoseGraphRobust(std::vector<Pose2>& poses, const std::vector<PoseGra
   ceres::Problem problem(problem_options);
   for (int i = 0; i < n; ++i) problem.AddParameterBlock(&x[3 * i], 3);
   for (const PoseGraphLink& l : links) {
-    ceres::LossFunction* loss =
-        l.robust_m > 0 ? new ceres::CauchyLoss(std::sqrt(l.weight) * l.robust_m) : nullptr;
+    ceres::LossFunction* loss = l.robust_m > 0 ? new ceres::CauchyLoss(std::sqrt(l.weight) * l.robust_m) : nullptr;
     problem.AddResidualBlock(new LinkCost(l.step, l.weight, yaw_weight_m), loss, &x[3 * l.from], &x[3 * l.to]);
   }
   for (int i = 0; i < fixed; ++i) problem.SetParameterBlockConstant(&x[3 * i]);

@@ -9,9 +9,7 @@
 namespace lslam {
 namespace {
 using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
+double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 }  // namespace
 
 SlamRuntime::SlamRuntime(const SlamConfig& config, std::unique_ptr<ViewCells> view_cells)
@@ -53,16 +51,13 @@ MapSnapshot SlamRuntime::Snapshot() const {
   return m;
 }
 
-FrameResult SlamRuntime::Step(const FrameView& frame, const Pose2& estimate) {
-  return Process(frame, estimate, {});
-}
+FrameResult SlamRuntime::Step(const FrameView& frame, const Pose2& estimate) { return Process(frame, estimate, {}); }
 
 FrameResult SlamRuntime::StepWithMotion(const FrameView& frame, const Motion& motion) {
   return Process(frame, std::nullopt, motion);
 }
 
-FrameResult SlamRuntime::Process(const FrameView& frame, const std::optional<Pose2>& estimate,
-                             const Motion& motion) {
+FrameResult SlamRuntime::Process(const FrameView& frame, const std::optional<Pose2>& estimate, const Motion& motion) {
   FrameResult r;
   const auto t0 = Clock::now();
   if (estimate) {

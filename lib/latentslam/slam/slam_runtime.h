@@ -21,9 +21,9 @@ struct FrameResult {
   ExperienceStep experience;
   OdometryStep odometry;
   PoseCellPosition peak;
-  Pose2 map_pose;          // the platform's pose in the map: the current experience's plus the offset
-  Pose2 offset;            // the odometry since the current experience, in its frame
-  double ms_view = 0;      // descriptor / template + matching
+  Pose2 map_pose;      // the platform's pose in the map: the current experience's plus the offset
+  Pose2 offset;        // the odometry since the current experience, in its frame
+  double ms_view = 0;  // descriptor / template + matching
   double ms_pose_cells = 0;
   double ms_experience = 0;
   double ms_total = 0;

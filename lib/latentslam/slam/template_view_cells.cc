@@ -27,8 +27,7 @@ void CheckTemplateBudget(const TemplateViewCellOptions& o, double cells, const s
 
 TemplateViewCells::TemplateViewCells(const TemplateViewCellOptions& options)
     : options_(options), w_(options.width), h_(options.height) {
-  if (w_ < 1 || h_ < 1 || options.step_match < 1 || options.shift_match < 0 ||
-      2 * options.shift_match >= w_) {
+  if (w_ < 1 || h_ < 1 || options.step_match < 1 || options.shift_match < 0 || 2 * options.shift_match >= w_) {
     throw std::invalid_argument(
         "template view cells: template_width must exceed 2 * shift_match (and sizes and "
         "step_match must be positive)");
@@ -53,7 +52,7 @@ void TemplateViewCells::MakeProfile(const std::uint8_t* rgb, int width, int heig
   cv::Mat small(h_, w_, CV_32FC1, profile_.data());
   cv::cvtColor(src, gray, cv::COLOR_RGB2GRAY);
   gray.convertTo(gray_f, CV_32F, 1.0 / 255.0);
-  cv::resize(gray_f, small, small.size(), 0, 0, cv::INTER_AREA);   // block averages
+  cv::resize(gray_f, small, small.size(), 0, 0, cv::INTER_AREA);  // block averages
   if (options_.normalisation > 0) {
     double mean = 0;
     for (float v : profile_) mean += v;

@@ -5,8 +5,8 @@
 // difference over the columns that stay in view; above `threshold` it is a new cell.
 #pragma once
 
-#include <cstdint>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -66,12 +66,12 @@ class TemplateViewCells : public ViewCells {
   TemplateViewCellOptions options_;
   int w_ = 0;
   int h_ = 0;
-  size_t cells_ = 0;   // w_ * h_
+  size_t cells_ = 0;  // w_ * h_
   int count_ = 0;
   std::vector<std::uint8_t> gray_;
   std::vector<float> gray_f_;
   std::vector<float> profile_;
-  std::vector<float> templates_;   // count_ templates, back to back
+  std::vector<float> templates_;  // count_ templates, back to back
 };
 
 }  // namespace lslam

@@ -18,24 +18,22 @@ namespace {
 
 void CheckRegion(const ImageRegion& r, const std::string& key) {
   if (!(r.x_min < r.x_max) || !(r.y_min < r.y_max)) {
-    throw ConfigError("visual_odometry." + key +
-                      ": empty region (x_min must be below x_max, y_min below y_max)");
+    throw ConfigError("visual_odometry." + key + ": empty region (x_min must be below x_max, y_min below y_max)");
   }
 }
 
-int Pixel(double fraction, int size) {
-  return std::clamp(static_cast<int>(std::lround(fraction * size)), 0, size);
-}
+int Pixel(double fraction, int size) { return std::clamp(static_cast<int>(std::lround(fraction * size)), 0, size); }
 
 }  // namespace
 
 VisualOdometry::VisualOdometry(const VisualOdometryOptions& options) : options_(options) {
   CheckRegion(options.rotation_region, "rotation_region");
   CheckRegion(options.translation_region, "translation_region");
-  if (options.max_shift_px < 0 || options.field_of_view_deg <= 0 ||
-      options.translation_scale_m < 0 || options.max_translation_m < 0) {
-    throw ConfigError("visual_odometry: max_shift_px, translation_scale_m and max_translation_m "
-                      "must not be negative, field_of_view_deg must be positive");
+  if (options.max_shift_px < 0 || options.field_of_view_deg <= 0 || options.translation_scale_m < 0 ||
+      options.max_translation_m < 0) {
+    throw ConfigError(
+        "visual_odometry: max_shift_px, translation_scale_m and max_translation_m "
+        "must not be negative, field_of_view_deg must be positive");
   }
   rotation_.region = options.rotation_region;
   translation_.region = options.translation_region;
@@ -114,8 +112,7 @@ Motion VisualOdometry::Step(const cv::Mat& rgb) {
     Compare(translation_);
     const double rad_per_px = options_.field_of_view_deg * kPi / 180.0 / width_;
     m.yaw_rad = rotation_.shift * rad_per_px;
-    m.forward_m = std::min(options_.translation_scale_m * translation_.difference,
-                           options_.max_translation_m);
+    m.forward_m = std::min(options_.translation_scale_m * translation_.difference, options_.max_translation_m);
   } else {
     rotation_.shift = 0;
     translation_.shift = 0;

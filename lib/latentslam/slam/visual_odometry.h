@@ -78,11 +78,11 @@ class VisualOdometry {
  private:
   struct Profile {
     ImageRegion region;
-    int x0 = 0, x1 = 0, y0 = 0, y1 = 0;   // pixels, [x0, x1) x [y0, y1)
-    int max_shift = 0;                    // pixels, at most half the region's width
+    int x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // pixels, [x0, x1) x [y0, y1)
+    int max_shift = 0;                   // pixels, at most half the region's width
     std::vector<float> current, previous;
-    int shift = 0;                        // last comparison's best shift
-    double difference = 0;                // and its mean absolute difference
+    int shift = 0;          // last comparison's best shift
+    double difference = 0;  // and its mean absolute difference
   };
   void Setup(Profile& p) const;
   void Measure(Profile& p) const;

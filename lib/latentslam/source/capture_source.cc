@@ -1,9 +1,9 @@
 #include "latentslam/source/capture_source.h"
 
 #include <cerrno>
-#include <filesystem>
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
@@ -13,8 +13,8 @@
 #include "latentslam/io/flight.h"
 #include "latentslam/source/frame_buffer.h"
 #include "latentslam/source/frame_rate.h"
-#include "latentslam/util/text.h"
 #include "latentslam/util/errors.h"
+#include "latentslam/util/text.h"
 
 namespace lslam {
 namespace fs = std::filesystem;
@@ -47,9 +47,8 @@ class CaptureSource : public FrameSource {
     }
     pending_ = false;
     if (bgr_.cols != width_ || bgr_.rows != height_) {
-      throw DataError(name_ + ": frame " + std::to_string(count_) + ": size " +
-                      SizeText(bgr_.cols, bgr_.rows) + ", the first frame was " +
-                      SizeText(width_, height_));
+      throw DataError(name_ + ": frame " + std::to_string(count_) + ": size " + SizeText(bgr_.cols, bgr_.rows) +
+                      ", the first frame was " + SizeText(width_, height_));
     }
     ToRgb(crop_ ? bgr_(*crop_) : bgr_, f.rgb);
     f.index = count_++;
@@ -85,18 +84,16 @@ class CaptureSource : public FrameSource {
     }
     if (!ok) throw DataError(name_ + ": no frame could be read");
     CheckSize(bgr_.cols, bgr_.rows);
-    if (bgr_.depth() != CV_8U || (bgr_.channels() != 1 && bgr_.channels() != 3 &&
-                                  bgr_.channels() != 4)) {
-      throw DataError(name_ + ": unsupported pixel format (OpenCV type " +
-                      std::to_string(bgr_.type()) + ")");
+    if (bgr_.depth() != CV_8U || (bgr_.channels() != 1 && bgr_.channels() != 3 && bgr_.channels() != 4)) {
+      throw DataError(name_ + ": unsupported pixel format (OpenCV type " + std::to_string(bgr_.type()) + ")");
     }
     width_ = bgr_.cols;
     height_ = bgr_.rows;
     if (crop) {
       const cv::Rect full(0, 0, width_, height_);
       if (crop->width <= 0 || crop->height <= 0 || (full & *crop) != *crop) {
-        throw ConfigError(name_ + ": --crop " + RectText(*crop) + ": outside the " +
-                          SizeText(width_, height_) + " frame");
+        throw ConfigError(name_ + ": --crop " + RectText(*crop) + ": outside the " + SizeText(width_, height_) +
+                          " frame");
       }
     }
     crop_ = crop;
@@ -123,15 +120,14 @@ class CaptureSource : public FrameSource {
   cv::Mat bgr_;
   int width_ = 0;
   int height_ = 0;
-  bool pending_ = false;   // bgr_ holds a frame not handed out yet
+  bool pending_ = false;  // bgr_ holds a frame not handed out yet
   bool done_ = false;
   int64_t count_ = 0;
 };
 
 class VideoSource final : public CaptureSource {
  public:
-  VideoSource(const std::string& path, std::optional<cv::Rect> crop, double fps_if_unknown)
-      : CaptureSource(path) {
+  VideoSource(const std::string& path, std::optional<cv::Rect> crop, double fps_if_unknown) : CaptureSource(path) {
     CheckRate(fps_if_unknown, "video source: fps_if_unknown");
     std::error_code ec;
     if (!fs::exists(path, ec)) throw DataError(path + ": video: no such file");
@@ -161,8 +157,7 @@ class VideoSource final : public CaptureSource {
 
 class CameraSource final : public CaptureSource {
  public:
-  CameraSource(int device, std::optional<cv::Rect> crop)
-      : CaptureSource("camera " + std::to_string(device)) {
+  CameraSource(int device, std::optional<cv::Rect> crop) : CaptureSource("camera " + std::to_string(device)) {
     bool opened = false;
     try {
       // V4L2 alone when there, as FFmpeg for files.
@@ -183,11 +178,9 @@ class CameraSource final : public CaptureSource {
   std::chrono::steady_clock::time_point start_;
 };
 
-
 }  // namespace
 
-std::unique_ptr<FrameSource> OpenVideoSource(const std::string& video,
-                                             std::optional<cv::Rect> crop,
+std::unique_ptr<FrameSource> OpenVideoSource(const std::string& video, std::optional<cv::Rect> crop,
                                              double fps_if_unknown) {
   return std::make_unique<VideoSource>(video, crop, fps_if_unknown);
 }
@@ -205,15 +198,13 @@ cv::Rect ParseCrop(const std::string& text) {
     char* end = nullptr;
     errno = 0;
     v[i] = std::strtol(p.c_str(), &end, 10);
-    ok = !p.empty() && end == p.c_str() + p.size() && errno == 0 && v[i] >= 0 &&
-         v[i] <= (1L << 20) && (i < 2 || v[i] > 0);
+    ok = !p.empty() && end == p.c_str() + p.size() && errno == 0 && v[i] >= 0 && v[i] <= (1L << 20) &&
+         (i < 2 || v[i] > 0);
   }
   if (!ok) {
-    throw ConfigError("--crop " + text +
-                      ": expected x,y,w,h in whole pixels (x, y >= 0; w, h > 0)");
+    throw ConfigError("--crop " + text + ": expected x,y,w,h in whole pixels (x, y >= 0; w, h > 0)");
   }
-  return {static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]),
-          static_cast<int>(v[3])};
+  return {static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]), static_cast<int>(v[3])};
 }
 
 }  // namespace lslam

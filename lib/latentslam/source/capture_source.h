@@ -12,10 +12,8 @@ namespace lslam {
 // Timestamps are index / frame rate; the rate is the container's, else `fps_if_unknown`. No
 // odometry or actions. Throws DataError when the file cannot be opened or yields no frame, and
 // ConfigError (naming --crop and the frame size) when the crop is not inside the frame.
-std::unique_ptr<FrameSource> OpenVideoSource(const std::string& video,
-                                             std::optional<cv::Rect> crop,
+std::unique_ptr<FrameSource> OpenVideoSource(const std::string& video, std::optional<cv::Rect> crop,
                                              double fps_if_unknown = 10);
-
 
 // A live camera (OpenCV VideoCapture device index), optionally cropped. Timestamps are seconds
 // since the source was opened. Throws DataError naming the device when it cannot be opened or

@@ -52,11 +52,8 @@ class FlightSource final : public FrameSource {
   size_t next_ = 0;
 };
 
-
 }  // namespace
 
-std::unique_ptr<FrameSource> OpenFlightSource(const std::string& h5) {
-  return std::make_unique<FlightSource>(h5);
-}
+std::unique_ptr<FrameSource> OpenFlightSource(const std::string& h5) { return std::make_unique<FlightSource>(h5); }
 
 }  // namespace lslam

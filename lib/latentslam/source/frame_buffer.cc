@@ -12,9 +12,15 @@ void PrepareRgb(cv::Mat& m, int rows, int cols) {
 void ToRgb(const cv::Mat& src, cv::Mat& rgb) {
   PrepareRgb(rgb, src.rows, src.cols);
   switch (src.channels()) {
-    case 1: cv::cvtColor(src, rgb, cv::COLOR_GRAY2RGB); break;
-    case 4: cv::cvtColor(src, rgb, cv::COLOR_BGRA2RGB); break;
-    default: cv::cvtColor(src, rgb, cv::COLOR_BGR2RGB); break;
+    case 1:
+      cv::cvtColor(src, rgb, cv::COLOR_GRAY2RGB);
+      break;
+    case 4:
+      cv::cvtColor(src, rgb, cv::COLOR_BGRA2RGB);
+      break;
+    default:
+      cv::cvtColor(src, rgb, cv::COLOR_BGR2RGB);
+      break;
   }
 }
 

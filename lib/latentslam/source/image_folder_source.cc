@@ -18,11 +18,11 @@
 #include <png.h>
 
 #include "latentslam/io/flight.h"
-#include "latentslam/source/odometry_csv.h"
 #include "latentslam/source/frame_buffer.h"
 #include "latentslam/source/frame_rate.h"
-#include "latentslam/util/text.h"
+#include "latentslam/source/odometry_csv.h"
 #include "latentslam/util/errors.h"
+#include "latentslam/util/text.h"
 #include "latentslam/util/utf8.h"
 
 namespace lslam {
@@ -56,7 +56,7 @@ bool NaturalLess(const std::string& a, const std::string& b) {
     }
   }
   if (i < a.size() || j < b.size()) return i == a.size();
-  return a < b;   // equal up to leading zeros
+  return a < b;  // equal up to leading zeros
 }
 
 bool IsImage(const fs::path& p) {
@@ -101,8 +101,10 @@ void ReadBytes(const fs::path& file, std::vector<uchar>& bytes) {
     size_t done = 0;
     while (ok && done < bytes.size()) {
       const ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);
-      if (n <= 0) ok = false;
-      else done += static_cast<size_t>(n);
+      if (n <= 0)
+        ok = false;
+      else
+        done += static_cast<size_t>(n);
     }
   }
   ::close(fd);
@@ -126,8 +128,10 @@ struct DecodeState {
 
 bool SizeOk(DecodeState& d, unsigned long width, unsigned long height) {
   if (width <= kMaxFrameSide && height <= kMaxFrameSide) return true;
-  std::snprintf(d.problem, sizeof d.problem, "%lux%lu pixels, more than the %llu pixels a side "
-                "that frames may have", width, height, kMaxFrameSide);
+  std::snprintf(d.problem, sizeof d.problem,
+                "%lux%lu pixels, more than the %llu pixels a side "
+                "that frames may have",
+                width, height, kMaxFrameSide);
   return false;
 }
 
@@ -269,14 +273,13 @@ class ImageFolderSource final : public FrameSource {
     if (!pending_) Decode(i);
     pending_ = false;
     if (bgr_.cols != width_ || bgr_.rows != height_) {
-      throw DataError(files_[i].string() + ": image: size " + SizeText(bgr_.cols, bgr_.rows) +
-                      ", but " + files_[0].filename().string() + " is " +
-                      SizeText(width_, height_) + " (a folder's images must share one size)");
+      throw DataError(files_[i].string() + ": image: size " + SizeText(bgr_.cols, bgr_.rows) + ", but " +
+                      files_[0].filename().string() + " is " + SizeText(width_, height_) +
+                      " (a folder's images must share one size)");
     }
     ToRgb(bgr_, f.rgb);
     f.index = static_cast<int64_t>(i);
-    f.timestamp = odometry_.timestamps.empty() ? static_cast<double>(i) / rate_
-                                               : odometry_.timestamps[i];
+    f.timestamp = odometry_.timestamps.empty() ? static_cast<double>(i) / rate_ : odometry_.timestamps[i];
     ClearExtras(f);
     f.velocity.reset();
     if (!odometry_.poses.empty() && odometry_.velocity) {
@@ -289,15 +292,14 @@ class ImageFolderSource final : public FrameSource {
   double frame_rate_hz() const override { return rate_; }
   int64_t frame_count() const override { return static_cast<int64_t>(files_.size()); }
   std::string label() const override {
-    return "images " + dir_ + ": " + std::to_string(files_.size()) + " frames " +
-           SizeText(width_, height_) + ", " + (csv_.empty() ? "no odometry" : "odometry " + csv_) +
-           ", " + NumberText(rate_) + " fps";
+    return "images " + dir_ + ": " + std::to_string(files_.size()) + " frames " + SizeText(width_, height_) + ", " +
+           (csv_.empty() ? "no odometry" : "odometry " + csv_) + ", " + NumberText(rate_) + " fps";
   }
 
  private:
   void Start(double fps) {
     rate_ = MedianRate(odometry_.timestamps, fps);
-    Decode(0);   // learns the size and checks the first image decodes
+    Decode(0);  // learns the size and checks the first image decodes
     width_ = bgr_.cols;
     height_ = bgr_.rows;
     pending_ = true;
@@ -319,11 +321,10 @@ class ImageFolderSource final : public FrameSource {
   bool pending_ = false;
 };
 
-
 }  // namespace
 
-std::unique_ptr<FrameSource> OpenImageFolderSource(const std::string& dir,
-                                                   const std::string& odometry_csv, double fps) {
+std::unique_ptr<FrameSource> OpenImageFolderSource(const std::string& dir, const std::string& odometry_csv,
+                                                   double fps) {
   return std::make_unique<ImageFolderSource>(dir, odometry_csv, fps);
 }
 

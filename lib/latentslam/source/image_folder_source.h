@@ -22,14 +22,12 @@ namespace lslam {
 // from its first value; timestamps must increase strictly and then set the frame rate (the
 // median interval), else timestamps are index / fps. A problem with the CSV is a DataError
 // naming the file, the line and the column.
-std::unique_ptr<FrameSource> OpenImageFolderSource(const std::string& dir,
-                                                   const std::string& odometry_csv,
+std::unique_ptr<FrameSource> OpenImageFolderSource(const std::string& dir, const std::string& odometry_csv,
                                                    double fps = 10);
 
 // The images a dataset's index lists, with their times (seconds, increasing), named `label` in
 // messages; the same checks as a folder's.
 std::unique_ptr<FrameSource> OpenImageListSource(const std::string& label, std::vector<std::filesystem::path> files,
                                                  std::vector<double> timestamps);
-
 
 }  // namespace lslam

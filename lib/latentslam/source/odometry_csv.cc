@@ -7,8 +7,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "latentslam/util/text.h"
 #include "latentslam/util/errors.h"
+#include "latentslam/util/text.h"
 #include "latentslam/util/utf8.h"
 
 namespace lslam {
@@ -145,11 +145,11 @@ CsvOdometry ReadOdometryCsv(const std::string& csv, size_t images, const std::st
     last_line = r.line_number();
     if (out.poses.size() == images) r.Fail("", "more rows than the " + std::to_string(images) + " images in " + dir);
     r.CheckFieldCount();
-    out.poses.emplace_back(static_cast<float>(r.Value(cx, position, position_unit)),
-                           static_cast<float>(r.Value(cy, position, position_unit)),
-                           cz >= 0 ? static_cast<float>(r.Value(cz, kMaxCsvPosition, "m")) : 0.0f,
-                           static_cast<float>(out.velocity ? r.Value(cyaw, kMaxCsvTurnRate, "rad/s")
-                                                           : r.Value(cyaw, kMaxCsvYaw, "rad")));
+    out.poses.emplace_back(
+        static_cast<float>(r.Value(cx, position, position_unit)),
+        static_cast<float>(r.Value(cy, position, position_unit)),
+        cz >= 0 ? static_cast<float>(r.Value(cz, kMaxCsvPosition, "m")) : 0.0f,
+        static_cast<float>(out.velocity ? r.Value(cyaw, kMaxCsvTurnRate, "rad/s") : r.Value(cyaw, kMaxCsvYaw, "rad")));
     if (cframe >= 0) {
       const double fr = r.Value(cframe, kMaxCsvFrame, "(frame numbers)");
       if (out.poses.size() == 1) first_frame = fr;

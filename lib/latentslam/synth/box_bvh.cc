@@ -48,8 +48,8 @@ float HalfArea(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
 }
 
 struct Split {
-  int axis = -1;   // -1: none found
-  float at = 0;    // boxes whose centre is below this go left
+  int axis = -1;  // -1: none found
+  float at = 0;   // boxes whose centre is below this go left
 };
 
 // Binned surface-area heuristic over boxes idx[begin, end), whose centres span clo..chi: of

@@ -18,8 +18,8 @@ struct Ray {
 
 struct RayHit {
   float t = 0;
-  int box = -1;   // index into the boxes the BVH was built from, -1 for none
-  int axis = 0;   // the hit face's normal axis (0, 1, 2)
+  int box = -1;  // index into the boxes the BVH was built from, -1 for none
+  int axis = 0;  // the hit face's normal axis (0, 1, 2)
 };
 
 class BoxBvh {
@@ -39,8 +39,8 @@ class BoxBvh {
   };
   int Build(std::vector<int>& idx, int begin, int end);
 
-  std::vector<Box> boxes_;   // copied in leaf order, so leaves read contiguous memory
-  std::vector<int> order_;   // boxes_[i] is the input's order_[i]
+  std::vector<Box> boxes_;  // copied in leaf order, so leaves read contiguous memory
+  std::vector<int> order_;  // boxes_[i] is the input's order_[i]
   std::vector<Node> nodes_;
 };
 

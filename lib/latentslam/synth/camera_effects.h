@@ -17,13 +17,13 @@ namespace lslam::synth {
 
 struct CameraEffectsOptions {
   bool enabled = false;
-  double gain_min = 0.6, gain_max = 1.5;   // exposure x gain, on linear intensity
-  double exposure_drift = 0.03;            // per-frame random walk of the log gain (auto exposure), sd
-  double white_balance = 0.15;             // each channel's gain within 1 +- this (light colour, white balance)
-  double gamma_min = 0.8, gamma_max = 1.25;  // the tone curve: out = in^gamma (in [0, 1])
-  double noise_max = 6.0;                  // extra sensor noise, sd in 8-bit levels, drawn in [0, max]
-  double blur_max_px = 1.2;                // Gaussian blur sd in pixels, drawn in [0, max] (0: sharp)
-  int jpeg_quality_min = 40;               // JPEG round trip at a quality drawn in [min, 100] (100: none)
+  double gain_min = 0.6, gain_max = 1.5;        // exposure x gain, on linear intensity
+  double exposure_drift = 0.03;                 // per-frame random walk of the log gain (auto exposure), sd
+  double white_balance = 0.15;                  // each channel's gain within 1 +- this (light colour, white balance)
+  double gamma_min = 0.8, gamma_max = 1.25;     // the tone curve: out = in^gamma (in [0, 1])
+  double noise_max = 6.0;                       // extra sensor noise, sd in 8-bit levels, drawn in [0, max]
+  double blur_max_px = 1.2;                     // Gaussian blur sd in pixels, drawn in [0, max] (0: sharp)
+  int jpeg_quality_min = 40;                    // JPEG round trip at a quality drawn in [min, 100] (100: none)
   double hfov_min_deg = 60, hfov_max_deg = 90;  // the field of view, drawn per flight
 };
 
@@ -48,7 +48,7 @@ struct CameraEffects {
   double gain = 1;
   double channel_gain[3] = {1, 1, 1};
   double gamma = 1;
-  double noise = 0;       // sd, 8-bit levels
+  double noise = 0;  // sd, 8-bit levels
   double blur_px = 0;
   int jpeg_quality = 100;
   double hfov_deg = 70;

@@ -84,8 +84,7 @@ DroneCommand FlightModel::Step(double dt) {
     const float a_fwd = -float(kGravity) * std::tan(s.pitch);
     const float a_left = -float(kGravity) * std::tan(s.roll);
     const float cy = std::cos(s.yaw), sy = std::sin(s.yaw);
-    Eigen::Vector3f a(a_fwd * cy - a_left * sy, a_fwd * sy + a_left * cy,
-                      float(kGravity) * (2.0f * c.thrust - 1.0f));
+    Eigen::Vector3f a(a_fwd * cy - a_left * sy, a_fwd * sy + a_left * cy, float(kGravity) * (2.0f * c.thrust - 1.0f));
     a -= 0.3f * s.velocity;  // air drag
     s.velocity += a * h;
     s.position += s.velocity * h;

@@ -13,13 +13,13 @@ namespace lslam::synth {
 
 struct RouteOptions {
   std::vector<std::vector<double>> waypoints;  // [[x, y], ...] in the hall (m)
-  bool loop = true;             // after the last waypoint, fly back to the first and repeat
-  double speed = 0.8;           // cruise speed (m/s)
-  double height_min = 0.8;      // height varies smoothly within [height_min, height_max] (m)
+  bool loop = true;                            // after the last waypoint, fly back to the first and repeat
+  double speed = 0.8;                          // cruise speed (m/s)
+  double height_min = 0.8;                     // height varies smoothly within [height_min, height_max] (m)
   double height_max = 1.8;
-  double height_period_s = 25;  // the height's slowest oscillation
-  double max_yaw_rate = 0.8;    // rad/s
-  double max_tilt_deg = 12;     // pitch and roll command limit
+  double height_period_s = 25;    // the height's slowest oscillation
+  double max_yaw_rate = 0.8;      // rad/s
+  double max_tilt_deg = 12;       // pitch and roll command limit
   double waypoint_radius = 0.35;  // a waypoint counts as reached within this distance (m)
 };
 

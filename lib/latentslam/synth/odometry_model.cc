@@ -4,8 +4,7 @@
 
 namespace lslam::synth {
 
-OdometryModel::OdometryModel(const OdometryModelOptions& options, const DroneState& start,
-                             uint64_t seed)
+OdometryModel::OdometryModel(const OdometryModelOptions& options, const DroneState& start, uint64_t seed)
     : o_(options), rng_(seed ^ 0x0d0e7e1aull), last_(start), yaw_(start.yaw) {
   scale_ = float(1.0 + o_.velocity_scale * rng_.Normal());
   bias_ = Eigen::Vector2f(float(o_.velocity_bias * rng_.Normal()), float(o_.velocity_bias * rng_.Normal()));
@@ -33,8 +32,7 @@ Eigen::Vector4f OdometryModel::Update(const DroneState& now, double dt) {
 
   since_reset_ += dt;
   reset_ = false;
-  if (o_.resets_per_minute > 0 && since_reset_ >= o_.min_reset_gap_s &&
-      rng_.Chance(o_.resets_per_minute * dt / 60.0)) {
+  if (o_.resets_per_minute > 0 && since_reset_ >= o_.min_reset_gap_s && rng_.Chance(o_.resets_per_minute * dt / 60.0)) {
     xy_.setZero();
     if (o_.reset_yaw) yaw_ = 0;
     reset_ = true;

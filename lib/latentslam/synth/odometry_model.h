@@ -5,22 +5,22 @@
 
 #include <Eigen/Core>
 
-#include "latentslam/util/config.h"
 #include "latentslam/synth/flight_model.h"
+#include "latentslam/util/config.h"
 #include "latentslam/util/random.h"
 
 namespace lslam::synth {
 
 struct OdometryModelOptions {
-  double velocity_noise = 0.08;     // m/s, white noise on the measured body velocity
-  double velocity_scale = 0.04;     // std of the per-flight scale error of the flow sensor
-  double velocity_bias = 0.02;      // m/s, std of the per-flight body-velocity bias
-  double yaw_noise = 0.01;          // rad/s, white noise on the yaw rate
-  double yaw_drift = 0.0015;        // rad/s, std of the per-flight gyro bias
-  double height_noise = 0.03;       // m, noise of the height sensor
-  double resets_per_minute = 1.5;   // tracking-loss events
-  double min_reset_gap_s = 20;      // no two resets closer than this
-  bool reset_yaw = false;           // a reset also zeroes the yaw estimate
+  double velocity_noise = 0.08;    // m/s, white noise on the measured body velocity
+  double velocity_scale = 0.04;    // std of the per-flight scale error of the flow sensor
+  double velocity_bias = 0.02;     // m/s, std of the per-flight body-velocity bias
+  double yaw_noise = 0.01;         // rad/s, white noise on the yaw rate
+  double yaw_drift = 0.0015;       // rad/s, std of the per-flight gyro bias
+  double height_noise = 0.03;      // m, noise of the height sensor
+  double resets_per_minute = 1.5;  // tracking-loss events
+  double min_reset_gap_s = 20;     // no two resets closer than this
+  bool reset_yaw = false;          // a reset also zeroes the yaw estimate
 };
 
 template <class V>

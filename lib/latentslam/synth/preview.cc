@@ -13,8 +13,8 @@
 
 namespace lslam::synth {
 
-void WriteContactSheet(const std::filesystem::path& png, const std::vector<SampledFrame>& frames,
-                       int width, int height) {
+void WriteContactSheet(const std::filesystem::path& png, const std::vector<SampledFrame>& frames, int width,
+                       int height) {
   constexpr int kCols = 4;
   const int scale = width < 120 ? 3 : 2;
   const int cw = width * scale, ch = height * scale;
@@ -42,7 +42,8 @@ void DrawScene(plot::Axes& ax, const Scene& scene) {
   std::string label = "light";
   for (const Light& l : scene.lights) ax.Box({l.x0, l.y0}, {l.x1, l.y1}, {250, 230, 120}, -1, std::exchange(label, ""));
   label = "box";
-  for (const Box& b : scene.boxes) ax.Box(P(b.min.head<2>()), P(b.max.head<2>()), {215, 215, 215}, -1, std::exchange(label, ""));
+  for (const Box& b : scene.boxes)
+    ax.Box(P(b.min.head<2>()), P(b.max.head<2>()), {215, 215, 215}, -1, std::exchange(label, ""));
   label = "rack";
   for (const Box& b : scene.rack_footprints) {
     ax.Box(P(b.min.head<2>()), P(b.max.head<2>()), {90, 90, 90}, 1, std::exchange(label, ""));
@@ -52,8 +53,7 @@ void DrawScene(plot::Axes& ax, const Scene& scene) {
 
 }  // namespace
 
-void WritePlan(const std::filesystem::path& png, const Scene& scene,
-               const std::vector<Eigen::Vector2f>& groundtruth,
+void WritePlan(const std::filesystem::path& png, const Scene& scene, const std::vector<Eigen::Vector2f>& groundtruth,
                const std::vector<Eigen::Vector2f>& odometry) {
   // Room around the hall for odometry that drifts outside it.
   Eigen::Vector2f lo(-1, -1), hi(scene.hall.x() + 1, scene.hall.y() + 1);

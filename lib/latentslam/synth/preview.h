@@ -18,13 +18,12 @@ struct SampledFrame {
 };
 
 // Writes a grid of frames (4 per row), each labelled with its index, as a PNG (atomically).
-void WriteContactSheet(const std::filesystem::path& png, const std::vector<SampledFrame>& frames,
-                       int width, int height);
+void WriteContactSheet(const std::filesystem::path& png, const std::vector<SampledFrame>& frames, int width,
+                       int height);
 
 // Writes the lab plan with the ground-truth track (green) and the odometry (red, drawn from the
 // take-off point, which is the odometry's origin; its resets show as jumps back there).
-void WritePlan(const std::filesystem::path& png, const Scene& scene,
-               const std::vector<Eigen::Vector2f>& groundtruth,
+void WritePlan(const std::filesystem::path& png, const Scene& scene, const std::vector<Eigen::Vector2f>& groundtruth,
                const std::vector<Eigen::Vector2f>& odometry);
 
 }  // namespace lslam::synth

@@ -39,8 +39,8 @@ Renderer::Renderer(const Scene& scene, const CameraOptions& camera)
   for (int v = 0; v < h; ++v) ray_b_[size_t(v)] = (cy - (float(v) + 0.5f)) / f;
 }
 
-Eigen::Vector3f Renderer::Shade(const Eigen::Vector3f& p, const Eigen::Vector3f& dir, float dist,
-                                const RayHit& hit, bool hit_box, int hall_face) const {
+Eigen::Vector3f Renderer::Shade(const Eigen::Vector3f& p, const Eigen::Vector3f& dir, float dist, const RayHit& hit,
+                                bool hit_box, int hall_face) const {
   Eigen::Vector3f base;
   Eigen::Vector3f normal = Eigen::Vector3f::Zero();
   if (hit_box) {
@@ -93,7 +93,7 @@ Eigen::Vector3f Renderer::Shade(const Eigen::Vector3f& p, const Eigen::Vector3f&
     normal = Eigen::Vector3f(0, 0, -1);
     base = Eigen::Vector3f(172, 174, 178);
     if (Fract(p.y() / 2.4f) < 0.02f) base *= 0.8f;  // ceiling beams
-  } else {  // walls: off-white with a skirting board
+  } else {                                          // walls: off-white with a skirting board
     normal[hall_face] = dir[hall_face] > 0 ? -1.0f : 1.0f;
     base = Eigen::Vector3f(206, 206, 200);
     if (p.z() < 0.1f) base = Eigen::Vector3f(140, 142, 146);

@@ -8,17 +8,17 @@
 
 #include <Eigen/Core>
 
-#include "latentslam/util/config.h"
 #include "latentslam/synth/box_bvh.h"
 #include "latentslam/synth/scene.h"
+#include "latentslam/util/config.h"
 
 namespace lslam::synth {
 
 struct CameraOptions {
   int width = 160;
   int height = 120;
-  double hfov_deg = 70.0;      // horizontal field of view
-  double noise_std = 2.0;      // sensor noise, in 8-bit levels (0: none)
+  double hfov_deg = 70.0;  // horizontal field of view
+  double noise_std = 2.0;  // sensor noise, in 8-bit levels (0: none)
 };
 
 template <class V>
@@ -43,15 +43,14 @@ class Renderer {
 
   // Writes height * width * 3 bytes (RGB, row-major) and, if `depth` is given, height * width
   // metric depths along the optical axis. `noise_seed` varies the sensor noise between frames.
-  void Render(const CameraPose& pose, uint64_t noise_seed, uint8_t* rgb,
-              float* depth = nullptr) const;
+  void Render(const CameraPose& pose, uint64_t noise_seed, uint8_t* rgb, float* depth = nullptr) const;
 
   int width() const { return camera_.width; }
   int height() const { return camera_.height; }
 
  private:
-  Eigen::Vector3f Shade(const Eigen::Vector3f& p, const Eigen::Vector3f& dir, float dist,
-                        const RayHit& hit, bool hit_box, int hall_face) const;
+  Eigen::Vector3f Shade(const Eigen::Vector3f& p, const Eigen::Vector3f& dir, float dist, const RayHit& hit,
+                        bool hit_box, int hall_face) const;
 
   const Scene& scene_;
   CameraOptions camera_;

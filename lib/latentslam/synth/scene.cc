@@ -21,7 +21,7 @@ Color Jitter(Random& rng, Color c, double amount) {
           Channel(c[2] + k + rng.Uniform(-6, 6))};
 }
 
-void AddBox(Scene& s, Eigen::Vector3f lo, Eigen::Vector3f hi, Color c, Material m) {
+void AddBox(Scene& s, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, Color c, Material m) {
   s.boxes.push_back(Box{lo, hi, c, m});
 }
 
@@ -29,7 +29,7 @@ const Color kUpright{120, 128, 138};
 const Color kBoardColor{170, 174, 180};
 
 // An item on a shelf: what it is decides its colour and pattern.
-void AddItem(Scene& s, Random& rng, Eigen::Vector3f lo, Eigen::Vector3f hi) {
+void AddItem(Scene& s, Random& rng, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
   const double kind = rng.Uniform();
   if (kind < 0.55) {  // cardboard boxes, the bulk of the lab's shelves
     AddBox(s, lo, hi, Jitter(rng, {172, 128, 82}, 22), Material::kCardboard);
@@ -37,8 +37,7 @@ void AddItem(Scene& s, Random& rng, Eigen::Vector3f lo, Eigen::Vector3f hi) {
     const Color c = rng.Chance(0.7) ? Color{38, 40, 44} : Color{196, 190, 172};
     AddBox(s, lo, hi, Jitter(rng, c, 10), Material::kEquipment);
   } else if (kind < 0.88) {  // plastic crates in a few strong colours
-    static const Color kCrates[] = {{40, 80, 165}, {175, 45, 40}, {215, 180, 45}, {55, 135, 75},
-                                    {110, 112, 118}};
+    static const Color kCrates[] = {{40, 80, 165}, {175, 45, 40}, {215, 180, 45}, {55, 135, 75}, {110, 112, 118}};
     AddBox(s, lo, hi, Jitter(rng, kCrates[rng.Int(0, 4)], 12), Material::kCrate);
   } else {  // white and grey odds and ends
     AddBox(s, lo, hi, Jitter(rng, {215, 215, 210}, 20), Material::kPlain);
@@ -126,8 +125,8 @@ void AddOpenArea(Scene& s, Random& rng, const LayoutOptions& l) {
     const float w = float(rng.Uniform(0.8, 1.2));
     const float x = 1.5f + float(i) * 1.3f;
     if (x + w > W - 0.2f) break;
-    AddBox(s, {x, 0.05f, 0}, {x + w, 0.55f, float(rng.Uniform(1.0, 2.0))},
-           Jitter(rng, {168, 172, 176}, 15), Material::kMetal);
+    AddBox(s, {x, 0.05f, 0}, {x + w, 0.55f, float(rng.Uniform(1.0, 2.0))}, Jitter(rng, {168, 172, 176}, 15),
+           Material::kMetal);
   }
   // Machines in the right half of the open area.
   for (int i = 0; i < o.machines; ++i) {
@@ -136,8 +135,8 @@ void AddOpenArea(Scene& s, Random& rng, const LayoutOptions& l) {
     if (y + len > ymax - 0.5f) break;
     const float x = W - 0.4f - d - float(rng.Uniform(0.0, 1.5));
     static const Color kMachines[] = {{60, 110, 150}, {210, 210, 205}, {90, 95, 100}, {200, 120, 40}};
-    AddBox(s, {x, y, 0}, {x + d, y + len, float(rng.Uniform(1.1, 1.8))},
-           Jitter(rng, kMachines[rng.Int(0, 3)], 10), Material::kEquipment);
+    AddBox(s, {x, y, 0}, {x + d, y + len, float(rng.Uniform(1.1, 1.8))}, Jitter(rng, kMachines[rng.Int(0, 3)], 10),
+           Material::kEquipment);
   }
 }
 
@@ -159,8 +158,8 @@ std::vector<double> LightLanes(const LayoutOptions& l) {
 void AddLights(Scene& s, const LayoutOptions& l) {
   for (const double x : LightLanes(l)) {
     for (double y = 0.8; y + l.light_length < l.length - 0.5; y += l.light_spacing) {
-      s.lights.push_back(Light{float(x - l.light_width / 2), float(y), float(x + l.light_width / 2),
-                               float(y + l.light_length)});
+      s.lights.push_back(
+          Light{float(x - l.light_width / 2), float(y), float(x + l.light_width / 2), float(y + l.light_length)});
     }
   }
 }
@@ -170,7 +169,7 @@ void AddLights(Scene& s, const LayoutOptions& l) {
 SceneSize BoundSceneSize(const LayoutOptions& l) {
   SceneSize n;
   for (const RackOptions& r : l.racks) {
-    n.boxes += 2.0 * (r.bays + 1) + r.levels;   // uprights and boards
+    n.boxes += 2.0 * (r.bays + 1) + r.levels;  // uprights and boards
     // Each bay and side of a shelf with headroom: at most one item per least step along it
     // (AddRack's loop), whatever the fill.
     const double span = r.length / r.bays - 2 * kPost - 0.04 - 0.12;
@@ -181,7 +180,7 @@ SceneSize BoundSceneSize(const LayoutOptions& l) {
     }
   }
   const OpenAreaOptions& o = l.open_area;
-  n.boxes += 5.0 * o.desks + o.cabinets + o.machines;   // a desk: top, two panels, two monitors
+  n.boxes += 5.0 * o.desks + o.cabinets + o.machines;  // a desk: top, two panels, two monitors
   // A row of lights along each lane.
   const double row = std::ceil((l.length - 0.5 - l.light_length - 0.8) / l.light_spacing) + 1;
   n.lights = static_cast<double>(LightLanes(l).size()) * std::max(0.0, row);
@@ -195,23 +194,19 @@ void CheckLayout(const LayoutOptions& l, const std::string& origin) {
   const auto over = [&](double n, double budget, const char* what, const char* keys) {
     if (n <= budget) return;
     std::ostringstream m;
-    m << std::fixed << std::setprecision(0) << origin << ": " << keys << ": up to " << n << " "
-      << what << " (" << l.racks.size() << " racks), more than the scene's budget of " << budget
-      << " " << what;
+    m << std::fixed << std::setprecision(0) << origin << ": " << keys << ": up to " << n << " " << what << " ("
+      << l.racks.size() << " racks), more than the scene's budget of " << budget << " " << what;
     throw ConfigError(m.str());
   };
-  over(size.boxes, kMaxSceneBoxes, "boxes",
-       "scene.racks (their number, length, bays and levels), scene.open_area");
-  over(size.lights, kMaxSceneLights, "lights",
-       "scene.racks (their number), scene.length, scene.light_spacing");
+  over(size.boxes, kMaxSceneBoxes, "boxes", "scene.racks (their number, length, bays and levels), scene.open_area");
+  over(size.lights, kMaxSceneLights, "lights", "scene.racks (their number), scene.length, scene.light_spacing");
   for (size_t i = 0; i < l.racks.size(); ++i) {
     const RackOptions& r = l.racks[i];
     const std::string key = "scene.racks[" + std::to_string(i) + "]";
     if (r.x < 0 || r.y < 0 || r.x + r.depth > l.width || r.y + r.length > l.length) {
       std::ostringstream m;
-      m << origin << ": " << key << ": rack [" << r.x << ", " << r.x + r.depth << "] x [" << r.y
-        << ", " << r.y + r.length << "] m is outside the " << l.width << " x " << l.length
-        << " m hall";
+      m << origin << ": " << key << ": rack [" << r.x << ", " << r.x + r.depth << "] x [" << r.y << ", "
+        << r.y + r.length << "] m is outside the " << l.width << " x " << l.length << " m hall";
       throw ConfigError(m.str());
     }
     if (r.height > l.ceiling) throw ConfigError(origin + ": " + key + ".height: above the ceiling");

@@ -37,19 +37,19 @@ struct RackOptions {
   double depth = 0.8;    // along x
   double height = 2.0;
   int bays = 7;
-  int levels = 5;        // shelf boards, the lowest just above the floor
+  int levels = 5;  // shelf boards, the lowest just above the floor
 };
 
 struct OpenAreaOptions {
-  double y_max = 13.0;   // the open part of the hall is 0 <= y <= y_max
+  double y_max = 13.0;  // the open part of the hall is 0 <= y <= y_max
   int desks = 6;
   int machines = 4;
   int cabinets = 6;
 };
 
 struct LayoutOptions {
-  double width = 10.0;    // hall, along x (m)
-  double length = 30.0;   // along y
+  double width = 10.0;   // hall, along x (m)
+  double length = 30.0;  // along y
   double ceiling = 3.6;
   double tile_size = 0.6;
   std::vector<RackOptions> racks = {
@@ -57,8 +57,8 @@ struct LayoutOptions {
       {5.4, 14.3, 13.5, 0.8, 2.0, 7, 5},
       {8.0, 14.3, 13.5, 0.8, 2.0, 7, 5},
   };
-  double shelf_fill = 0.85;      // chance that a shelf slot holds an item
-  double light_spacing = 2.4;    // along each lane (m)
+  double shelf_fill = 0.85;    // chance that a shelf slot holds an item
+  double light_spacing = 2.4;  // along each lane (m)
   double light_length = 1.2;
   double light_width = 0.18;
   OpenAreaOptions open_area;
@@ -98,7 +98,7 @@ void VisitFields(V& v, LayoutOptions& o) {
 }
 
 struct Scene {
-  Eigen::Vector3f hall;          // the hall is [0, hall.x] x [0, hall.y] x [0, hall.z]
+  Eigen::Vector3f hall;  // the hall is [0, hall.x] x [0, hall.y] x [0, hall.z]
   float tile_size = 0.6f;
   std::vector<Box> boxes;
   std::vector<Light> lights;
@@ -109,7 +109,7 @@ struct Scene {
 // every shelf slot holding the narrowest item, every lane a row of lights.
 struct SceneSize {
   double boxes = 0;
-  double lights = 0;   // every ceiling pixel is shaded against each light
+  double lights = 0;  // every ceiling pixel is shaded against each light
 };
 SceneSize BoundSceneSize(const LayoutOptions& layout);
 

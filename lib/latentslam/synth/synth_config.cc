@@ -12,7 +12,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // Does the segment a-b pass through the box's footprint (grown by `margin`)?
-bool SegmentHitsBox(Eigen::Vector2f a, Eigen::Vector2f b, const Box& box, float margin) {
+bool SegmentHitsBox(const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Box& box, float margin) {
   const Eigen::Vector2f lo = box.min.head<2>().array() - margin, hi = box.max.head<2>().array() + margin;
   float t0 = 0, t1 = 1;
   const Eigen::Vector2f d = b - a;
@@ -43,9 +43,9 @@ void CheckSynthConfig(const SynthConfig& c, const Scene& scene, const std::strin
     throw ConfigError(origin + ": " + key + ": " + problem);
   };
   const CameraEffectsOptions& e = c.camera_effects;
-  for (const auto& [low, high, name] : {std::tuple{e.gain_min, e.gain_max, "gain"},
-                                        std::tuple{e.gamma_min, e.gamma_max, "gamma"},
-                                        std::tuple{e.hfov_min_deg, e.hfov_max_deg, "hfov"}}) {
+  for (const auto& [low, high, name] :
+       {std::tuple{e.gain_min, e.gain_max, "gain"}, std::tuple{e.gamma_min, e.gamma_max, "gamma"},
+        std::tuple{e.hfov_min_deg, e.hfov_max_deg, "hfov"}}) {
     const std::string key = std::string("camera_effects.") + name + (name[0] == 'h' ? "_min_deg" : "_min");
     if (low > high) fail(key, "must be at most its _max");
   }
@@ -66,8 +66,8 @@ void CheckSynthConfig(const SynthConfig& c, const Scene& scene, const std::strin
     if (w[0] < kWallMargin || w[0] > c.scene.width - kWallMargin || w[1] < kWallMargin ||
         w[1] > c.scene.length - kWallMargin) {
       std::ostringstream m;
-      m << Point(w) << " is outside the " << c.scene.width << " x " << c.scene.length
-        << " m hall (or within " << kWallMargin << " m of a wall)";
+      m << Point(w) << " is outside the " << c.scene.width << " x " << c.scene.length << " m hall (or within "
+        << kWallMargin << " m of a wall)";
       fail(key, m.str());
     }
   }
@@ -83,9 +83,8 @@ void CheckSynthConfig(const SynthConfig& c, const Scene& scene, const std::strin
         if (box.max.z() < float(r.height_min) - 0.2f) continue;
         if (SegmentHitsBox(pa, pb, box, 0.25f)) {
           std::ostringstream m;
-          m << "the leg " << Point(a) << " -> " << Point(b) << " passes through an obstacle at x ["
-            << box.min.x() << ", " << box.max.x() << "], y [" << box.min.y() << ", " << box.max.y()
-            << "]";
+          m << "the leg " << Point(a) << " -> " << Point(b) << " passes through an obstacle at x [" << box.min.x()
+            << ", " << box.max.x() << "], y [" << box.min.y() << ", " << box.max.y() << "]";
           fail("route.waypoints[" + std::to_string(i) + "]", m.str());
         }
       }
@@ -119,8 +118,7 @@ fs::path PresetPath(const std::string& name) {
   if (name.find('/') == std::string::npos && fs::is_regular_file(p)) return p;
   std::string known;
   for (const auto& n : PresetNames()) known += (known.empty() ? "" : ", ") + n;
-  throw ConfigError("--preset " + name + ": unknown preset (known: " + known + "; in " +
-                    PresetDir().string() + ")");
+  throw ConfigError("--preset " + name + ": unknown preset (known: " + known + "; in " + PresetDir().string() + ")");
 }
 
 }  // namespace lslam::synth

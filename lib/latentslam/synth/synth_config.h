@@ -7,18 +7,18 @@
 #include <string>
 #include <vector>
 
-#include "latentslam/util/config.h"
 #include "latentslam/synth/camera_effects.h"
 #include "latentslam/synth/flight_model.h"
 #include "latentslam/synth/odometry_model.h"
 #include "latentslam/synth/renderer.h"
 #include "latentslam/synth/scene.h"
+#include "latentslam/util/config.h"
 
 namespace lslam::synth {
 
 struct SynthConfig {
-  unsigned long long seed = 1;         // the flight: height profile, sensor and odometry noise
-  unsigned long long scene_seed = 7;   // the lab's contents; shared but by the re-stocked presets
+  unsigned long long seed = 1;        // the flight: height profile, sensor and odometry noise
+  unsigned long long scene_seed = 7;  // the lab's contents; shared but by the re-stocked presets
   int frames = 1000;
   double frame_rate_hz = 10.0;
   int compression_level = 4;

@@ -53,8 +53,7 @@ class StreamedFile {
  private:
   std::filesystem::path path_, tmp_;
   std::FILE* file_ = nullptr;
-  int slot_ = -1;   // where RemoveTemporariesNow() finds tmp_
-
+  int slot_ = -1;  // where RemoveTemporariesNow() finds tmp_
 };
 
 }  // namespace lslam

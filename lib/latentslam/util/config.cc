@@ -26,15 +26,22 @@ std::string Origin::Where(const std::string& path) const {
 
 std::string TypeName(const Json& j) {
   switch (j.type()) {
-    case Json::value_t::null: return "null";
-    case Json::value_t::boolean: return "boolean";
+    case Json::value_t::null:
+      return "null";
+    case Json::value_t::boolean:
+      return "boolean";
     case Json::value_t::number_integer:
     case Json::value_t::number_unsigned:
-    case Json::value_t::number_float: return "number";
-    case Json::value_t::string: return "string";
-    case Json::value_t::array: return "array";
-    case Json::value_t::object: return "object";
-    default: return "unsupported value";
+    case Json::value_t::number_float:
+      return "number";
+    case Json::value_t::string:
+      return "string";
+    case Json::value_t::array:
+      return "array";
+    case Json::value_t::object:
+      return "object";
+    default:
+      return "unsupported value";
   }
 }
 
@@ -54,15 +61,15 @@ void Reader::Finish() const {
     if (claimed_.count(it.key()) == 0) {
       std::string known;
       for (const auto& k : claimed_) known += (known.empty() ? "" : ", ") + k;
-      Fail(path_.empty() ? it.key() : path_ + "." + it.key(),
-           "unknown key (known here: " + known + ")");
+      Fail(path_.empty() ? it.key() : path_ + "." + it.key(), "unknown key (known here: " + known + ")");
     }
   }
 }
 
 void Reader::Fail(const std::string& path, const std::string& problem) const {
   // Keys and values come from the file: quoted as printable text (a key may hold a newline).
-  throw ConfigError(origin_.Where(path) + ": " + (path.empty() ? "" : Printable(path, 200) + ": ") + Printable(problem, 400));
+  throw ConfigError(origin_.Where(path) + ": " + (path.empty() ? "" : Printable(path, 200) + ": ") +
+                    Printable(problem, 400));
 }
 
 void Reader::operator()(const char* key, std::string& value, const OneOf& allowed) {
@@ -104,8 +111,7 @@ void Reader::Read(const Json& j, const std::string& path, double& v, Range r) co
   const double x = j.get<double>();
   if (!std::isfinite(x)) Fail(path, "expected a finite number");
   if (x < r.min || x > r.max) {
-    Fail(path, FormatNumber(x) + " is out of range [" + FormatNumber(r.min) + ", " +
-                   FormatNumber(r.max) + "]");
+    Fail(path, FormatNumber(x) + " is out of range [" + FormatNumber(r.min) + ", " + FormatNumber(r.max) + "]");
   }
   v = x;
 }
@@ -124,8 +130,7 @@ void Reader::Read(const Json& j, const std::string& path, long long& v, Range r)
   }
   const double x = j.get<double>();
   if (x < r.min || x > r.max) {
-    Fail(path, FormatNumber(x) + " is out of range [" + FormatNumber(r.min) + ", " +
-                   FormatNumber(r.max) + "]");
+    Fail(path, FormatNumber(x) + " is out of range [" + FormatNumber(r.min) + ", " + FormatNumber(r.max) + "]");
   }
   v = j.is_number_integer() ? j.get<long long>() : static_cast<long long>(x);
 }
@@ -155,8 +160,8 @@ void ApplySet(Json& root, const std::string& arg, Origin& origin) {
     const std::string key = path.substr(start, dot == std::string::npos ? dot : dot - start);
     if (key.empty()) throw ConfigError(quoted + ": empty key in path \"" + Printable(path, kSetQuote) + "\"");
     if (!node->is_object()) {
-      throw ConfigError(quoted + ": " + Printable(path.substr(0, start ? start - 1 : 0), kSetQuote) +
-                        " is a " + TypeName(*node) + ", not an object");
+      throw ConfigError(quoted + ": " + Printable(path.substr(0, start ? start - 1 : 0), kSetQuote) + " is a " +
+                        TypeName(*node) + ", not an object");
     }
     if (dot == std::string::npos) {
       (*node)[key] = ParseOverrideValue(arg.substr(eq + 1));
@@ -186,11 +191,13 @@ Document LoadDocument(const std::string& file, const std::vector<std::string>& s
       // nlohmann's message ends with the byte offset; keep that part, drop its error id.
       std::string what = e.what();
       const size_t colon = what.find(": ");
-      throw ConfigError(file + ": not valid JSON: " + Printable(colon == std::string::npos ? what : what.substr(colon + 2), 300));
+      throw ConfigError(
+          file + ": not valid JSON: " + Printable(colon == std::string::npos ? what : what.substr(colon + 2), 300));
     } catch (const Json::exception& e) {  // a number JSON cannot hold, such as 1e400
       const std::string what = e.what();
       const size_t id_end = what.find("] ");
-      throw ConfigError(file + ": not valid JSON: " + Printable(id_end == std::string::npos ? what : what.substr(id_end + 2), 300));
+      throw ConfigError(
+          file + ": not valid JSON: " + Printable(id_end == std::string::npos ? what : what.substr(id_end + 2), 300));
     }
     // Checked before the overrides, so that a file of the wrong shape is blamed on the file.
     if (!doc.json.is_object()) {

@@ -27,8 +27,8 @@
 #include <limits>
 #include <map>
 #include <set>
-#include <string>
 #include <stdexcept>
+#include <string>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -87,8 +87,8 @@ bool FromName(const std::string& name, const Names<E>& names, E& value) {
 // Where each part of a config came from, for error messages: the file, or the --set override
 // that put a key there.
 struct Origin {
-  std::string file;                          // "" when the config is all defaults
-  std::map<std::string, std::string> sets;   // key path -> the --set argument that wrote it
+  std::string file;                         // "" when the config is all defaults
+  std::map<std::string, std::string> sets;  // key path -> the --set argument that wrote it
   std::string Where(const std::string& path) const;
 };
 
@@ -128,7 +128,9 @@ class Reader {
 
   // Runs T's CheckFields (see the top of this file) when it has one.
   template <class T>
-  static void RunFieldChecks(const Reader& r, const T& v) { RunFieldChecks(r, v, 0); }
+  static void RunFieldChecks(const Reader& r, const T& v) {
+    RunFieldChecks(r, v, 0);
+  }
 
  private:
   template <class T>
@@ -145,8 +147,8 @@ class Reader {
   void Read(const Json& j, const std::string& path, double& v, Range r) const;
   void Read(const Json& j, const std::string& path, float& v, Range r) const;
   void Read(const Json& j, const std::string& path, long long& v, Range r) const;
-  template <class T, std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, bool> &&
-                                          !std::is_same_v<T, long long>, int> = 0>
+  template <class T, std::enable_if_t<
+                         std::is_integral_v<T> && !std::is_same_v<T, bool> && !std::is_same_v<T, long long>, int> = 0>
   void Read(const Json& j, const std::string& path, T& v, Range r) const {
     long long wide = 0;
     Read(j, path, wide, r);
@@ -231,10 +233,14 @@ class Writer {
   explicit Writer(Json& object) : object_(object) {}
 
   template <class T>
-  void operator()(const char* key, const T& value, Range = {}) { object_[key] = ToJson(value); }
+  void operator()(const char* key, const T& value, Range = {}) {
+    object_[key] = ToJson(value);
+  }
   void operator()(const char* key, const std::string& value, const OneOf&) { object_[key] = value; }
   template <class E>
-  void operator()(const char* key, const E& value, const Names<E>& names) { object_[key] = NameOf(value, names); }
+  void operator()(const char* key, const E& value, const Names<E>& names) {
+    object_[key] = NameOf(value, names);
+  }
 
  private:
   template <class T>
@@ -269,8 +275,7 @@ template <class T>
 T Parse(const Document& doc) {
   T value{};
   Reader reader(doc.json, "", doc.origin);
-  if (!doc.json.is_object()) reader.Fail("", "expected a JSON object at the top level, got " +
-                                                 TypeName(doc.json));
+  if (!doc.json.is_object()) reader.Fail("", "expected a JSON object at the top level, got " + TypeName(doc.json));
   VisitFields(reader, value);
   reader.Finish();
   Reader::RunFieldChecks(reader, value);

@@ -9,9 +9,9 @@ namespace lslam {
 // Exit codes of every lslam-* app (documented in README.md).
 enum ExitCode : int {
   kExitOk = 0,
-  kExitFailure = 1,   // anything else: a bug, an I/O failure writing outputs, ...
-  kExitUsage = 2,     // bad command line or bad config
-  kExitBadData = 3,   // an input file (flight, model, video, ...) is missing or malformed
+  kExitFailure = 1,  // anything else: a bug, an I/O failure writing outputs, ...
+  kExitUsage = 2,    // bad command line or bad config
+  kExitBadData = 3,  // an input file (flight, model, video, ...) is missing or malformed
 };
 
 // A config file, a --set override or a command-line value is wrong. The message names the

@@ -54,9 +54,15 @@ void VerticalText(cv::Mat& img, const std::string& text, cv::Point centre) {
 void DrawMarker(cv::Mat& img, cv::Point p, Marker m, int r, Color color) {
   const cv::Scalar c = Bgr(color);
   switch (m) {
-    case Marker::kDot: cv::circle(img, p, r, c, cv::FILLED, cv::LINE_AA); break;
-    case Marker::kCircle: cv::circle(img, p, r, c, 2, cv::LINE_AA); break;
-    case Marker::kSquare: cv::rectangle(img, p - cv::Point(r, r), p + cv::Point(r, r), c, 2, cv::LINE_AA); break;
+    case Marker::kDot:
+      cv::circle(img, p, r, c, cv::FILLED, cv::LINE_AA);
+      break;
+    case Marker::kCircle:
+      cv::circle(img, p, r, c, 2, cv::LINE_AA);
+      break;
+    case Marker::kSquare:
+      cv::rectangle(img, p - cv::Point(r, r), p + cv::Point(r, r), c, 2, cv::LINE_AA);
+      break;
     case Marker::kTriangle: {
       const std::vector<cv::Point> tri = {p + cv::Point(0, -r - 1), p + cv::Point(r + 1, r), p + cv::Point(-r - 1, r)};
       cv::polylines(img, tri, true, c, 2, cv::LINE_AA);
@@ -89,8 +95,10 @@ std::string TickLabel(double value, double step) {
   if (std::abs(value) < std::abs(step) * 1e-6) return "0";  // also no "-0"
   double div = 1;
   const char* suffix = "";
-  if (step >= 1e6) div = 1e6, suffix = "M";
-  else if (step >= 1e3) div = 1e3, suffix = "k";
+  if (step >= 1e6)
+    div = 1e6, suffix = "M";
+  else if (step >= 1e3)
+    div = 1e3, suffix = "k";
   const int decimals = std::max(0, int(std::ceil(-std::log10(step / div) - 1e-9)));
   return cv::format("%.*f%s", decimals, value / div, suffix);
 }
@@ -127,8 +135,7 @@ void Axes::Markers(const std::vector<Point>& points, Color color, Marker shape, 
   items_.push_back({Kind::kMarkers, points, color, radius, shape, std::move(label)});
 }
 
-void Axes::Segments(const std::vector<std::pair<Point, Point>>& segments, Color color, int width,
-                    std::string label) {
+void Axes::Segments(const std::vector<std::pair<Point, Point>>& segments, Color color, int width, std::string label) {
   std::vector<Point> points;
   for (const auto& [a, b] : segments) points.push_back(a), points.push_back(b);
   items_.push_back({Kind::kSegments, points, color, width, Marker::kDot, std::move(label)});
@@ -213,7 +220,8 @@ void Axes::DrawItems(cv::Mat& img, const Limits& l) const {
     const auto& pts = it.points;
     if (it.kind == Kind::kBox) cv::rectangle(view, at(pts[0]), at(pts[1]), c, it.width < 0 ? cv::FILLED : it.width);
     if (it.kind == Kind::kSegments) {
-      for (size_t i = 0; i + 1 < pts.size(); i += 2) cv::line(view, at(pts[i]), at(pts[i + 1]), c, it.width, cv::LINE_AA);
+      for (size_t i = 0; i + 1 < pts.size(); i += 2)
+        cv::line(view, at(pts[i]), at(pts[i + 1]), c, it.width, cv::LINE_AA);
     }
     if (it.kind == Kind::kMarkers) {
       for (const Point& p : pts) {
@@ -244,7 +252,8 @@ void Axes::DrawLegend(cv::Mat& img, const Limits& l) const {
   // is the scale bar's), scored by how much of the drawing each would cover.
   std::vector<cv::Point> corners = {{area.x + area.width + 10, area.y}};
   if (!legend_outside_) {
-    corners = {{area.br().x - box.width - 8, area.y + 8}, {area.x + 8, area.y + 8},
+    corners = {{area.br().x - box.width - 8, area.y + 8},
+               {area.x + 8, area.y + 8},
                {area.br().x - box.width - 8, area.br().y - box.height - 8}};
     if (!equal_aspect_) corners.push_back({area.x + 8, area.br().y - box.height - 8});
   }

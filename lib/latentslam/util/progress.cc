@@ -38,8 +38,8 @@ std::string ProgressLine::Text(int64_t done, double elapsed_s) const {
   if (total_ == 0) return fmt::format("{} {} | {:.0f} {}/s", what_, done, rate, what_);
   const double eta = rate > 0 ? double(total_ - done) / rate : 0.0;
   return fmt::format("{} {}/{} [{}] {:3.0f} % | {:.0f} {}/s | ETA {}", what_, done, total_,
-                     ProgressBar(double(done) / double(total_), 30), 100.0 * double(done) / double(total_), rate,
-                     what_, FormatDuration(eta));
+                     ProgressBar(double(done) / double(total_), 30), 100.0 * double(done) / double(total_), rate, what_,
+                     FormatDuration(eta));
 }
 
 void ProgressLine::Update(int64_t done) {

@@ -20,7 +20,7 @@ std::string ProgressBar(double fraction, int width);
 struct ProgressOptions {
   double interval_s = 5.0;  // between lines when the output is not a terminal
   std::FILE* out = stderr;
-  int terminal = -1;        // 1: a terminal, 0: not, -1: ask isatty(out)
+  int terminal = -1;  // 1: a terminal, 0: not, -1: ask isatty(out)
 };
 
 class ProgressLine {

@@ -21,7 +21,7 @@ class Random {
   uint64_t state() const { return state_; }
   void set_state(uint64_t s) { state_ = s; }
 
-  double Uniform() { return double(Next() >> 11) * 0x1.0p-53; }          // [0, 1)
+  double Uniform() { return double(Next() >> 11) * 0x1.0p-53; }  // [0, 1)
   double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
   int Int(int lo, int hi) { return lo + int(Next() % uint64_t(hi - lo + 1)); }  // [lo, hi]
   bool Chance(double p) { return Uniform() < p; }

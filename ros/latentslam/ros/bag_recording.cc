@@ -77,7 +77,8 @@ Topic FindTopic(const RosBagFile& bag, const std::string& topic, const char* fla
 }
 
 // x, y, z, yaw and the header stamp of an odometry-like message.
-std::pair<Eigen::Vector4f, ros::Time> PoseOf(const Topic& t, const uint8_t* data, size_t size, const std::string& where) {
+std::pair<Eigen::Vector4f, ros::Time> PoseOf(const Topic& t, const uint8_t* data, size_t size,
+                                             const std::string& where) {
   if (t.type == kOdometry) {
     const auto m = Decode<nav_msgs::Odometry>(data, size, where);
     return {OdometryPose(m), m.header.stamp};
@@ -152,14 +153,16 @@ std::string DescribeTopics(const RosBagFile& bag) {
     t.second += c.messages;
   }
   std::string out;
-  for (const auto& [name, t] : topics) out += fmt::format("{}{} ({}, {} messages)", out.empty() ? "" : ", ", name, t.first, t.second);
+  for (const auto& [name, t] : topics)
+    out += fmt::format("{}{} ({}, {} messages)", out.empty() ? "" : ", ", name, t.first, t.second);
   return out.empty() ? "none" : out;
 }
 
 namespace {
 
 // Calls `visit(data, size)` for every message of `topic`, in file order.
-void ForEachMessage(const RosBagFile& bag, const Topic& topic, const std::function<void(const uint8_t*, size_t)>& visit) {
+void ForEachMessage(const RosBagFile& bag, const Topic& topic,
+                    const std::function<void(const uint8_t*, size_t)>& visit) {
   RosBagFile::Cursor cursor(bag);
   uint32_t conn = 0;
   uint64_t time_ns = 0;

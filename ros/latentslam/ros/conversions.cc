@@ -21,12 +21,18 @@ geometry_msgs::Quaternion Yaw(double yaw) {
 
 cv::Mat ImageToRgb(const sensor_msgs::Image& m, const std::string& topic) {
   int channels = 0, conversion = -1;
-  if (m.encoding == "rgb8") channels = 3;
-  else if (m.encoding == "bgr8") channels = 3, conversion = cv::COLOR_BGR2RGB;
-  else if (m.encoding == "rgba8") channels = 4, conversion = cv::COLOR_RGBA2RGB;
-  else if (m.encoding == "bgra8") channels = 4, conversion = cv::COLOR_BGRA2RGB;
-  else if (m.encoding == "mono8") channels = 1, conversion = cv::COLOR_GRAY2RGB;
-  else throw DataError(topic + ": encoding '" + m.encoding + "' is not supported (rgb8, bgr8, rgba8, bgra8, mono8)");
+  if (m.encoding == "rgb8")
+    channels = 3;
+  else if (m.encoding == "bgr8")
+    channels = 3, conversion = cv::COLOR_BGR2RGB;
+  else if (m.encoding == "rgba8")
+    channels = 4, conversion = cv::COLOR_RGBA2RGB;
+  else if (m.encoding == "bgra8")
+    channels = 4, conversion = cv::COLOR_BGRA2RGB;
+  else if (m.encoding == "mono8")
+    channels = 1, conversion = cv::COLOR_GRAY2RGB;
+  else
+    throw DataError(topic + ": encoding '" + m.encoding + "' is not supported (rgb8, bgr8, rgba8, bgra8, mono8)");
   if (m.width == 0 || m.height == 0 || m.step < m.width * unsigned(channels) ||
       m.data.size() < size_t(m.step) * m.height) {
     throw DataError(topic + ": a " + std::to_string(m.width) + "x" + std::to_string(m.height) + " " + m.encoding +
@@ -35,8 +41,10 @@ cv::Mat ImageToRgb(const sensor_msgs::Image& m, const std::string& topic) {
   }
   const cv::Mat view(int(m.height), int(m.width), CV_8UC(channels), const_cast<uint8_t*>(m.data.data()), m.step);
   cv::Mat rgb;
-  if (conversion < 0) rgb = view.clone();
-  else cv::cvtColor(view, rgb, conversion);
+  if (conversion < 0)
+    rgb = view.clone();
+  else
+    cv::cvtColor(view, rgb, conversion);
   return rgb;
 }
 

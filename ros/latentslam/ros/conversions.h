@@ -6,13 +6,13 @@
 
 #include <string>
 
-#include <Eigen/Core>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
-#include <opencv2/core.hpp>
 #include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 #include "latentslam/slam/motion.h"
 

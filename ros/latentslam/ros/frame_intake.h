@@ -32,18 +32,18 @@ struct FrameIntakeOptions {
   // an image waits for odometry stamped at or after it: the two streams come over connections
   // of their own, and played faster than real time the odometry can lag by many stamp seconds.
   double queue_s = 2.0;
-  double sync_tolerance_s = 0.05;  // the farthest odometry an image is paired with
-  size_t command_size = 0;         // commands must have this many values (0: any)
+  double sync_tolerance_s = 0.05;           // the farthest odometry an image is paired with
+  size_t command_size = 0;                  // commands must have this many values (0: any)
   std::string image_topic, commands_topic;  // named in warnings
 };
 
 struct FrameIntakeStats {
-  int64_t missed = 0;          // images never received: gaps in header.seq
-  int64_t missed_odometry = 0; // odometry never received: gaps in header.seq
-  int64_t dropped_behind = 0;  // dropped: more than queue_s of images waited for the mapper
-  int64_t undecodable = 0;     // dropped: the image could not be decoded
+  int64_t missed = 0;            // images never received: gaps in header.seq
+  int64_t missed_odometry = 0;   // odometry never received: gaps in header.seq
+  int64_t dropped_behind = 0;    // dropped: more than queue_s of images waited for the mapper
+  int64_t undecodable = 0;       // dropped: the image could not be decoded
   int64_t dropped_commands = 0;  // commands of the wrong size
-  StampSyncStats sync;         // received images, stale stamps, images without odometry
+  StampSyncStats sync;           // received images, stale stamps, images without odometry
 };
 
 class FrameIntake {

@@ -75,25 +75,31 @@ bool SlamNode::OnSaveMap(std_srvs::Trigger::Request&, std_srvs::Trigger::Respons
   }
   PublishMarkers(::ros::Time::now());
   res.success = true;
-  res.message = mapping_.saved_to + ": " + std::to_string(mapping_.experience_map().experiences().size()) + " experiences";
+  res.message =
+      mapping_.saved_to + ": " + std::to_string(mapping_.experience_map().experiences().size()) + " experiences";
   return true;
 }
 
 nlohmann::json SlamNode::SyncSummary() const {
   const FrameIntakeStats s = intake_.stats();
-  return {{"images", s.sync.images},           {"missed_images", s.missed},
-          {"dropped_behind", s.dropped_behind}, {"stale_images", s.sync.stale_images},
-          {"unpaired_images", s.sync.unpaired}, {"undecodable_images", s.undecodable},
-          {"missed_odometry", s.missed_odometry}, {"stale_odometry", s.sync.stale_odometry},
+  return {{"images", s.sync.images},
+          {"missed_images", s.missed},
+          {"dropped_behind", s.dropped_behind},
+          {"stale_images", s.sync.stale_images},
+          {"unpaired_images", s.sync.unpaired},
+          {"undecodable_images", s.undecodable},
+          {"missed_odometry", s.missed_odometry},
+          {"stale_odometry", s.sync.stale_odometry},
           {"dropped_commands", s.dropped_commands}};
 }
 
 std::string SlamNode::StatsLine() const {
   const FrameIntakeStats s = intake_.stats();
-  return fmt::format("{} frames mapped; {} images, {} missed upstream, {} dropped behind, {} stale, {} without "
-                     "odometry within {} s, {} undecodable; {} odometry missed upstream, {} stale",
-                     frames_, s.sync.images, s.missed, s.dropped_behind, s.sync.stale_images, s.sync.unpaired,
-                     parameters_.sync_tolerance_s, s.undecodable, s.missed_odometry, s.sync.stale_odometry);
+  return fmt::format(
+      "{} frames mapped; {} images, {} missed upstream, {} dropped behind, {} stale, {} without "
+      "odometry within {} s, {} undecodable; {} odometry missed upstream, {} stale",
+      frames_, s.sync.images, s.missed, s.dropped_behind, s.sync.stale_images, s.sync.unpaired,
+      parameters_.sync_tolerance_s, s.undecodable, s.missed_odometry, s.sync.stale_odometry);
 }
 
 }  // namespace lslam::ros1

@@ -8,17 +8,17 @@
 
 #include <cstdint>
 #include <functional>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include <geometry_msgs/PoseStamped.h>
 #include <ros/ros.h>
-#include <nlohmann/json.hpp>
 #include <std_msgs/Float32.h>
 #include <std_msgs/Int32.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_msgs/TFMessage.h>
 #include <visualization_msgs/MarkerArray.h>
+#include <nlohmann/json.hpp>
 
 #include "latentslam/io/map_output.h"
 #include "latentslam/ros/frame_intake.h"
@@ -39,10 +39,10 @@ struct NodeOutputs {
 
 // What the node maps with (lslam-ros: app::Mapper).
 struct NodeMapping {
-  std::function<FrameResult(const Frame&)> map;           // one frame (and its record)
-  std::function<const ExperienceMap&()> experience_map;   // the map as it stands
-  std::function<bool()> save_map;                         // map.json now; false: nowhere to save
-  std::string saved_to;                                   // where save_map writes, for the service's reply
+  std::function<FrameResult(const Frame&)> map;          // one frame (and its record)
+  std::function<const ExperienceMap&()> experience_map;  // the map as it stands
+  std::function<bool()> save_map;                        // map.json now; false: nowhere to save
+  std::string saved_to;                                  // where save_map writes, for the service's reply
 };
 
 class SlamNode {

@@ -54,18 +54,15 @@ ViewCellCalibration CalibrateModel(const std::filesystem::path& model, const std
   ModelCalibration stamp;
   stamp.latent_threshold = c.latent_threshold;
   stamp.latent_max_uncertainty = c.latent_max_uncertainty;
-  nlohmann::json rule_json = {{"refused_fraction", rule.refused_fraction}, {"min_precision", rule.min_precision},
-                               {"match_radius_m", eval.match_radius_m}, {"match_heading_deg", eval.match_heading_deg},
-                               {"exclude_recent_s", eval.exclude_recent_s}};
+  nlohmann::json rule_json = {{"refused_fraction", rule.refused_fraction},
+                              {"min_precision", rule.min_precision},
+                              {"match_radius_m", eval.match_radius_m},
+                              {"match_heading_deg", eval.match_heading_deg},
+                              {"exclude_recent_s", eval.exclude_recent_s}};
   if (rule.given_threshold) rule_json["given_threshold"] = *rule.given_threshold;
   if (rule.given_max_uncertainty) rule_json["given_max_uncertainty"] = *rule.given_max_uncertainty;
-  stamp.evidence = {{"rule", rule_json},
-                    {"flights", flights},
-                    {"frames", c.frames},
-                    {"scored", c.scored},
-                    {"revisits", c.revisits},
-                    {"precision", c.precision},
-                    {"recall", c.recall}};
+  stamp.evidence = {{"rule", rule_json},      {"flights", flights},       {"frames", c.frames}, {"scored", c.scored},
+                    {"revisits", c.revisits}, {"precision", c.precision}, {"recall", c.recall}};
   // The curve at 20 thresholds spread over the scored matches (every point is in c.curve).
   nlohmann::json curve = nlohmann::json::array();
   for (size_t k = 0; k < 20 && !c.curve.empty(); ++k) {

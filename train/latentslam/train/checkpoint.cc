@@ -21,7 +21,8 @@ constexpr size_t kChecksumAt = kHeader.size() - 17;
 
 // Runs `read` on the archive of the checkpoint at `path` once its checksum is verified; every
 // failure is a DataError naming the file.
-void ReadCheckpoint(const std::filesystem::path& path, const std::function<void(torch::serialize::InputArchive&)>& read) {
+void ReadCheckpoint(const std::filesystem::path& path,
+                    const std::function<void(torch::serialize::InputArchive&)>& read) {
   if (!std::filesystem::exists(path)) throw DataError(path.string() + ": no checkpoint here");
   std::string bytes;
   {
@@ -62,8 +63,8 @@ std::filesystem::path CheckpointPath(const std::filesystem::path& run_dir) {
   return run_dir / "checkpoints" / "checkpoint.pt";
 }
 
-void SaveCheckpoint(const std::filesystem::path& path, StateSpaceModel& model,
-                    torch::optim::Adam& optimizer, const Progress& p, const std::string& config_json) {
+void SaveCheckpoint(const std::filesystem::path& path, StateSpaceModel& model, torch::optim::Adam& optimizer,
+                    const Progress& p, const std::string& config_json) {
   torch::serialize::OutputArchive archive, model_archive, optimizer_archive;
   model->save(model_archive);
   optimizer.save(optimizer_archive);
@@ -89,8 +90,8 @@ void SaveCheckpoint(const std::filesystem::path& path, StateSpaceModel& model,
   WriteFileAtomically(path, bytes);
 }
 
-Progress LoadCheckpoint(const std::filesystem::path& path, StateSpaceModel& model,
-                        torch::optim::Adam* optimizer, std::string* config_json) {
+Progress LoadCheckpoint(const std::filesystem::path& path, StateSpaceModel& model, torch::optim::Adam* optimizer,
+                        std::string* config_json) {
   Progress p;
   ReadCheckpoint(path, [&](torch::serialize::InputArchive& archive) {
     torch::serialize::InputArchive model_archive, optimizer_archive;

@@ -19,24 +19,23 @@
 namespace lslam::train {
 
 struct Progress {
-  int64_t step = 0;          // optimiser steps done
-  int64_t epoch = 0;         // the epoch in progress
-  int64_t batch = 0;         // batches of that epoch done
+  int64_t step = 0;   // optimiser steps done
+  int64_t epoch = 0;  // the epoch in progress
+  int64_t batch = 0;  // batches of that epoch done
 };
 
 // Bounds on a checkpoint's progress, checked on load (those of train.max_steps and train.epochs).
 inline constexpr int64_t kMaxProgressSteps = 1000000000000;  // step and batch: 1e12
 inline constexpr int64_t kMaxProgressEpochs = 1000000;       // epoch
 
-void SaveCheckpoint(const std::filesystem::path& path, StateSpaceModel& model,
-                    torch::optim::Adam& optimizer, const Progress& progress,
-                    const std::string& config_json);
+void SaveCheckpoint(const std::filesystem::path& path, StateSpaceModel& model, torch::optim::Adam& optimizer,
+                    const Progress& progress, const std::string& config_json);
 
 // Restores model, optimiser and torch's default RNG; returns the progress. Throws DataError
 // naming the file when it is missing, not a checkpoint, fails its checksum, or its progress is
 // out of range (negative, or above the bounds above).
-Progress LoadCheckpoint(const std::filesystem::path& path, StateSpaceModel& model,
-                        torch::optim::Adam* optimizer, std::string* config_json = nullptr);
+Progress LoadCheckpoint(const std::filesystem::path& path, StateSpaceModel& model, torch::optim::Adam* optimizer,
+                        std::string* config_json = nullptr);
 
 // The resolved training config (JSON text) saved in a checkpoint, without loading the weights:
 // the model's shapes come from it. Throws DataError naming the file when it is missing, not a

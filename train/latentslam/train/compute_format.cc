@@ -5,7 +5,8 @@
 namespace lslam::train {
 
 void ApplyMemoryFormat(StateSpaceModel& model, ConvLayout layout) {
-  const auto format = layout == ConvLayout::kChannelsLast ? at::MemoryFormat::ChannelsLast : at::MemoryFormat::Contiguous;
+  const auto format =
+      layout == ConvLayout::kChannelsLast ? at::MemoryFormat::ChannelsLast : at::MemoryFormat::Contiguous;
   torch::NoGradGuard no_grad;
   for (auto& p : model->parameters()) {
     if (p.dim() == 4) p.set_data(p.contiguous(format));

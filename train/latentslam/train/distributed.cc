@@ -72,9 +72,7 @@ void CheckGlobalBatch(int batch_size, const World& w) {
   }
 }
 
-Shard ShardOf(int64_t rows, const World& w) {
-  return {rows * w.rank / w.size, rows * (w.rank + 1) / w.size};
-}
+Shard ShardOf(int64_t rows, const World& w) { return {rows * w.rank / w.size, rows * (w.rank + 1) / w.size}; }
 
 std::vector<std::vector<size_t>> PlanBuckets(const std::vector<int64_t>& bytes, int64_t max_bytes) {
   std::vector<std::vector<size_t>> buckets;
@@ -99,7 +97,8 @@ torch::Tensor Flatten(const std::vector<torch::Tensor>& tensors, const std::vect
   return torch::cat(flat);
 }
 
-void Unflatten(const torch::Tensor& buffer, const std::vector<torch::Tensor>& tensors, const std::vector<size_t>& pick) {
+void Unflatten(const torch::Tensor& buffer, const std::vector<torch::Tensor>& tensors,
+               const std::vector<size_t>& pick) {
   torch::NoGradGuard no_grad;
   int64_t offset = 0;
   for (size_t i : pick) {

@@ -32,8 +32,8 @@ std::string PosteriorScriptSource(const ModelOptions& m) {
        "self.lstm_w_hh, self.lstm_b_ih, self.lstm_b_hh)\n"
     << "    x = frame\n";
   for (size_t i = 0; i < m.encoder_channels.size(); ++i) {
-    s << "    x = torch.leaky_relu(torch.conv2d(x, self.conv" << i << "_w, self.conv" << i
-      << "_b, [2, 2], [1, 1]), " << m.leaky_slope << ")\n";
+    s << "    x = torch.leaky_relu(torch.conv2d(x, self.conv" << i << "_w, self.conv" << i << "_b, [2, 2], [1, 1]), "
+      << m.leaky_slope << ")\n";
   }
   s << "    x = torch.leaky_relu(torch.linear(torch.flatten(x, 1), "
        "self.features_w, self.features_b), "
@@ -107,7 +107,6 @@ void ExportPosterior(StateSpaceModel& model, ModelMetadata metadata, const std::
   SaveModel(module, std::move(metadata), out);
 }
 
-
 ModelMetadata ExportMetadata(const TrainConfig& c, int64_t step) {
   ModelMetadata meta;
   meta.config = config::ToJson(c);
@@ -156,7 +155,7 @@ void ExportCheckpoint(const fs::path& source, const fs::path& out) {
     std::optional<torch::jit::Module> module;
     try {
       module = torch::jit::load(source.string(), c10::nullopt, extra);
-    } catch (const c10::Error&) {  // not a TorchScript archive: a checkpoint
+    } catch (const c10::Error&) {      // not a TorchScript archive: a checkpoint
     } catch (const std::exception&) {  // TorchScript's own errors: not a model either
     }
     if (module && !extra["metadata.json"].empty()) {

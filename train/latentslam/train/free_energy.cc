@@ -20,9 +20,8 @@ torch::Tensor SampleNoise(int64_t batch, int64_t steps, const ModelOptions& mode
   return torch::randn({steps, batch, int64_t(model.latent_size)});
 }
 
-FreeEnergy SequenceFreeEnergy(StateSpaceModel& model, const torch::Tensor& frames,
-                              const torch::Tensor& prev_actions, const torch::Tensor& noise,
-                              const SequenceOptions& o, torch::Tensor* reconstructions) {
+FreeEnergy SequenceFreeEnergy(StateSpaceModel& model, const torch::Tensor& frames, const torch::Tensor& prev_actions,
+                              const torch::Tensor& noise, const SequenceOptions& o, torch::Tensor* reconstructions) {
   const int64_t batch = frames.size(0), steps = frames.size(1);
   RecurrentState rec = model->prior->Initial(batch);
   torch::Tensor state = torch::zeros({batch, model->options.latent_size});
@@ -49,8 +48,8 @@ FreeEnergy SequenceFreeEnergy(StateSpaceModel& model, const torch::Tensor& frame
   return f;
 }
 
-torch::Tensor OpenLoopPrediction(StateSpaceModel& model, const torch::Tensor& frames,
-                                 const torch::Tensor& prev_actions, int observed) {
+torch::Tensor OpenLoopPrediction(StateSpaceModel& model, const torch::Tensor& frames, const torch::Tensor& prev_actions,
+                                 int observed) {
   const int64_t batch = frames.size(0), steps = frames.size(1);
   RecurrentState rec = model->prior->Initial(batch);
   torch::Tensor state = torch::zeros({batch, model->options.latent_size});
@@ -58,9 +57,7 @@ torch::Tensor OpenLoopPrediction(StateSpaceModel& model, const torch::Tensor& fr
   for (int64_t t = 0; t < steps; ++t) {
     const torch::Tensor action = prev_actions.select(1, t);
     auto [next_rec, prior] = model->prior->forward(state, action, rec);
-    state = t < observed
-                ? model->posterior->forward(frames.select(1, t), state, action, next_rec.h).mean
-                : prior.mean;
+    state = t < observed ? model->posterior->forward(frames.select(1, t), state, action, next_rec.h).mean : prior.mean;
     out.push_back(model->likelihood->forward(state));
     rec = next_rec;
   }

@@ -16,9 +16,9 @@ torch::Tensor GaussianKl(const Gaussian& q, const Gaussian& p);
 torch::Tensor GaussianNll(const torch::Tensor& x, const torch::Tensor& mean, double std);
 
 struct FreeEnergy {
-  torch::Tensor total;  // scalar: kl_weight * kl + nll, mean over the batch of sums over time
-  torch::Tensor kl;     // scalar
-  torch::Tensor nll;    // scalar
+  torch::Tensor total;      // scalar: kl_weight * kl + nll, mean over the batch of sums over time
+  torch::Tensor kl;         // scalar
+  torch::Tensor nll;        // scalar
   torch::Tensor last_mean;  // [B, D]: the posterior mean at the last step (the place loss's)
 };
 
@@ -31,9 +31,9 @@ struct SequenceOptions {
 // the first frame); noise [L, B, D] standard normal, the reparameterisation's (drawn by the
 // caller, so that ranks splitting a batch use the single-process batch's noise: SampleNoise).
 // With `reconstructions`, also returns the likelihood's means [B, L, 3, S, S].
-FreeEnergy SequenceFreeEnergy(StateSpaceModel& model, const torch::Tensor& frames,
-                              const torch::Tensor& prev_actions, const torch::Tensor& noise,
-                              const SequenceOptions& options, torch::Tensor* reconstructions = nullptr);
+FreeEnergy SequenceFreeEnergy(StateSpaceModel& model, const torch::Tensor& frames, const torch::Tensor& prev_actions,
+                              const torch::Tensor& noise, const SequenceOptions& options,
+                              torch::Tensor* reconstructions = nullptr);
 
 // Standard normal noise [steps, batch, latent] from libtorch's default generator: the same
 // numbers as one [batch, latent] draw per step when batch x latent is a multiple of 16 (libtorch
@@ -42,7 +42,7 @@ torch::Tensor SampleNoise(int64_t batch, int64_t steps, const ModelOptions& mode
 
 // Filters the first `observed` frames with the posterior, then imagines the rest with the prior
 // (open loop, state means), decoding every step: [B, L, 3, S, S].
-torch::Tensor OpenLoopPrediction(StateSpaceModel& model, const torch::Tensor& frames,
-                                 const torch::Tensor& prev_actions, int observed);
+torch::Tensor OpenLoopPrediction(StateSpaceModel& model, const torch::Tensor& frames, const torch::Tensor& prev_actions,
+                                 int observed);
 
 }  // namespace lslam::train

@@ -19,8 +19,8 @@ void CheckSameModel(const nlohmann::json& saved, const ModelOptions& options, co
     const auto it = saved.find(key);
     if (it == saved.end() || *it != value) {
       throw ConfigError("train.init: " + source + " was trained with model." + key + " " +
-                        (it == saved.end() ? std::string("unset") : it->dump()) + ", this config has " +
-                        value.dump() + "; fine-tune with the source's model settings");
+                        (it == saved.end() ? std::string("unset") : it->dump()) + ", this config has " + value.dump() +
+                        "; fine-tune with the source's model settings");
     }
   }
 }
@@ -41,19 +41,22 @@ void InitialiseWeights(const fs::path& source, const ModelOptions& options, Stat
   } else {
     const VerifiedModel v = LoadVerifiedModel(source);
     const auto config = v.metadata.find("config");
-    CheckSameModel(config != v.metadata.end() && config->is_object() && config->contains("model")
-                       ? (*config)["model"] : nlohmann::json(),
+    CheckSameModel(config != v.metadata.end() && config->is_object() && config->contains("model") ? (*config)["model"]
+                                                                                                  : nlohmann::json(),
                    options, source.string());
     for (auto& [name, tensor] : PosteriorParameters(model)) {
       if (!v.module.hasattr(name)) throw DataError(source.string() + ": no parameter " + name);
       const at::Tensor saved = v.module.attr(name).toTensor();
       if (saved.sizes() != tensor.sizes()) {
-        throw DataError(source.string() + ": parameter " + name + " does not have the shape this model config gives it");
+        throw DataError(source.string() + ": parameter " + name +
+                        " does not have the shape this model config gives it");
       }
       tensor.copy_(saved);
     }
-    spdlog::info("train.init: the posterior and the recurrent cell from {}; the prior's head and the likelihood "
-                 "start fresh", source.string());
+    spdlog::info(
+        "train.init: the posterior and the recurrent cell from {}; the prior's head and the likelihood "
+        "start fresh",
+        source.string());
   }
   generator.set_state(rng);
 }

@@ -23,16 +23,15 @@ RecurrentState PriorImpl::Initial(int64_t batch) const {
 }
 
 std::pair<RecurrentState, Gaussian> PriorImpl::forward(const torch::Tensor& prev_state,
-                                                       const torch::Tensor& prev_action,
-                                                       const RecurrentState& rec) {
+                                                       const torch::Tensor& prev_action, const RecurrentState& rec) {
   auto [h, c] = cell->forward(torch::cat({prev_state, prev_action}, 1), std::make_tuple(rec.h, rec.c));
   const auto out = head->forward(h).chunk(2, 1);
   return {{h, c}, {out[0].to(torch::kFloat), PositiveStd(out[1], options.min_std)}};
 }
 
 PosteriorOptions PosteriorOptions::From(const ModelOptions& m) {
-  return {m.image_size, m.latent_size, m.action_size, m.prior_hidden, m.encoder_hidden,
-          m.encoder_channels, m.leaky_slope, m.min_std};
+  return {m.image_size,     m.latent_size,      m.action_size, m.prior_hidden,
+          m.encoder_hidden, m.encoder_channels, m.leaky_slope, m.min_std};
 }
 
 PosteriorImpl::PosteriorImpl(const PosteriorOptions& o) : options(o) {

@@ -34,8 +34,7 @@ class PriorImpl : public torch::nn::Module {
  public:
   explicit PriorImpl(const PriorOptions& o);
   // One step: the new recurrent state and p(s_t | ...).
-  std::pair<RecurrentState, Gaussian> forward(const torch::Tensor& prev_state,
-                                              const torch::Tensor& prev_action,
+  std::pair<RecurrentState, Gaussian> forward(const torch::Tensor& prev_state, const torch::Tensor& prev_action,
                                               const RecurrentState& rec);
   RecurrentState Initial(int64_t batch) const;
 
@@ -57,8 +56,8 @@ class PosteriorImpl : public torch::nn::Module {
  public:
   explicit PosteriorImpl(const PosteriorOptions& o);
   // frame: [B, 3, S, S] normalised; h: the prior's hidden state after this step's LSTM update.
-  Gaussian forward(const torch::Tensor& frame, const torch::Tensor& prev_state,
-                   const torch::Tensor& prev_action, const torch::Tensor& h);
+  Gaussian forward(const torch::Tensor& frame, const torch::Tensor& prev_state, const torch::Tensor& prev_action,
+                   const torch::Tensor& h);
 
   PosteriorOptions options;
   torch::nn::ModuleList convs;
@@ -68,8 +67,8 @@ TORCH_MODULE(Posterior);
 
 struct LikelihoodOptions {
   int image_size, latent_size;
-  int start_channels;            // channels at the smallest resolution (the encoder's last)
-  std::vector<int> channels;     // one upsampling conv each, then a last one to RGB
+  int start_channels;         // channels at the smallest resolution (the encoder's last)
+  std::vector<int> channels;  // one upsampling conv each, then a last one to RGB
   double leaky_slope;
   static LikelihoodOptions From(const ModelOptions& m);
 };

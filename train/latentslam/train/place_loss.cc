@@ -40,8 +40,8 @@ PlacePair Classify(const PlaceFrame& a, const PlaceFrame& b, const PlaceOptions&
   const double d = std::hypot(a.pose->x - b.pose->x, a.pose->y - b.pose->y);
   if (d > o.far_m) return PlacePair::kApart;
   const double turn = std::abs(std::remainder(a.pose->yaw - b.pose->yaw, 2 * M_PI));
-  const bool same = d <= o.radius_m && turn <= o.heading_deg * M_PI / 180.0 &&
-                    std::abs(a.timestamp - b.timestamp) >= o.gap_s;
+  const bool same =
+      d <= o.radius_m && turn <= o.heading_deg * M_PI / 180.0 && std::abs(a.timestamp - b.timestamp) >= o.gap_s;
   return same ? PlacePair::kSame : PlacePair::kNone;
 }
 

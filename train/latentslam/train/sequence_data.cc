@@ -2,8 +2,8 @@
 
 #include <algorithm>
 
-#include "latentslam/util/errors.h"
 #include "latentslam/io/flight.h"
+#include "latentslam/util/errors.h"
 #include "latentslam/util/random.h"
 
 namespace lslam::train {
@@ -31,8 +31,8 @@ FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& m, si
   }
   out.prev_actions = torch::zeros({n, int64_t(m.action_size)});  // a flight without commands: zeros
   if (HasCommands(tracks) && n > 1) {
-    const auto actions = torch::from_blob(const_cast<float*>(tracks.actions.data()),
-                                          {n, int64_t(m.action_size)}, torch::kFloat32);
+    const auto actions =
+        torch::from_blob(const_cast<float*>(tracks.actions.data()), {n, int64_t(m.action_size)}, torch::kFloat32);
     out.prev_actions.narrow(0, 1, n - 1).copy_(actions.narrow(0, 0, n - 1));
   }
   out.place = DeadReckonedTrack(index, tracks.timestamps, tracks.odometry.size() > 0 ? tracks.odometry.data() : nullptr,
@@ -40,8 +40,7 @@ FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& m, si
   return out;
 }
 
-WindowSampler::WindowSampler(const std::vector<FlightFrames>& flights, int length, int batch_size,
-                             uint64_t seed)
+WindowSampler::WindowSampler(const std::vector<FlightFrames>& flights, int length, int batch_size, uint64_t seed)
     : flights_(flights), length_(length), batch_size_(batch_size), seed_(seed) {
   StartEpoch(0);
 }
@@ -88,7 +87,7 @@ Batch WindowSampler::Get(size_t index, size_t first, size_t count) const {
     windows.push_back(planned(slot));
     if (same_place_.empty() || slot % 2 == 0) continue;
     const auto [f, start] = planned(slot - 1);  // the partner of window slot - 1
-    std::vector<int32_t> ends;  // its last frame's places that end a whole window
+    std::vector<int32_t> ends;                  // its last frame's places that end a whole window
     for (const int32_t j : same_place_[f][size_t(start + length_ - 1)]) {
       if (j >= length_ - 1) ends.push_back(j);
     }

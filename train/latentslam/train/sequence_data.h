@@ -30,8 +30,8 @@ FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& model
 torch::Tensor PreprocessFrames(const torch::Tensor& rgb_bhwc, const ModelOptions& model);
 
 struct Batch {
-  torch::Tensor frames;        // [B, L, 3, S, S]
-  torch::Tensor prev_actions;  // [B, L, A]
+  torch::Tensor frames;          // [B, L, 3, S, S]
+  torch::Tensor prev_actions;    // [B, L, A]
   std::vector<PlaceFrame> ends;  // each window's last frame, for the place loss
 };
 
@@ -68,7 +68,7 @@ class WindowSampler {
   int length_, batch_size_;
   uint64_t seed_;
   int epoch_ = 0;
-  std::vector<std::pair<size_t, int64_t>> plan_;  // (flight, first frame)
+  std::vector<std::pair<size_t, int64_t>> plan_;               // (flight, first frame)
   std::vector<std::vector<std::vector<int32_t>>> same_place_;  // per flight, per frame (PairPlaces)
 };
 

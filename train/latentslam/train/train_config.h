@@ -7,20 +7,20 @@
 #include <string>
 #include <vector>
 
-#include "latentslam/util/config.h"
 #include "latentslam/io/flight.h"
+#include "latentslam/util/config.h"
 
 namespace lslam::train {
 
 struct ModelOptions {
-  int image_size = 64;                 // square input, 32 ... 128
+  int image_size = 64;  // square input, 32 ... 128
   int latent_size = 32;
-  int action_size = 4;                 // yaw, pitch, roll, thrust
+  int action_size = 4;  // yaw, pitch, roll, thrust
   std::vector<int> encoder_channels = {16, 32, 64, 128, 256};
-  int encoder_hidden = 200;            // linear layer after the conv stack
-  int prior_hidden = 200;              // LSTM units
+  int encoder_hidden = 200;  // linear layer after the conv stack
+  int prior_hidden = 200;    // LSTM units
   std::vector<int> decoder_channels = {128, 64, 32, 16};
-  double min_std = 1e-6;               // std = softplus(x) + min_std
+  double min_std = 1e-6;  // std = softplus(x) + min_std
   double leaky_slope = 0.02;
   // Frames are resized to image_size x image_size (area averaging), scaled to [0, 1], then
   // normalised as (x - pixel_mean) / pixel_std.
@@ -33,7 +33,7 @@ struct OptimizerOptions {
   double beta1 = 0.9;
   double beta2 = 0.999;
   bool amsgrad = false;
-  double grad_clip = 10.0;             // max global gradient norm; 0 disables clipping
+  double grad_clip = 10.0;  // max global gradient norm; 0 disables clipping
 };
 
 // The place loss beside the free energy (place_loss.h): which frames of a flight its dead
@@ -61,16 +61,16 @@ struct TrainOptions {
   // Early stop: end when the validation free energy has not improved on its best for this many
   // epochs (0: run every epoch).
   int patience = 0;
-  long long max_steps = 0;             // 0: run all epochs
+  long long max_steps = 0;  // 0: run all epochs
   int batch_size = 32;
   int sequence_length = 10;
   double kl_weight = 1.0;
-  double observation_std = 1.0;        // fixed std of the Gaussian pixel likelihood
-  double val_fraction = 0.15;          // share of flights held out for validation (the last ones
-                                       // given; at least one when there are two or more)
-  int val_windows = 256;               // at most this many validation windows per epoch
-  long long checkpoint_every = 500;    // steps
-  long long log_every = 10;            // steps
+  double observation_std = 1.0;      // fixed std of the Gaussian pixel likelihood
+  double val_fraction = 0.15;        // share of flights held out for validation (the last ones
+                                     // given; at least one when there are two or more)
+  int val_windows = 256;             // at most this many validation windows per epoch
+  long long checkpoint_every = 500;  // steps
+  long long log_every = 10;          // steps
   unsigned long long seed = 1;
   ConvLayout memory_format = ConvLayout::kChannelsLast;
   ForwardPrecision precision = ForwardPrecision::kFp32;
@@ -85,7 +85,7 @@ struct TrainOptions {
 };
 
 struct DataOptions {
-  std::vector<std::string> flights;    // flight files; --data on the command line sets this
+  std::vector<std::string> flights;  // flight files; --data on the command line sets this
 };
 
 struct TrainConfig {

@@ -3,10 +3,10 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <future>
@@ -15,19 +15,19 @@
 #include <optional>
 
 #include "latentslam/io/event_file.h"
+#include "latentslam/train/checkpoint.h"
+#include "latentslam/train/compute_format.h"
+#include "latentslam/train/export.h"
+#include "latentslam/train/free_energy.h"
+#include "latentslam/train/initial_weights.h"
+#include "latentslam/train/place_loss.h"
+#include "latentslam/train/sequence_data.h"
+#include "latentslam/train/training_plots.h"
 #include "latentslam/util/atomic_file.h"
 #include "latentslam/util/checksum.h"
 #include "latentslam/util/errors.h"
 #include "latentslam/util/json_integer.h"
 #include "latentslam/util/progress.h"
-#include "latentslam/train/checkpoint.h"
-#include "latentslam/train/compute_format.h"
-#include "latentslam/train/export.h"
-#include "latentslam/train/initial_weights.h"
-#include "latentslam/train/free_energy.h"
-#include "latentslam/train/place_loss.h"
-#include "latentslam/train/sequence_data.h"
-#include "latentslam/train/training_plots.h"
 
 namespace lslam::train {
 namespace fs = std::filesystem;
@@ -87,8 +87,8 @@ std::vector<Json> ReadMetrics(const fs::path& path, int64_t keep_through_step) {
 // only (early stopping reads them) and write nothing.
 //
 // Each row also goes to TensorBoard's format (io/event_file.h), a new event file per invocation
-// beside metrics.jsonl (a resumed one starts its session past the checkpoint's step): a step's row as train/<key>, an epoch's row as validation/<key> (its
-// val_* values) and epoch/<key> (the epoch's means).
+// beside metrics.jsonl (a resumed one starts its session past the checkpoint's step): a step's row as train/<key>, an
+// epoch's row as validation/<key> (its val_* values) and epoch/<key> (the epoch's means).
 class MetricsLog {
  public:
   MetricsLog(const fs::path& path, std::vector<Json> kept, bool write, int64_t start_step)
@@ -110,8 +110,8 @@ class MetricsLog {
     const bool epoch = row.contains("val_free_energy");
     for (const auto& [key, value] : row.items()) {
       if (!value.is_number() || key == "step" || key == "epoch" || key == "world_size") continue;
-      const std::string tag = key.rfind("val_", 0) == 0 ? "validation/" + key.substr(4)
-                                                        : (epoch ? "epoch/" : "train/") + key;
+      const std::string tag =
+          key.rfind("val_", 0) == 0 ? "validation/" + key.substr(4) : (epoch ? "epoch/" : "train/") + key;
       events_->AddScalar(tag, value.get<double>(), row["step"].get<int64_t>());
     }
   }
@@ -151,8 +151,8 @@ Split LoadFlights(const TrainConfig& c) {
     FlightFrames& f = s.train.front();
     const int64_t total = f.images.size(0);
     if (total < 2 * int64_t(c.train.sequence_length)) {
-      throw ConfigError("train.sequence_length: " + std::to_string(c.train.sequence_length) + " frames: the one flight " +
-                        c.data.flights.front() + " has " + std::to_string(total) +
+      throw ConfigError("train.sequence_length: " + std::to_string(c.train.sequence_length) +
+                        " frames: the one flight " + c.data.flights.front() + " has " + std::to_string(total) +
                         " frames, too few for a training and a validation window; lower train.sequence_length or "
                         "add flights");
     }
@@ -178,9 +178,9 @@ FreeEnergy Evaluate(StateSpaceModel& model, const std::vector<Batch>& batches, c
     const torch::Tensor noise = SampleNoise(b.frames.size(0), b.frames.size(1), model->options);
     const Shard s = ShardOf(b.frames.size(0), comm.world());
     if (s.size() == 0) continue;
-    const FreeEnergy f = SequenceFreeEnergy(model, b.frames.narrow(0, s.begin, s.size()),
-                                            b.prev_actions.narrow(0, s.begin, s.size()),
-                                            noise.narrow(1, s.begin, s.size()), so);
+    const FreeEnergy f =
+        SequenceFreeEnergy(model, b.frames.narrow(0, s.begin, s.size()), b.prev_actions.narrow(0, s.begin, s.size()),
+                           noise.narrow(1, s.begin, s.size()), so);
     const double w = double(s.size());
     kl += f.kl.item<double>() * w;
     nll += f.nll.item<double>() * w;
@@ -226,8 +226,8 @@ int EpochsSinceBest(const std::vector<Json>& rows) {
 }
 
 // The reconstructions and open-loop predictions of the first validation windows.
-void WriteReconstructionSample(StateSpaceModel& model, const Batch& b, const SequenceOptions& so,
-                               const TrainConfig& c, const fs::path& out) {
+void WriteReconstructionSample(StateSpaceModel& model, const Batch& b, const SequenceOptions& so, const TrainConfig& c,
+                               const fs::path& out) {
   torch::NoGradGuard no_grad;
   model->eval();
   const int64_t k = std::min<int64_t>(4, b.frames.size(0));
@@ -243,12 +243,22 @@ void WriteReconstructionSample(StateSpaceModel& model, const Batch& b, const Seq
 class TrainingLoop {
  public:
   TrainingLoop(const TrainConfig& c, const fs::path& run_dir, StateSpaceModel& model, torch::optim::Adam& optimizer,
-               WindowSampler& sampler, const std::vector<Batch>& val_batches, MetricsLog& metrics,
-               Progress& progress, TrainSummary& summary, Communicator& comm)
-      : c_(c), run_dir_(run_dir), model_(model), optimizer_(optimizer), sampler_(sampler),
-        val_batches_(val_batches), metrics_(metrics), progress_(progress), summary_(summary), comm_(comm),
-        shard_(ShardOf(c.train.batch_size, comm.world())), writer_(comm.world().writer()),
-        config_json_(config::ToJson(c).dump()), so_{c.train.observation_std, c.train.kl_weight},
+               WindowSampler& sampler, const std::vector<Batch>& val_batches, MetricsLog& metrics, Progress& progress,
+               TrainSummary& summary, Communicator& comm)
+      : c_(c),
+        run_dir_(run_dir),
+        model_(model),
+        optimizer_(optimizer),
+        sampler_(sampler),
+        val_batches_(val_batches),
+        metrics_(metrics),
+        progress_(progress),
+        summary_(summary),
+        comm_(comm),
+        shard_(ShardOf(c.train.batch_size, comm.world())),
+        writer_(comm.world().writer()),
+        config_json_(config::ToJson(c).dump()),
+        so_{c.train.observation_std, c.train.kl_weight},
         per_epoch_(int64_t(sampler.batches())),
         total_steps_(c.train.max_steps > 0 ? std::min<int64_t>(c.train.max_steps, per_epoch_ * c.train.epochs)
                                            : per_epoch_ * c.train.epochs),
@@ -276,9 +286,9 @@ class TrainingLoop {
     if (tty_ && progress_.step > 0) std::fprintf(stderr, "\n");
     spdlog::info("validation at step {}: free energy {:.2f} (kl {:.3f}, nll {:.2f})", progress_.step, vfe,
                  v.kl.item<double>(), v.nll.item<double>());
-    Json row = {{"step", progress_.step}, {"epoch", progress_.epoch + (progress_.batch > 0 ? 1 : 0)},
-                {"val_free_energy", vfe}, {"val_kl", v.kl.item<double>()}, {"val_nll", v.nll.item<double>()},
-                {"world_size", comm_.world().size}};
+    Json row = {{"step", progress_.step},          {"epoch", progress_.epoch + (progress_.batch > 0 ? 1 : 0)},
+                {"val_free_energy", vfe},          {"val_kl", v.kl.item<double>()},
+                {"val_nll", v.nll.item<double>()}, {"world_size", comm_.world().size}};
     if (epoch_.count > 0) {
       row["free_energy"] = epoch_.mean_free_energy();
       row["kl"] = epoch_.mean_kl();
@@ -352,10 +362,10 @@ class TrainingLoop {
     fe_ = losses[0], kl_ = losses[1], nll_ = losses[2], place_ = losses[3];
     if (!std::isfinite(fe_)) {
       if (next.valid()) next.wait();
-      throw std::runtime_error(fmt::format(
-          "non-finite free energy at step {} (kl {}, nll {}); stopped. The last good checkpoint "
-          "is {} (step {} or earlier); lower train.optimizer.lr or set train.optimizer.grad_clip",
-          progress_.step + 1, kl_, nll_, CheckpointPath(run_dir_).string(), progress_.step));
+      throw std::runtime_error(
+          fmt::format("non-finite free energy at step {} (kl {}, nll {}); stopped. The last good checkpoint "
+                      "is {} (step {} or earlier); lower train.optimizer.lr or set train.optimizer.grad_clip",
+                      progress_.step + 1, kl_, nll_, CheckpointPath(run_dir_).string(), progress_.step));
     }
     if (c_.train.optimizer.grad_clip > 0) {
       torch::nn::utils::clip_grad_norm_(model_->parameters(), c_.train.optimizer.grad_clip);
@@ -366,9 +376,14 @@ class TrainingLoop {
   // A metrics row with the log window's means, and the progress line.
   void Log(double data_wait_s) {
     const double fps = window_.frames_per_s(frames_per_step_);
-    Json row = {{"step", progress_.step}, {"epoch", progress_.epoch + 1}, {"free_energy", window_.mean_free_energy()},
-                {"kl", window_.mean_kl()}, {"nll", window_.mean_nll()}, {"frames_per_s", fps},
-                {"data_wait_ms", 1000.0 * data_wait_s}, {"world_size", comm_.world().size}};
+    Json row = {{"step", progress_.step},
+                {"epoch", progress_.epoch + 1},
+                {"free_energy", window_.mean_free_energy()},
+                {"kl", window_.mean_kl()},
+                {"nll", window_.mean_nll()},
+                {"frames_per_s", fps},
+                {"data_wait_ms", 1000.0 * data_wait_s},
+                {"world_size", comm_.world().size}};
     if (comm_.world().distributed()) {  // per step, over the log window
       row["comm_ms"] = 1000.0 * comm_.traffic().seconds / window_.count;
       row["allreduce_bytes"] = comm_.traffic().bytes / window_.count;
@@ -421,8 +436,8 @@ bool PrepareRunFolder(const TrainConfig& c, const fs::path& run_dir, bool resume
                  run_dir.string());
   }
   if (!resume_requested && fs::exists(checkpoint)) {
-    throw ConfigError(run_dir.string() + ": already holds a training run; use --resume " +
-                      run_dir.string() + " or another --out");
+    throw ConfigError(run_dir.string() + ": already holds a training run; use --resume " + run_dir.string() +
+                      " or another --out");
   }
   if (c.data.flights.empty()) throw ConfigError("data.flights: no flights to train on (--data)");
   CheckGlobalBatch(c.train.batch_size, world);
@@ -459,10 +474,10 @@ Progress ResumeFrom(const fs::path& checkpoint, const fs::path& run_dir, int64_t
   const Progress progress = LoadCheckpoint(checkpoint, model, &optimizer);
   if (!(progress.batch < per_epoch && progress.epoch <= progress.step / per_epoch &&
         progress.step - progress.epoch * per_epoch == progress.batch)) {
-    throw DataError(fmt::format("{}: progress: step {} (epoch {}, batch {}) does not fit this run's {} batches per "
-                                "epoch (step = epoch x {} + batch)",
-                                checkpoint.string(), progress.step, progress.epoch, progress.batch, per_epoch,
-                                per_epoch));
+    throw DataError(
+        fmt::format("{}: progress: step {} (epoch {}, batch {}) does not fit this run's {} batches per "
+                    "epoch (step = epoch x {} + batch)",
+                    checkpoint.string(), progress.step, progress.epoch, progress.batch, per_epoch, per_epoch));
   }
   spdlog::info("resuming {} at step {} (epoch {}, batch {})", run_dir.string(), progress.step, progress.epoch + 1,
                progress.batch);
@@ -475,8 +490,8 @@ void JoinRanks(const TrainConfig& c, const World& world, const Progress& progres
                StateSpaceModel& model, Communicator& comm) {
   const std::string config_json = config::ToJson(c).dump();
   const std::vector<int64_t> mine = {
-      int64_t(std::stoull(Fnv1a64().Add(config_json.data(), config_json.size()).hex(), nullptr, 16)),
-      progress.step, int64_t(metrics_rows)};
+      int64_t(std::stoull(Fnv1a64().Add(config_json.data(), config_json.size()).hex(), nullptr, 16)), progress.step,
+      int64_t(metrics_rows)};
   const std::vector<int64_t> rank0 = comm.BroadcastValues(mine);
   if (comm.Sum({rank0 != mine ? 1.0 : 0.0})[0] > 0) {
     throw ConfigError(fmt::format(
@@ -516,9 +531,8 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
   spdlog::info("model: {} parameters; estimated training memory {:.2f} GiB (train.memory_budget_gib {:g})", parameters,
                EstimateTrainingMemory(c).bytes() / (1024.0 * 1024.0 * 1024.0), c.train.memory_budget_gib);
   const auto& o = c.train.optimizer;
-  torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(o.lr)
-                                                        .betas({o.beta1, o.beta2})
-                                                        .amsgrad(o.amsgrad));
+  torch::optim::Adam optimizer(model->parameters(),
+                               torch::optim::AdamOptions(o.lr).betas({o.beta1, o.beta2}).amsgrad(o.amsgrad));
   // Every epoch has the same number of batches, so the progress is one count.
   Progress progress =
       resume ? ResumeFrom(CheckpointPath(run_dir), run_dir, int64_t(sampler.batches()), model, optimizer) : Progress{};
@@ -535,8 +549,8 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
   TrainingLoop loop(c, run_dir, model, optimizer, sampler, val_batches, metrics, progress, summary, comm);
   int64_t val_windows = 0;
   for (const auto& b : val_batches) val_windows += b.frames.size(0);
-  spdlog::info("{} training windows ({} batches per epoch), {} validation windows; {} steps",
-               sampler.windows(), loop.per_epoch(), val_windows, loop.total_steps());
+  spdlog::info("{} training windows ({} batches per epoch), {} validation windows; {} steps", sampler.windows(),
+               loop.per_epoch(), val_windows, loop.total_steps());
 
   if (!resume) loop.Validate();  // the untrained model's, so a run shows how far it got
   while (!loop.finished() && !loop.StopEarly()) loop.RunEpoch();

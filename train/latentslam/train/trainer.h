@@ -14,12 +14,12 @@ namespace lslam::train {
 struct TrainSummary {
   int64_t steps = 0;
   int64_t epochs = 0;
-  double first_val_free_energy = 0;   // after the first epoch (of this invocation)
+  double first_val_free_energy = 0;  // after the first epoch (of this invocation)
   double last_val_free_energy = 0;
-  double frames_per_s = 0;            // training frames (batch x length) per second of stepping
-  double data_wait_s = 0;             // time the loop waited for batches
+  double frames_per_s = 0;  // training frames (batch x length) per second of stepping
+  double data_wait_s = 0;   // time the loop waited for batches
   double seconds = 0;
-  std::filesystem::path model;        // the exported model.pt
+  std::filesystem::path model;  // the exported model.pt
 };
 
 // Trains into `run_dir` (config.json, metrics.jsonl, checkpoints/checkpoint.pt, model.pt,

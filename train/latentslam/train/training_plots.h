@@ -21,7 +21,7 @@ void WriteLossCurves(const std::filesystem::path& png, const std::vector<nlohman
 // predictions (the first `observed` steps filtered, the rest imagined). Tensors [B, L, 3, S, S]
 // in the model's normalised pixel space.
 void WriteReconstructions(const std::filesystem::path& png, const torch::Tensor& frames,
-                          const torch::Tensor& reconstructions, const torch::Tensor& predictions,
-                          int observed, const ModelOptions& model);
+                          const torch::Tensor& reconstructions, const torch::Tensor& predictions, int observed,
+                          const ModelOptions& model);
 
 }  // namespace lslam::train

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The project under gcc's sanitizers (what CI runs after the suite, tools/test.sh):
+#
+#   tools/sanitize.sh address   # every test under AddressSanitizer + UBSan (build-asan/)
+#   tools/sanitize.sh thread    # the multi-threaded parts under ThreadSanitizer (build-tsan/):
+#                               # one flight reader shared by many threads, two Gloo ranks in one
+#                               # process, a training whose batches are sampled on another thread
+#
+# Dependencies (libtorch, libhdf5, OpenCV) are not instrumented; errors in the project's code stop
+# the test with a report (-fno-sanitize-recover). Extra arguments go to ctest (e.g. -R FlightTest).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+mode=${1:-}
+case "$mode" in
+  address) build=${LSLAM_ASAN_BUILD_DIR:-$root/build-asan}; flags=address,undefined ;;
+  thread) build=${LSLAM_TSAN_BUILD_DIR:-$root/build-tsan}; flags=thread ;;
+  *) echo "usage: tools/sanitize.sh address|thread [ctest arguments]" >&2; exit 2 ;;
+esac
+shift
+
+if [ ! -f "$build/build.ninja" ]; then
+  # Warnings are the main build's job (-Werror in CI): the sanitizers' instrumentation makes gcc 12
+  # report -Wmaybe-uninitialized where the plain build does not (43 in Eigen-heavy files here).
+  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DLSLAM_SANITIZE=$flags" \
+        -DLSLAM_WERROR=OFF > /dev/null
+fi
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export LSAN_OPTIONS=suppressions=$root/tools/sanitize/lsan.supp
+export TSAN_OPTIONS="suppressions=$root/tools/sanitize/tsan.supp halt_on_error=1"
+cd "$build"
+if [ "$mode" = address ]; then
+  cmake --build . --parallel "$(nproc)"
+  # Not this one: it damages a heap libhdf5 then frees, and asserts that glibc's abort (or the
+  # SIGSEGV) in the child process becomes one message; ASan's allocator catches the bad free
+  # itself and exits 1 instead, so the test would fail for the sanitizer's sake, not the code's.
+  ctest --output-on-failure --parallel "$(nproc)" --timeout 1800 \
+        -E '^FlightTest\.DamageThatCrashesLibhdf5IsAnErrorNotACrash$' "$@"
+else
+  cmake --build . --parallel "$(nproc)" --target flight_test distributed_test trainer_test lslam-train lslam-synth
+  ctest --output-on-failure --parallel "$(nproc)" --timeout 1800 \
+        -R '^(FlightTest\.OneReaderServesManyThreads|DistributedTest\..*|TrainerTest\.SmokeRunLearnsAndExportsAWorkingModel)$' "$@"
+fi
