@@ -32,11 +32,16 @@ export TSAN_OPTIONS="suppressions=$root/tools/sanitize/tsan.supp halt_on_error=1
 cd "$build"
 if [ "$mode" = address ]; then
   cmake --build . --parallel "$(nproc)"
-  # Not this one: it damages a heap libhdf5 then frees, and asserts that glibc's abort (or the
-  # SIGSEGV) in the child process becomes one message; ASan's allocator catches the bad free
-  # itself and exits 1 instead, so the test would fail for the sanitizer's sake, not the code's.
+  # Not FlightTest.DamageThatCrashes*: it damages a heap libhdf5 then frees, and asserts that
+  # glibc's abort (or the SIGSEGV) in the child process becomes one message; ASan's allocator
+  # catches the bad free itself and exits 1 instead, so it would fail for the sanitizer's sake.
+  # Of TrainerTest's real trainings (41 % of the suite's time under ASan, nearly all of it inside
+  # uninstrumented libtorch) only the smoke run, to keep CI within its 90 minutes; the trainer's
+  # own code is also under ASan through its unit tests (free energy, networks, checkpoints, ...).
+  smoke='TrainerTest\.SmokeRunLearnsAndExportsAWorkingModel'
   ctest --output-on-failure --parallel "$(nproc)" --timeout 1800 \
-        -E '^FlightTest\.DamageThatCrashesLibhdf5IsAnErrorNotACrash$' "$@"
+        -E '^(FlightTest\.DamageThatCrashesLibhdf5IsAnErrorNotACrash|TrainerTest\..*)$' "$@"
+  ctest --output-on-failure --timeout 1800 -R "^$smoke\$"
 else
   cmake --build . --parallel "$(nproc)" --target flight_test distributed_test trainer_test lslam-train lslam-synth
   ctest --output-on-failure --parallel "$(nproc)" --timeout 1800 \

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Quick start, command 2: set up, build, check the house style (tools/style.sh: clang-format,
 # clang-tidy), run the whole test suite (the numeric tests twice: the second time with oneDNN
-# limited to AVX2), each libFuzzer target for 30 s (tools/fuzz.sh), then the whole suite again
-# under AddressSanitizer + UBSan and the multi-threaded parts under ThreadSanitizer
+# limited to AVX2), each libFuzzer target for 30 s (tools/fuzz.sh), then the suite again under
+# AddressSanitizer + UBSan (all but the long trainings) and the multi-threaded parts under
+# ThreadSanitizer
 # (tools/sanitize.sh); what CI runs. LSLAM_SANITIZE=0 skips the sanitizer builds (a developer's
 # quicker run).
 set -euo pipefail
