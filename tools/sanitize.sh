@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The project under gcc's sanitizers (what CI runs after the suite, tools/test.sh):
 #
-#   tools/sanitize.sh address   # every test under AddressSanitizer + UBSan (build-asan/)
+#   tools/sanitize.sh address   # the suite under AddressSanitizer + UBSan (build-asan/)
+#   tools/sanitize.sh address -L unit   # its unit half only (what CI runs: see tools/test.sh)
 #   tools/sanitize.sh thread    # the multi-threaded parts under ThreadSanitizer (build-tsan/):
 #                               # one flight reader shared by many threads, two Gloo ranks in one
 #                               # process, a training whose batches are sampled on another thread
@@ -41,7 +42,7 @@ if [ "$mode" = address ]; then
   smoke='TrainerTest\.SmokeRunLearnsAndExportsAWorkingModel'
   ctest --output-on-failure --parallel "$(nproc)" --timeout 1800 \
         -E '^(FlightTest\.DamageThatCrashesLibhdf5IsAnErrorNotACrash|TrainerTest\..*)$' "$@"
-  ctest --output-on-failure --timeout 1800 -R "^$smoke\$"
+  ctest --output-on-failure --timeout 1800 -R "^$smoke\$" "$@"  # none under -L unit
 else
   cmake --build . --parallel "$(nproc)" --target flight_test distributed_test trainer_test lslam-train lslam-synth
   ctest --output-on-failure --parallel "$(nproc)" --timeout 1800 \
