@@ -21,7 +21,8 @@ shift
 
 if [ ! -f "$build/build.ninja" ]; then
   # Warnings are the main build's job (-Werror in CI): the sanitizers' instrumentation makes gcc 12
-  # report -Wmaybe-uninitialized where the plain build does not (43 in Eigen-heavy files here).
+  # report -Wmaybe-uninitialized where the plain build does not (43 here, in std::function's and
+  # c10's headers).
   # -O1 and line tables only (-g1): what the sanitizers' documentation suggests, and the quickest
   # build that still gives file:line in every report (CI builds both from scratch).
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" \

@@ -19,8 +19,8 @@ LSLAM_BUILD_DIR="$build" "$root/tools/style.sh"
   --timeout 900 -R '^(NativeStepCheck|PosteriorFilter|Export|Trainer|Checkpoint|FreeEnergy|Networks|ComputeFormat|Distributed)Test\.')
 LSLAM_BUILD_DIR="$build" "$root/tools/fuzz.sh" --seconds "${LSLAM_FUZZ_SECONDS:-30}"
 if [ "${LSLAM_SANITIZE:-1}" != 0 ]; then
-  # The unit half under ASan: the whole suite there (tools/sanitize.sh address, about 20 min more
-  # on 2 cores) does not fit beside the rest in CI's 90 minutes (docs/robustness.md, "Sanitizers").
+  # The unit half under ASan: the whole suite there (tools/sanitize.sh address: 2,014 s here beside
+  # other builds) does not fit beside the rest in CI's 90 minutes (docs/robustness.md, "Sanitizers").
   "$root/tools/sanitize.sh" address -L unit
   "$root/tools/sanitize.sh" thread
 fi
