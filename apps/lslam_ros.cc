@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
     // Commands come as a bare array: not checked by name.
     app::Mapper mapper(
         {p.config.empty() ? flags.config : p.config, sets, p.model, {}, "ROS topic " + p.image_topic, 0, p.load_map});
-    SaveSchedule::Parse(p.save_every);  // checked before --check prints
+    if (flags.check) SaveSchedule::Parse(p.save_every);  // else the node parses it
     if (app::CheckOnly(flags, mapper.resolved())) return kExitOk;
     InstallStopHandlers();
     if (!p.out.empty()) mapper.StartOutputs(p.out);
