@@ -30,6 +30,25 @@ TEST(AlignmentTest, RecoversAShiftedRotatedScaledTrack) {
   EXPECT_LT(e2.rms, 0.5);
 }
 
+// AlignTrack is the best transform and the error left after it, in one call.
+TEST(AlignmentTest, AlignTrackIsTheTransformAndItsError) {
+  std::vector<Eigen::Vector2d> a, b;
+  const Eigen::Matrix2d r = Eigen::Rotation2Dd(1.1).toRotationMatrix();
+  for (int i = 0; i < 20; ++i) {
+    a.emplace_back(i * 0.5, std::sin(i * 0.4));
+    b.push_back(r * a.back() + Eigen::Vector2d(3, 1));
+  }
+  b[4] += Eigen::Vector2d(0, 1);
+  const TrackAlignment t = AlignTrack(a, b, Alignment::kRigid);
+  const Similarity2 expected = Align(a, b, Alignment::kRigid);
+  EXPECT_EQ(t.transform.rotation, expected.rotation);
+  EXPECT_EQ(t.transform.translation, expected.translation);
+  EXPECT_EQ(t.transform.scale, 1.0);
+  EXPECT_EQ(t.error.rms, ResidualError(expected, a, b).rms);
+  EXPECT_EQ(t.error.max, ResidualError(expected, a, b).max);
+  EXPECT_GT(t.error.max, 0.5);  // the displaced point
+}
+
 // A rigid alignment keeps the scale: it recovers a shifted, rotated track exactly, and a map that
 // has lost its shape (here shrunk to a tenth) keeps its error, where the similarity hides it.
 TEST(AlignmentTest, RigidAlignmentKeepsTheScale) {

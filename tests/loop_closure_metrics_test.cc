@@ -13,21 +13,21 @@ std::vector<FrameObservation> TwoLaps(const std::function<int(int)>& second_lap_
   std::vector<FrameObservation> f;
   for (int k = 0; k < 20; ++k) {  // first lap: a new cell per place
     FrameObservation o;
-    o.timestamp = k;
+    o.logged.timestamp = k;
     o.groundtruth = {double(k), 0, 0};
-    o.view_cell = k;
-    o.new_cell = true;
-    o.best_cell = k > 0 ? k - 1 : -1;
-    o.distance = 0.5;
+    o.logged.view_cell = k;
+    o.logged.new_cell = true;
+    o.logged.best_cell = k > 0 ? k - 1 : -1;
+    o.logged.distance = 0.5;
     f.push_back(o);
   }
   for (int k = 0; k < 20; ++k) {
     FrameObservation o;
-    o.timestamp = 100 + k;
+    o.logged.timestamp = 100 + k;
     o.groundtruth = {double(k) + 0.1, 0.2, 0.1};
-    o.best_cell = second_lap_cell(k);
-    o.view_cell = o.best_cell;
-    o.distance = distance;
+    o.logged.best_cell = second_lap_cell(k);
+    o.logged.view_cell = o.logged.best_cell;
+    o.logged.distance = distance;
     f.push_back(o);
   }
   return f;
@@ -77,7 +77,7 @@ TEST(LoopClosureMetricsTest, OneFalseMergeLowersPrecisionAndIsAFarMerge) {
 TEST(LoopClosureMetricsTest, ThresholdSweepGivesTheCurve) {
   // Second lap distances 0.01 ... 0.20; place 5 (distance 0.06) is matched falsely.
   std::vector<FrameObservation> f = TwoLaps([](int k) { return k == 5 ? 12 : k; });
-  for (int k = 0; k < 20; ++k) f[size_t(20 + k)].distance = 0.01 * (k + 1);
+  for (int k = 0; k < 20; ++k) f[size_t(20 + k)].logged.distance = 0.01 * (k + 1);
   // At the run's threshold 0.045 (4 matches, all true) precision is 1 and recall 4/20.
   const auto m = EvaluateLoopClosures(f, 0.045, EvalOptions{});
   EXPECT_EQ(m.matches, 4);
@@ -106,12 +106,12 @@ TEST(LoopClosureMetricsTest, OppositeHeadingIsNotTheSamePlace) {
 TEST(LoopClosureMetricsTest, MatchesOntoALoadedMapAreCountedApart) {
   auto f = TwoLaps([](int k) { return k + 5; });
   for (auto& o : f) {
-    if (o.new_cell) o.view_cell += 5;
-    if (o.new_cell && o.best_cell >= 0) o.best_cell += 5;
+    if (o.logged.new_cell) o.logged.view_cell += 5;
+    if (o.logged.new_cell && o.logged.best_cell >= 0) o.logged.best_cell += 5;
   }
-  f[0].best_cell = 3;  // the first frame's nearest cell is one of the loaded map's
-  f[0].distance = 0.01;
-  f[25].best_cell = 1;
+  f[0].logged.best_cell = 3;  // the first frame's nearest cell is one of the loaded map's
+  f[0].logged.distance = 0.01;
+  f[25].logged.best_cell = 1;
   const auto m = EvaluateLoopClosures(f, 0.1, EvalOptions{}, 5);
   EXPECT_EQ(m.loaded_map_matches, 2);
   EXPECT_EQ(m.matches, 19);

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The project under gcc's sanitizers (what CI runs after the suite, tools/test.sh):
 #
-#   tools/sanitize.sh address   # the suite under AddressSanitizer + UBSan (build-asan/)
-#   tools/sanitize.sh address -L unit   # its unit half only (what CI runs: see tools/test.sh)
+#   tools/sanitize.sh address   # the suite under AddressSanitizer + UBSan (build-asan/; CI runs it)
+#   tools/sanitize.sh address -L unit   # its unit half only (a developer's quick run)
 #   tools/sanitize.sh thread    # the multi-threaded parts under ThreadSanitizer (build-tsan/):
 #                               # one flight reader shared by many threads, two Gloo ranks in one
 #                               # process, a training whose batches are sampled on another thread
@@ -23,9 +23,9 @@ if [ ! -f "$build/build.ninja" ]; then
   # Warnings are the main build's job (-Werror in CI): the sanitizers' instrumentation makes gcc 12
   # report -Wmaybe-uninitialized where the plain build does not (43 here, in std::function's and
   # c10's headers).
-  # -O1 and line tables only (-g1): what the sanitizers' documentation suggests, and the quickest
-  # build that still gives file:line in every report (CI builds both from scratch).
-  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" \
+  # -O2 with line tables (-g1, CMakeLists.txt): a libtorch file compiles no slower than at -O1
+  # (20.9 s against 20.8 s here), the instrumented loops run optimised, and reports have file:line.
+  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O2 -DNDEBUG" \
         "-DLSLAM_SANITIZE=$flags" -DLSLAM_WERROR=OFF > /dev/null
 fi
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

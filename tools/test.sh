@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Quick start, command 2: set up, build, check the house style (tools/style.sh: clang-format,
 # clang-tidy), run the whole test suite (the numeric tests twice: the second time with oneDNN
-# limited to AVX2), each libFuzzer target for 30 s (tools/fuzz.sh), then the unit tests again
-# under AddressSanitizer + UBSan and the multi-threaded parts under ThreadSanitizer
+# limited to AVX2), each libFuzzer target for 30 s (tools/fuzz.sh), then the suite again under
+# AddressSanitizer + UBSan and the multi-threaded parts under ThreadSanitizer
 # (tools/sanitize.sh); what CI runs. LSLAM_SANITIZE=0 skips the sanitizer builds (a developer's
 # quicker run).
 set -euo pipefail
@@ -19,8 +19,6 @@ LSLAM_BUILD_DIR="$build" "$root/tools/style.sh"
   --timeout 900 -R '^(NativeStepCheck|PosteriorFilter|Export|Trainer|Checkpoint|FreeEnergy|Networks|ComputeFormat|Distributed)Test\.')
 LSLAM_BUILD_DIR="$build" "$root/tools/fuzz.sh" --seconds "${LSLAM_FUZZ_SECONDS:-30}"
 if [ "${LSLAM_SANITIZE:-1}" != 0 ]; then
-  # The unit half under ASan: the whole suite there (tools/sanitize.sh address: 2,014 s here beside
-  # other builds) does not fit beside the rest in CI's 90 minutes (docs/robustness.md, "Sanitizers").
-  "$root/tools/sanitize.sh" address -L unit
+  "$root/tools/sanitize.sh" address
   "$root/tools/sanitize.sh" thread
 fi

@@ -36,8 +36,8 @@ LoopClosureMetrics EvaluateLoopClosures(const std::vector<FrameObservation>& f, 
   // Where and when each view cell was made (-1: in the loaded map, before the run).
   std::vector<int> made_at(size_t(std::max(loaded_cells, 0)), -1);
   for (size_t i = 0; i < f.size(); ++i) {
-    if (f[i].new_cell) {
-      if (f[i].view_cell != int(made_at.size()))
+    if (f[i].logged.new_cell) {
+      if (f[i].logged.view_cell != int(made_at.size()))
         throw std::invalid_argument("view cells must be made in order 0, 1, ...");
       made_at.push_back(int(i));
     }
@@ -49,8 +49,9 @@ LoopClosureMetrics EvaluateLoopClosures(const std::vector<FrameObservation>& f, 
   std::vector<Candidate> candidates;
   size_t oldest = 0;  // frames before this index are older than exclude_recent_s
   for (size_t i = 0; i < f.size(); ++i) {
-    while (oldest < i && f[i].timestamp - f[oldest].timestamp >= c.exclude_recent_s) ++oldest;
-    if (!(f[i].timestamp >= c.queries_from_s && f[i].timestamp < c.queries_to_s)) continue;  // not a query
+    const FrameLogRow& q = f[i].logged;
+    while (oldest < i && q.timestamp - f[oldest].logged.timestamp >= c.exclude_recent_s) ++oldest;
+    if (!(q.timestamp >= c.queries_from_s && q.timestamp < c.queries_to_s)) continue;  // not a query
     // Revisit: an older pose at the same place (frames [0, oldest) are old enough).
     for (size_t j = 0; j < oldest; ++j) {
       if (SamePlace(f[i].groundtruth, f[j].groundtruth, c)) {
@@ -58,23 +59,23 @@ LoopClosureMetrics EvaluateLoopClosures(const std::vector<FrameObservation>& f, 
         break;
       }
     }
-    const int cell = f[i].best_cell;
+    const int cell = q.best_cell;
     if (cell < 0) continue;
     if (cell >= int(made_at.size())) throw std::invalid_argument("best_cell refers to a cell not made yet");
     if (made_at[size_t(cell)] < 0) {
-      if (f[i].distance <= threshold) ++m.loaded_map_matches;
+      if (q.distance <= threshold) ++m.loaded_map_matches;
       continue;
     }
     const FrameObservation& origin = f[size_t(made_at[size_t(cell)])];
-    if (f[i].timestamp - origin.timestamp < c.exclude_recent_s) {
-      if (f[i].distance <= threshold) ++m.local_matches;
+    if (q.timestamp - origin.logged.timestamp < c.exclude_recent_s) {
+      if (q.distance <= threshold) ++m.local_matches;
       continue;
     }
     const bool correct = SamePlace(f[i].groundtruth, origin.groundtruth, c);
     const bool far = std::hypot(f[i].groundtruth.x - origin.groundtruth.x, f[i].groundtruth.y - origin.groundtruth.y) >
                      c.far_merge_m;
-    candidates.push_back({f[i].distance, correct, far});
-    if (f[i].distance <= threshold) {
+    candidates.push_back({q.distance, correct, far});
+    if (q.distance <= threshold) {
       ++m.matches;
       correct ? ++m.true_matches : ++m.false_matches;
       if (!correct && far) ++m.far_merges;

@@ -16,17 +16,16 @@
 #include <vector>
 
 #include "latentslam/eval/eval_options.h"
+#include "latentslam/io/frame_log.h"
 #include "latentslam/slam/motion.h"
 
 namespace lslam {
 
+// A frame as the run logged it (frames.jsonl: its cell, whether new, the nearest earlier cell and
+// the distance to it; the timestamp on the flight's clock) and where the ground truth puts it.
 struct FrameObservation {
-  double timestamp = 0;
+  FrameLogRow logged;
   Pose2 groundtruth;
-  int view_cell = -1;  // the frame's cell
-  bool new_cell = false;
-  int best_cell = -1;   // nearest cell that existed before the frame (-1: none)
-  double distance = 0;  // to best_cell
 };
 
 struct PrPoint {

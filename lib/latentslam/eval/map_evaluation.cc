@@ -8,6 +8,7 @@
 #include "latentslam/io/map_file.h"
 #include "latentslam/io/run_manifest.h"
 #include "latentslam/slam/dead_reckoning.h"
+#include "latentslam/slam/map_track.h"
 #include "latentslam/slam/slam_config.h"
 #include "latentslam/util/alignment.h"
 #include "latentslam/util/atomic_file.h"
@@ -43,20 +44,21 @@ std::vector<Eigen::Vector2d> DeadReckoningTrack(const FlightTracks& t, const std
   return track;
 }
 
-std::vector<ClosureCheck> CheckClosures(const std::vector<FrameLogRow>& log, const std::vector<Eigen::Vector2d>& gt,
-                                        const EvalOptions& c) {
-  std::vector<int> made_at;  // experience -> index into log where it was made (-1: before the run)
+std::vector<ClosureCheck> CheckClosures(const std::vector<FrameObservation>& frames, const EvalOptions& c) {
+  std::vector<int> made_at;  // experience -> index into frames where it was made (-1: before the run)
   std::vector<ClosureCheck> out;
-  for (size_t i = 0; i < log.size(); ++i) {
-    const int e = log[i].experience;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const FrameLogRow& row = frames[i].logged;
+    const int e = row.experience;
     if (e >= int(made_at.size())) made_at.resize(size_t(e) + 1, -1);
-    if (log[i].new_experience && e >= 0) made_at[size_t(e)] = int(i);
-    if (!log[i].loop_closure) continue;
+    if (row.new_experience && e >= 0) made_at[size_t(e)] = int(i);
+    if (!row.loop_closure) continue;
     ClosureCheck k;
-    k.frame = log[i].frame;
+    k.frame = row.frame;
     k.experience = e;
     const int j = e >= 0 ? made_at[size_t(e)] : -1;
-    if (j >= 0) k.groundtruth_distance_m = (gt[i] - gt[size_t(j)]).norm();
+    const auto xy = [&](size_t f) { return Eigen::Vector2d(frames[f].groundtruth.x, frames[f].groundtruth.y); };
+    if (j >= 0) k.groundtruth_distance_m = (xy(i) - xy(size_t(j))).norm();
     k.verdict = j < 0                                          ? ClosureVerdict::kUnclear
                 : k.groundtruth_distance_m <= c.match_radius_m ? ClosureVerdict::kTrue
                 : k.groundtruth_distance_m > c.far_merge_m     ? ClosureVerdict::kFalse
@@ -97,7 +99,6 @@ SlamConfig MadeWith(const std::string& map_path, ViewCellKind kind) {
 // ground truth.
 struct LoggedFrames {
   std::vector<FrameObservation> observations;
-  std::vector<FrameLogRow> rows;
   int without_view = 0;
 };
 
@@ -127,16 +128,10 @@ LoggedFrames ReadLoggedFrames(const fs::path& dir, const FlightReader& flight, i
     }
     cells += row.new_cell ? 1 : 0;
     if (row.view_cell >= cells) throw bad("view_cell " + std::to_string(row.view_cell) + " does not exist");
-    FrameObservation o;
-    o.timestamp = t.timestamps[size_t(row.frame)];
-    o.groundtruth = {t.groundtruth(row.frame, 0), t.groundtruth(row.frame, 1), t.groundtruth(row.frame, 3)};
-    o.view_cell = row.view_cell;
-    o.new_cell = row.new_cell;
-    o.best_cell = row.best_cell;
-    o.distance = row.distance;
+    FrameObservation o{row, {t.groundtruth(row.frame, 0), t.groundtruth(row.frame, 1), t.groundtruth(row.frame, 3)}};
+    o.logged.timestamp = t.timestamps[size_t(row.frame)];  // the flight's clock (older logs have none)
     out.observations.push_back(o);
     out.without_view += row.view_cell < 0 ? 1 : 0;
-    out.rows.push_back(row);
   }
   if (out.observations.size() < 2) throw DataError(log_path.string() + ": fewer than two frames");
   return out;
@@ -147,8 +142,8 @@ LoggedFrames ReadLoggedFrames(const fs::path& dir, const FlightReader& flight, i
 void ScoreNodes(const MapSnapshot& map, const LoggedFrames& logged, const Similarity2& to_gt, MapEvaluation& r) {
   std::vector<double> offsets;
   double sum = 0;
-  for (size_t i = 0; i < logged.rows.size(); ++i) {
-    const FrameLogRow& row = logged.rows[i];
+  for (size_t i = 0; i < logged.observations.size(); ++i) {
+    const FrameLogRow& row = logged.observations[i].logged;
     offsets.push_back(std::hypot(row.offset.x, row.offset.y));
     if (!row.new_experience) continue;
     const Pose2& p = map.experiences[size_t(row.experience)].pose;
@@ -168,35 +163,36 @@ void ScoreNodes(const MapSnapshot& map, const LoggedFrames& logged, const Simila
 // the relaxed map finally put it; the nodes.
 void ScoreTracks(const fs::path& dir, const MapSnapshot& map, const FlightTracks& t, const LoggedFrames& logged,
                  const SlamConfig& made_with, const EvalOptions& config, MapEvaluation& r) {
-  const auto& exps = map.experiences;
-  std::vector<Eigen::Vector2d> mapped, odometry;
-  std::vector<int> rows;
-  for (size_t i = 0; i < logged.rows.size(); ++i) {
-    const FrameLogRow& row = logged.rows[i];
-    const int e = row.experience;
-    if (e < 0 || size_t(e) >= exps.size())
+  std::vector<int> experience_of_frame, rows;
+  std::vector<Pose2> offset_of_frame;
+  std::vector<Eigen::Vector2d> odometry;
+  for (const FrameObservation& o : logged.observations) {
+    const FrameLogRow& row = o.logged;
+    if (row.experience < 0 || size_t(row.experience) >= map.experiences.size())
       throw DataError((dir / "frames.jsonl").string() + ": experience out of range");
-    const Pose2 p = Apply(exps[size_t(e)].pose, Motion{row.offset.x, row.offset.y, row.offset.yaw});
-    mapped.emplace_back(p.x, p.y);
-    r.groundtruth.emplace_back(logged.observations[i].groundtruth.x, logged.observations[i].groundtruth.y);
+    experience_of_frame.push_back(row.experience);
+    offset_of_frame.push_back(row.offset);
+    r.groundtruth.emplace_back(o.groundtruth.x, o.groundtruth.y);
     odometry.emplace_back(t.odometry(row.frame, 0), t.odometry(row.frame, 1));
     rows.push_back(int(row.frame));
   }
+  // Each frame where the final map puts it (slam/map_track.h), as lslam-run's summary scores it.
+  const std::vector<Eigen::Vector2d> mapped =
+      Positions(FinalMapTrack(map.experiences, experience_of_frame, offset_of_frame));
   const Alignment kind = config.alignment;
-  const Similarity2 to_gt = Align(mapped, r.groundtruth, kind);
-  const AlignmentError me = ResidualError(to_gt, mapped, r.groundtruth);
-  const AlignmentError oe = ResidualError(Align(odometry, r.groundtruth, kind), odometry, r.groundtruth);
-  r.map_rms = me.rms, r.map_max = me.max, r.odometry_rms = oe.rms, r.odometry_max = oe.max;
+  const TrackAlignment m = AlignTrack(mapped, r.groundtruth, kind);
+  const AlignmentError oe = AlignTrack(odometry, r.groundtruth, kind).error;
+  const Similarity2& to_gt = m.transform;
+  r.map_rms = m.error.rms, r.map_max = m.error.max, r.odometry_rms = oe.rms, r.odometry_max = oe.max;
   for (const auto& p : mapped) r.map_aligned.push_back(to_gt.Apply(p));
-  r.map_shape_rms = ResidualError(Align(mapped, r.groundtruth, Alignment::kSimilarity), mapped, r.groundtruth).rms;
+  r.map_shape_rms = AlignTrack(mapped, r.groundtruth, Alignment::kSimilarity).error.rms;
   ScoreNodes(map, logged, to_gt, r);
 
   const std::vector<Eigen::Vector2d> dr = DeadReckoningTrack(t, rows, made_with.odometry);
-  const Similarity2 dr_to_gt = Align(dr, r.groundtruth, kind);
-  const AlignmentError de = ResidualError(dr_to_gt, dr, r.groundtruth);
-  r.dead_reckoning_rms = de.rms, r.dead_reckoning_max = de.max;
-  for (const auto& p : dr) r.dead_reckoning_aligned.push_back(dr_to_gt.Apply(p));
-  r.dead_reckoning_shape_rms = ResidualError(Align(dr, r.groundtruth, Alignment::kSimilarity), dr, r.groundtruth).rms;
+  const TrackAlignment d = AlignTrack(dr, r.groundtruth, kind);
+  r.dead_reckoning_rms = d.error.rms, r.dead_reckoning_max = d.error.max;
+  for (const auto& p : dr) r.dead_reckoning_aligned.push_back(d.transform.Apply(p));
+  r.dead_reckoning_shape_rms = AlignTrack(dr, r.groundtruth, Alignment::kSimilarity).error.rms;
 }
 
 }  // namespace
@@ -221,7 +217,7 @@ MapEvaluation EvaluateMap(const fs::path& dir, const FlightReader& flight, const
   r.frames_without_view = logged.without_view;
   r.loops = EvaluateLoopClosures(logged.observations, r.threshold, config, loaded_cells);
   ScoreTracks(dir, map, t, logged, made_with, config, r);
-  r.closures = CheckClosures(logged.rows, r.groundtruth, config);
+  r.closures = CheckClosures(logged.observations, config);
   for (const ClosureCheck& c : r.closures) {
     (c.verdict == ClosureVerdict::kTrue    ? r.true_closures
      : c.verdict == ClosureVerdict::kFalse ? r.false_closures

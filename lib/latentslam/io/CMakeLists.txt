@@ -3,6 +3,7 @@ lslam_layer(io
   flight.cc
   flight_trial_read.cc
   frame_log.cc
+  map_figure.cc
   map_file.cc
   map_output.cc
   map_viewer.cc

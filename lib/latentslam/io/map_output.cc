@@ -9,11 +9,11 @@
 #include "latentslam/io/map_file.h"
 #include "latentslam/io/run_manifest.h"
 #include "latentslam/io/trajectory_export.h"
+#include "latentslam/slam/map_track.h"
 #include "latentslam/util/alignment.h"
 #include "latentslam/util/atomic_file.h"
 #include "latentslam/util/config.h"
 #include "latentslam/util/errors.h"
-#include "latentslam/util/plot.h"
 #include "latentslam/util/stop_signal.h"
 #include "latentslam/util/utf8.h"
 
@@ -31,27 +31,6 @@ Json Percentiles(std::vector<double> v) {
   };
   return {{"p50", at(0.5)}, {"p95", at(0.95)}, {"max", v.back()}};
 }
-
-plot::Point P(const Eigen::Vector2d& p) { return {p.x(), p.y()}; }
-
-// The points of `v` at `indices` (those it has).
-std::vector<plot::Point> At(const std::vector<Eigen::Vector2d>& v, const std::vector<size_t>& indices) {
-  std::vector<plot::Point> out;
-  for (const size_t i : indices) {
-    if (i < v.size()) out.push_back(P(v[i]));
-  }
-  return out;
-}
-
-// One panel: a metric axes in the figure's i-th third.
-plot::Axes& Panel(plot::Figure& fig, int i, int width, int height, const std::string& title) {
-  plot::Axes& ax = fig.AddAxes(plot::DataArea({i * width, 24, width, height}));
-  return ax.SetEqualAspect(true).SetTitle(title).SetXLabel("x (m)").SetYLabel("y (m)");
-}
-
-}  // namespace
-
-namespace {
 
 // The files lslam-run writes into its folder (summary.json lists the others).
 const std::vector<std::string>& RunFileNames() {
@@ -233,30 +212,27 @@ Json MapOutput::Finish(const SlamRuntime& rt, const Json& extra_summary) {
   staged.ExitIfStoppedTwice();
 
   Json summary = SummaryCounts(em, vc.size(), extra_summary);
-  // Map error after the best rigid alignment (lslam-eval's default), when ground truth is known.
-  // The map's positions are the final (relaxed) poses of each frame's experience plus the
-  // odometry since it.
+  // Map error after the best rigid alignment (lslam-eval's default), when ground truth is known,
+  // of each frame where the final (relaxed) map puts it (slam/map_track.h).
   const std::vector<Eigen::Vector2d> truth = Xy(gt_poses_), raw = Xy(odometry_poses_);
-  std::vector<Eigen::Vector2d> final_map;
+  const std::vector<Pose2> final_track = FinalMapTrack(em.experiences(), experience_of_frame_, offset_of_frame_);
+  const std::vector<Eigen::Vector2d> final_map = Positions(final_track);
   std::vector<StampedPose> final_poses;
-  for (size_t i = 0; i < experience_of_frame_.size(); ++i) {
-    const Pose2& o = offset_of_frame_[i];
-    const Pose2 p = Apply(em.experiences()[size_t(experience_of_frame_[i])].pose, Motion{o.x, o.y, o.yaw});
-    final_map.emplace_back(p.x, p.y);
-    final_poses.push_back({online_[i].t, p.x, p.y, 0, p.yaw});
+  for (size_t i = 0; i < final_track.size(); ++i) {
+    final_poses.push_back({online_[i].t, final_track[i].x, final_track[i].y, 0, final_track[i].yaw});
   }
   Similarity2 to_gt;
   const bool aligned = truth.size() == final_map.size() && truth.size() >= 2;
   if (aligned) {
-    to_gt = Align(final_map, truth, Alignment::kRigid);
-    const AlignmentError e = ResidualError(to_gt, final_map, truth);
-    summary["map_error_m"] = {{"rms", e.rms}, {"max", e.max}};
+    const TrackAlignment m = AlignTrack(final_map, truth, Alignment::kRigid);
+    to_gt = m.transform;
+    summary["map_error_m"] = {{"rms", m.error.rms}, {"max", m.error.max}};
     if (raw.size() == truth.size()) {
-      const AlignmentError o = ResidualError(Align(raw, truth, Alignment::kRigid), raw, truth);
+      const AlignmentError o = AlignTrack(raw, truth, Alignment::kRigid).error;
       summary["odometry_error_m"] = {{"rms", o.rms}, {"max", o.max}};
     }
   }
-  WriteFigure(em, vc.size(), aligned ? &to_gt : nullptr, truth, raw, staged.Stage("map.png"));
+  WriteMapFigure(FigureData(em, vc.size(), aligned ? &to_gt : nullptr, truth, raw), staged.Stage("map.png"));
   staged.Write("map.html", MapViewerPage(ViewerData(em, vc.size(), aligned ? &to_gt : nullptr, final_map, truth, raw)));
   staged.ExitIfStoppedTwice();
   // The standard formats (io/trajectory_export.h): the estimate as it was at each frame
@@ -338,59 +314,24 @@ MapViewerData MapOutput::ViewerData(const ExperienceMap& em, size_t view_cells, 
   return d;
 }
 
-void MapOutput::WriteFigure(const ExperienceMap& em, size_t view_cells, const Similarity2* to_gt,
-                            const std::vector<Eigen::Vector2d>& truth, const std::vector<Eigen::Vector2d>& raw,
-                            const fs::path& png) const {
-  constexpr int kPanel = 460, kHeight = 560;
-  plot::Figure fig(3 * kPanel, kHeight + 52);
-  fig.SetTitle("ground truth | raw odometry | experience map");
-  fig.AddNote(std::to_string(em.experiences().size()) + " experiences, " + std::to_string(em.links().size()) +
-              " links, " + std::to_string(loop_closures_) + " loop closures, " + std::to_string(resets_) +
-              " odometry resets, " + std::to_string(view_cells) + " view cells");
-  // Resets as where the odometry was just before it jumped back to its origin.
-  std::vector<size_t> before_reset;
-  for (const size_t f : reset_frames_) before_reset.push_back(f > 0 ? f - 1 : f);
-
-  plot::Axes& gt = Panel(fig, 0, kPanel, kHeight, truth.empty() ? "ground truth: none" : "ground truth");
-  std::vector<plot::Point> track;
-  for (const auto& p : truth) track.push_back(P(p));
-  gt.Line(track, plot::kGreen, 2, "flown path");
-  if (!track.empty()) gt.Markers({track.front()}, plot::kBlack, plot::Marker::kSquare, 6, "start");
-  const std::string loops = " (" + std::to_string(loop_frames_.size()) + ")";
-  const std::string resets = " (" + std::to_string(reset_frames_.size()) + ")";
-  gt.Markers(At(truth, loop_frames_), plot::kPurple, plot::Marker::kCircle, 6, "loop closure" + loops);
-  gt.Markers(At(truth, before_reset), plot::kRed, plot::Marker::kCross, 6, "odometry reset" + resets);
-
-  plot::Axes& odo = Panel(fig, 1, kPanel, kHeight, raw.empty() ? "raw odometry: none" : "raw odometry");
-  track.clear();
-  for (size_t i = 0; i < raw.size(); ++i) {
-    // No line across a reset: the jump back to the origin is not a path.
-    if (std::binary_search(reset_frames_.begin(), reset_frames_.end(), i)) track.push_back({NAN, NAN});
-    track.push_back(P(raw[i]));
-  }
-  odo.Line(track, plot::kRed, 1, "odometry");
-  if (!raw.empty()) odo.Markers({P(raw.front())}, plot::kBlack, plot::Marker::kSquare, 6, "start");
-  odo.Markers(At(raw, before_reset), plot::kRed, plot::Marker::kCross, 6, "reset (lost here)" + resets);
-
-  plot::Axes& map =
-      Panel(fig, 2, kPanel, kHeight, to_gt ? "experience map (aligned to ground truth)" : "experience map");
-  std::vector<Eigen::Vector2d> nodes;
+MapFigure MapOutput::FigureData(const ExperienceMap& em, size_t view_cells, const Similarity2* to_gt,
+                                const std::vector<Eigen::Vector2d>& truth,
+                                const std::vector<Eigen::Vector2d>& raw) const {
+  MapFigure f;
+  f.note = std::to_string(em.experiences().size()) + " experiences, " + std::to_string(em.links().size()) + " links, " +
+           std::to_string(loop_closures_) + " loop closures, " + std::to_string(resets_) + " odometry resets, " +
+           std::to_string(view_cells) + " view cells";
+  f.truth = truth;
+  f.raw = raw;
   for (const Experience& e : em.experiences()) {
-    nodes.push_back(to_gt ? to_gt->Apply({e.pose.x, e.pose.y}) : Eigen::Vector2d(e.pose.x, e.pose.y));
+    f.experiences.push_back(to_gt ? to_gt->Apply({e.pose.x, e.pose.y}) : Eigen::Vector2d(e.pose.x, e.pose.y));
   }
-  std::vector<std::pair<plot::Point, plot::Point>> links;
-  for (const ExperienceLink& l : em.links()) links.emplace_back(P(nodes[size_t(l.from)]), P(nodes[size_t(l.to)]));
-  std::vector<size_t> closed;  // the experiences loops closed onto
-  for (const size_t f : loop_frames_) closed.push_back(size_t(experience_of_frame_[f]));
-  std::vector<size_t> first;
-  if (!experience_of_frame_.empty()) first.push_back(size_t(experience_of_frame_.front()));
-  map.Segments(links, plot::kGray, 1, "link");
-  std::vector<plot::Point> all;
-  for (const auto& n : nodes) all.push_back(P(n));
-  map.Markers(all, plot::kBlue, plot::Marker::kDot, 2, "experience");
-  map.Markers(At(nodes, first), plot::kBlack, plot::Marker::kSquare, 6, "start");
-  map.Markers(At(nodes, closed), plot::kPurple, plot::Marker::kCircle, 6, "loop closed onto" + loops);
-  fig.Save(png);
+  f.aligned = to_gt != nullptr;
+  for (const ExperienceLink& l : em.links()) f.links.emplace_back(l.from, l.to);
+  f.experience_of_frame = experience_of_frame_;
+  f.loop_frames = loop_frames_;
+  f.reset_frames = reset_frames_;
+  return f;
 }
 
 }  // namespace lslam

@@ -21,6 +21,7 @@
 #include <opencv2/core.hpp>
 
 #include "latentslam/io/frame_log.h"
+#include "latentslam/io/map_figure.h"
 #include "latentslam/io/map_viewer.h"
 #include "latentslam/io/run_manifest.h"
 #include "latentslam/io/trajectory_export.h"
@@ -85,11 +86,10 @@ class MapOutput {
   nlohmann::json Finish(const SlamRuntime& runtime, const nlohmann::json& extra_summary);
 
  private:
-  // map.png; `to_gt` (may be null) aligns the experience map to the ground truth; `truth` and
-  // `raw` are the ground-truth and odometry tracks (x, y).
-  void WriteFigure(const ExperienceMap& map, size_t view_cells, const Similarity2* to_gt,
-                   const std::vector<Eigen::Vector2d>& truth, const std::vector<Eigen::Vector2d>& raw,
-                   const std::filesystem::path& png) const;
+  // map.png's content (io/map_figure.h); `to_gt` (may be null) aligns the experience map to the
+  // ground truth; `truth` and `raw` are the ground-truth and odometry tracks (x, y).
+  MapFigure FigureData(const ExperienceMap& map, size_t view_cells, const Similarity2* to_gt,
+                       const std::vector<Eigen::Vector2d>& truth, const std::vector<Eigen::Vector2d>& raw) const;
   // summary.json's counts and per-stage latency, over `extra`.
   nlohmann::json SummaryCounts(const ExperienceMap& map, size_t view_cells, const nlohmann::json& extra) const;
   // map.html's data: the map and the per-frame platform (`final_map`), aligned by `to_gt` when

@@ -6,6 +6,7 @@ lslam_layer(slam
   experience_map.cc
   frame_loop.cc
   latent_view_cells.cc
+  map_track.cc
   odometry_filter.cc
   pose_cell_position.cc
   pose_cells.cc

@@ -37,4 +37,12 @@ AlignmentError ResidualError(const Similarity2& t, const std::vector<Eigen::Vect
   return e;
 }
 
+TrackAlignment AlignTrack(const std::vector<Eigen::Vector2d>& track, const std::vector<Eigen::Vector2d>& truth,
+                          Alignment kind) {
+  TrackAlignment a;
+  a.transform = Align(track, truth, kind);
+  a.error = ResidualError(a.transform, track, truth);
+  return a;
+}
+
 }  // namespace lslam

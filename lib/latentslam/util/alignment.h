@@ -34,4 +34,13 @@ Similarity2 Align(const std::vector<Eigen::Vector2d>& from, const std::vector<Ei
 AlignmentError ResidualError(const Similarity2& t, const std::vector<Eigen::Vector2d>& from,
                              const std::vector<Eigen::Vector2d>& to);
 
+// A track's error against the ground truth (point i against point i) after the best transform of
+// that kind, and the transform: how lslam-run's summary and lslam-eval score maps and odometry.
+struct TrackAlignment {
+  Similarity2 transform;
+  AlignmentError error;
+};
+TrackAlignment AlignTrack(const std::vector<Eigen::Vector2d>& track, const std::vector<Eigen::Vector2d>& truth,
+                          Alignment kind);
+
 }  // namespace lslam

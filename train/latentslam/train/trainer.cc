@@ -238,34 +238,45 @@ void WriteReconstructionSample(StateSpaceModel& model, const Batch& b, const Seq
   WriteReconstructions(out, frames, recon, OpenLoopPrediction(model, frames, actions, observed), observed, c.model);
 }
 
-// The optimisation loop of one Train call: epochs of steps, the progress line and metrics rows,
-// validation, checkpoints. Each rank steps on its shard of every batch; only rank 0 writes.
+// What one training loop steps through and reports to, all set up by Train before it and
+// outliving it.
+struct LoopParts {
+  StateSpaceModel& model;
+  torch::optim::Adam& optimizer;
+  WindowSampler& sampler;
+  const std::vector<Batch>& validation;
+  MetricsLog& metrics;
+  Communicator& comm;
+};
+
+// The optimisation loop of one Train call: epochs of steps from `start`, the progress line and
+// metrics rows, validation, checkpoints, and the run's summary. Each rank steps on its shard of
+// every batch; only rank 0 writes.
 class TrainingLoop {
  public:
-  TrainingLoop(const TrainConfig& c, const fs::path& run_dir, StateSpaceModel& model, torch::optim::Adam& optimizer,
-               WindowSampler& sampler, const std::vector<Batch>& val_batches, MetricsLog& metrics, Progress& progress,
-               TrainSummary& summary, Communicator& comm)
+  TrainingLoop(const TrainConfig& c, fs::path run_dir, const LoopParts& parts, const Progress& start)
       : c_(c),
-        run_dir_(run_dir),
-        model_(model),
-        optimizer_(optimizer),
-        sampler_(sampler),
-        val_batches_(val_batches),
-        metrics_(metrics),
-        progress_(progress),
-        summary_(summary),
-        comm_(comm),
-        shard_(ShardOf(c.train.batch_size, comm.world())),
-        writer_(comm.world().writer()),
+        run_dir_(std::move(run_dir)),
+        model_(parts.model),
+        optimizer_(parts.optimizer),
+        sampler_(parts.sampler),
+        val_batches_(parts.validation),
+        metrics_(parts.metrics),
+        comm_(parts.comm),
+        progress_(start),
+        shard_(ShardOf(c.train.batch_size, comm_.world())),
+        writer_(comm_.world().writer()),
         config_json_(config::ToJson(c).dump()),
         so_{c.train.observation_std, c.train.kl_weight},
-        per_epoch_(int64_t(sampler.batches())),
+        per_epoch_(int64_t(sampler_.batches())),
         total_steps_(c.train.max_steps > 0 ? std::min<int64_t>(c.train.max_steps, per_epoch_ * c.train.epochs)
                                            : per_epoch_ * c.train.epochs),
         frames_per_step_(int64_t(c.train.batch_size) * c.train.sequence_length),
         progress_line_(writer_ && spdlog::should_log(spdlog::level::info)),
         tty_(progress_line_ && isatty(fileno(stderr)) != 0) {}
 
+  const Progress& progress() const { return progress_; }
+  TrainSummary& summary() { return summary_; }
   int64_t total_steps() const { return total_steps_; }
   int64_t per_epoch() const { return per_epoch_; }
   int64_t frames_per_step() const { return frames_per_step_; }
@@ -401,15 +412,15 @@ class TrainingLoop {
   }
 
   const TrainConfig& c_;
-  const fs::path& run_dir_;
+  const fs::path run_dir_;
   StateSpaceModel& model_;
   torch::optim::Adam& optimizer_;
   WindowSampler& sampler_;
   const std::vector<Batch>& val_batches_;
   MetricsLog& metrics_;
-  Progress& progress_;
-  TrainSummary& summary_;
   Communicator& comm_;
+  Progress progress_;
+  TrainSummary summary_;
   const Shard shard_;
   const bool writer_;
   const std::string config_json_;
@@ -534,7 +545,7 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
   torch::optim::Adam optimizer(model->parameters(),
                                torch::optim::AdamOptions(o.lr).betas({o.beta1, o.beta2}).amsgrad(o.amsgrad));
   // Every epoch has the same number of batches, so the progress is one count.
-  Progress progress =
+  const Progress progress =
       resume ? ResumeFrom(CheckpointPath(run_dir), run_dir, int64_t(sampler.batches()), model, optimizer) : Progress{};
   ApplyMemoryFormat(model, c.train.memory_format);
   std::vector<Json> kept = ReadMetrics(run_dir / "metrics.jsonl", resume ? progress.step : -1);
@@ -545,8 +556,7 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
   // The process group, once every input is known to be good.
   Communicator comm(world, timeout);
   if (world.distributed()) JoinRanks(c, world, progress, metrics.rows().size(), model, comm);
-  TrainSummary summary;
-  TrainingLoop loop(c, run_dir, model, optimizer, sampler, val_batches, metrics, progress, summary, comm);
+  TrainingLoop loop(c, run_dir, {model, optimizer, sampler, val_batches, metrics, comm}, progress);
   int64_t val_windows = 0;
   for (const auto& b : val_batches) val_windows += b.frames.size(0);
   spdlog::info("{} training windows ({} batches per epoch), {} validation windows; {} steps", sampler.windows(),
@@ -554,12 +564,13 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
 
   if (!resume) loop.Validate();  // the untrained model's, so a run shows how far it got
   while (!loop.finished() && !loop.StopEarly()) loop.RunEpoch();
-  if (progress.batch > 0) loop.Validate();  // stopped by train.max_steps inside an epoch
+  if (loop.progress().batch > 0) loop.Validate();  // stopped by train.max_steps inside an epoch
   if (loop.StopEarly()) {
-    spdlog::info("early stop at epoch {}: validation free energy has not improved for {} epochs", progress.epoch,
+    spdlog::info("early stop at epoch {}: validation free energy has not improved for {} epochs", loop.progress().epoch,
                  c.train.patience);
   }
 
+  TrainSummary& summary = loop.summary();
   summary.frames_per_s =
       loop.step_seconds() > 0 ? double(summary.steps * loop.frames_per_step()) / loop.step_seconds() : 0;
   summary.data_wait_s = loop.wait_seconds();
@@ -569,10 +580,10 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
   }
   // The end: model.pt and the pictures.
   summary.model = run_dir / "model.pt";
-  ExportPosterior(model, ExportMetadata(c, progress.step), summary.model);
+  ExportPosterior(model, ExportMetadata(c, loop.progress().step), summary.model);
   WriteLossCurves(run_dir / "loss.png", metrics.rows());
   WriteReconstructionSample(model, val_batches.front(), loop.sequence_options(), c, run_dir / "reconstructions.png");
-  metrics.AddImage("reconstructions", run_dir / "reconstructions.png", progress.step);
+  metrics.AddImage("reconstructions", run_dir / "reconstructions.png", loop.progress().step);
   summary.seconds = Seconds(t_start, Clock::now());
   return summary;
 }
