@@ -9,6 +9,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "latentslam/util/config.h"
+
 namespace lslam::app {
 
 // The largest frame number or count a flag takes (--max-frames, --first-frame): 2^53 - 1, exact
@@ -40,7 +42,13 @@ int Main(CLI::App& app, int argc, char** argv, const CommonFlags& flags, const s
 void PrintConfig(const std::string& json_text);
 
 // --check's end, the same in every app: when flags.check, prints `resolved` (the fully resolved
-// config) and returns true, and the app returns kExitOk having written nothing.
+// config) and returns true, and the app returns kExitOk having written nothing. Every app reads its
+// config with config::Load (util/config.h) and ends --check here.
 bool CheckOnly(const CommonFlags& flags, const nlohmann::json& resolved);
+// The same for a config read by config::Load: prints it resolved, every field present.
+template <class Config>
+bool CheckOnly(const CommonFlags& flags, const Config& config) {
+  return CheckOnly(flags, config::ToJson(config));
+}
 
 }  // namespace lslam::app

@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
       throw lslam::DataError(flight_path + ": /groundtruth/pose: missing; evaluation needs it");
     }
     spdlog::info("{}", lslam::Summarize(flight));
-    if (lslam::app::CheckOnly(flags, lslam::config::ToJson(config))) return lslam::kExitOk;
+    if (lslam::app::CheckOnly(flags, config)) return lslam::kExitOk;
     if (runs.empty()) throw lslam::ConfigError("--run: give at least one lslam-run output folder");
     if (out.empty()) throw lslam::ConfigError("--out: required (the report folder)");
     CheckReportFolder(out, runs);

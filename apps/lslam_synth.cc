@@ -28,11 +28,11 @@ int main(int argc, char** argv) {
     const std::string file = preset.empty() ? flags.config : PresetPath(preset).string();
     std::vector<std::string> sets = flags.sets;
     if (seed >= 0) sets.push_back("seed=" + std::to_string(seed));
-    const auto doc = lslam::config::LoadDocument(file, sets);
-    const auto config = lslam::config::Parse<SynthConfig>(doc);
+    lslam::config::Document doc;
+    const auto config = lslam::config::Load<SynthConfig>(file, sets, &doc);
     const Scene scene = BuildScene(config.scene, config.scene_seed);
     CheckSynthConfig(config, scene, doc.origin.Where("route"));
-    if (lslam::app::CheckOnly(flags, lslam::config::ToJson(config))) return lslam::kExitOk;
+    if (lslam::app::CheckOnly(flags, config)) return lslam::kExitOk;
     if (out.empty()) throw lslam::ConfigError("--out: required (the flight file to write)");
     spdlog::info("scene: {} boxes, {} lights; flying {} frames at {}x{}", scene.boxes.size(), scene.lights.size(),
                  config.frames, config.camera.width, config.camera.height);

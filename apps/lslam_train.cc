@@ -122,7 +122,7 @@ int TrainRun(const TrainFlags& f, const lslam::app::CommonFlags& flags, const ls
   }
   spdlog::info("libtorch intra-op threads: {}; idle threads wait by {}", lslam::infer::TorchThreads(),
                lslam::infer::OpenMpWaiting());
-  if (lslam::app::CheckOnly(flags, lslam::config::ToJson(config))) return lslam::kExitOk;
+  if (lslam::app::CheckOnly(flags, config)) return lslam::kExitOk;
   if (f.out.empty() && f.resume.empty()) throw lslam::ConfigError("--out: required (or --resume RUN_DIR)");
   const auto s = lslam::train::Train(config, f.resume.empty() ? f.out : f.resume, !f.resume.empty(), world,
                                      std::chrono::seconds(f.dist_timeout_s));

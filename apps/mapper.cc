@@ -10,8 +10,8 @@
 namespace lslam::app {
 
 Mapper::Mapper(const MapperOptions& o) : load_map_(o.load_map) {
-  const auto doc = config::LoadDocument(o.config, o.sets);
-  config_ = config::Parse<SlamConfig>(doc);
+  config::Document doc;
+  config_ = config::Load<SlamConfig>(o.config, o.sets, &doc);
   // The model's calibration fills the view-cell keys the config leaves out, before it is resolved.
   cells_ = MakeViewCells(config_, doc, o.model, o.action_names, o.source, o.frames);
   const PoseCellGrid grid{config_.pose_cells.dim_xy, config_.pose_cells.dim_th};

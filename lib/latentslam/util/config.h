@@ -282,9 +282,15 @@ T Parse(const Document& doc) {
   return value;
 }
 
+// How every app reads its config: LoadDocument, then Parse (which runs the cross-field checks).
+// `doc` (may be null) receives the document, for later checks that name where a key came from or
+// depend on whether the file gave it.
 template <class T>
-T Load(const std::string& file, const std::vector<std::string>& sets = {}) {
-  return Parse<T>(LoadDocument(file, sets));
+T Load(const std::string& file, const std::vector<std::string>& sets = {}, Document* doc = nullptr) {
+  Document loaded = LoadDocument(file, sets);
+  T value = Parse<T>(loaded);
+  if (doc != nullptr) *doc = std::move(loaded);
+  return value;
 }
 
 // The resolved config, every field present.

@@ -131,8 +131,8 @@ void CheckResumeChanges(const TrainConfig& run, const std::string& run_file, con
 }
 
 TrainConfig LoadTrainConfig(const std::string& file, const std::vector<std::string>& sets, config::Origin* origin) {
-  const config::Document doc = config::LoadDocument(file, sets);
-  TrainConfig c = config::Parse<TrainConfig>(doc);
+  config::Document doc;
+  TrainConfig c = config::Load<TrainConfig>(file, sets, &doc);
   if (!c.train.init.empty() && !std::filesystem::exists(c.train.init)) {
     throw ConfigError(doc.origin.Where("train.init") + ": train.init: " + c.train.init +
                       ": no such run folder or model file");
