@@ -544,19 +544,20 @@ TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_re
   const auto& o = c.train.optimizer;
   torch::optim::Adam optimizer(model->parameters(),
                                torch::optim::AdamOptions(o.lr).betas({o.beta1, o.beta2}).amsgrad(o.amsgrad));
-  // Every epoch has the same number of batches, so the progress is one count.
-  const Progress progress =
+  // Every epoch has the same number of batches, so the progress is one count; the loop keeps it
+  // from here on (loop.progress()).
+  const Progress start =
       resume ? ResumeFrom(CheckpointPath(run_dir), run_dir, int64_t(sampler.batches()), model, optimizer) : Progress{};
   ApplyMemoryFormat(model, c.train.memory_format);
-  std::vector<Json> kept = ReadMetrics(run_dir / "metrics.jsonl", resume ? progress.step : -1);
+  std::vector<Json> kept = ReadMetrics(run_dir / "metrics.jsonl", resume ? start.step : -1);
   // Every input is known to be good: the run folder's config, then its metrics.
   if (world.writer()) config::WriteResolved(run_dir.string(), config::ToJson(c));
-  MetricsLog metrics(run_dir / "metrics.jsonl", std::move(kept), world.writer(), resume ? progress.step + 1 : 0);
+  MetricsLog metrics(run_dir / "metrics.jsonl", std::move(kept), world.writer(), resume ? start.step + 1 : 0);
 
   // The process group, once every input is known to be good.
   Communicator comm(world, timeout);
-  if (world.distributed()) JoinRanks(c, world, progress, metrics.rows().size(), model, comm);
-  TrainingLoop loop(c, run_dir, {model, optimizer, sampler, val_batches, metrics, comm}, progress);
+  if (world.distributed()) JoinRanks(c, world, start, metrics.rows().size(), model, comm);
+  TrainingLoop loop(c, run_dir, {model, optimizer, sampler, val_batches, metrics, comm}, start);
   int64_t val_windows = 0;
   for (const auto& b : val_batches) val_windows += b.frames.size(0);
   spdlog::info("{} training windows ({} batches per epoch), {} validation windows; {} steps", sampler.windows(),
