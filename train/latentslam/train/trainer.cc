@@ -257,18 +257,13 @@ class TrainingLoop {
   TrainingLoop(const TrainConfig& c, fs::path run_dir, const LoopParts& parts, const Progress& start)
       : c_(c),
         run_dir_(std::move(run_dir)),
-        model_(parts.model),
-        optimizer_(parts.optimizer),
-        sampler_(parts.sampler),
-        val_batches_(parts.validation),
-        metrics_(parts.metrics),
-        comm_(parts.comm),
+        p_(parts),
         progress_(start),
-        shard_(ShardOf(c.train.batch_size, comm_.world())),
-        writer_(comm_.world().writer()),
+        shard_(ShardOf(c.train.batch_size, p_.comm.world())),
+        writer_(p_.comm.world().writer()),
         config_json_(config::ToJson(c).dump()),
         so_{c.train.observation_std, c.train.kl_weight},
-        per_epoch_(int64_t(sampler_.batches())),
+        per_epoch_(int64_t(p_.sampler.batches())),
         total_steps_(c.train.max_steps > 0 ? std::min<int64_t>(c.train.max_steps, per_epoch_ * c.train.epochs)
                                            : per_epoch_ * c.train.epochs),
         frames_per_step_(int64_t(c.train.batch_size) * c.train.sequence_length),
@@ -284,22 +279,22 @@ class TrainingLoop {
   double step_seconds() const { return step_seconds_; }
   double wait_seconds() const { return wait_seconds_; }
   bool finished() const { return progress_.step >= total_steps_; }
-  bool StopEarly() const { return c_.train.patience > 0 && EpochsSinceBest(metrics_.rows()) >= c_.train.patience; }
+  bool StopEarly() const { return c_.train.patience > 0 && EpochsSinceBest(p_.metrics.rows()) >= c_.train.patience; }
 
   void Checkpoint() {
-    if (writer_) SaveCheckpoint(CheckpointPath(run_dir_), model_, optimizer_, progress_, config_json_);
+    if (writer_) SaveCheckpoint(CheckpointPath(run_dir_), p_.model, p_.optimizer, progress_, config_json_);
   }
 
   // Validation: a metrics row with the epoch's training means and the validation free energy.
   void Validate() {
-    const FreeEnergy v = Evaluate(model_, val_batches_, so_, comm_);
+    const FreeEnergy v = Evaluate(p_.model, p_.validation, so_, p_.comm);
     const double vfe = v.total.item<double>();
     if (tty_ && progress_.step > 0) std::fprintf(stderr, "\n");
     spdlog::info("validation at step {}: free energy {:.2f} (kl {:.3f}, nll {:.2f})", progress_.step, vfe,
                  v.kl.item<double>(), v.nll.item<double>());
     Json row = {{"step", progress_.step},          {"epoch", progress_.epoch + (progress_.batch > 0 ? 1 : 0)},
                 {"val_free_energy", vfe},          {"val_kl", v.kl.item<double>()},
-                {"val_nll", v.nll.item<double>()}, {"world_size", comm_.world().size}};
+                {"val_nll", v.nll.item<double>()}, {"world_size", p_.comm.world().size}};
     if (epoch_.count > 0) {
       row["free_energy"] = epoch_.mean_free_energy();
       row["kl"] = epoch_.mean_kl();
@@ -307,7 +302,7 @@ class TrainingLoop {
       if (c_.train.place.weight > 0) row["place"] = epoch_.mean_place();
       row["frames_per_s"] = epoch_.frames_per_s(frames_per_step_);
     }
-    metrics_.Add(row);
+    p_.metrics.Add(row);
     if (first_val_) summary_.first_val_free_energy = vfe, first_val_ = false;
     summary_.last_val_free_energy = vfe;
     summary_.steps += epoch_.count;
@@ -317,10 +312,10 @@ class TrainingLoop {
   // The rest of the current epoch (all of it unless resumed inside it, at most to the last
   // step), validated when complete, then a checkpoint.
   void RunEpoch() {
-    sampler_.StartEpoch(int(progress_.epoch));
+    p_.sampler.StartEpoch(int(progress_.epoch));
     std::future<Batch> next;
     const auto fetch = [this](int64_t i) {
-      return std::async(std::launch::async, [&sampler = sampler_, i, s = shard_] {
+      return std::async(std::launch::async, [&sampler = p_.sampler, i, s = shard_] {
         return sampler.Get(size_t(i), size_t(s.begin), size_t(s.size()));
       });
     };
@@ -356,12 +351,12 @@ class TrainingLoop {
   // averaged over the ranks); stops the run on a non-finite one. Every rank draws the whole
   // batch's noise, so the ranks stay in step with the single-process run and with each other.
   void Step(const Batch& batch, std::future<Batch>& next) {
-    optimizer_.zero_grad();
+    p_.optimizer.zero_grad();
     const torch::Tensor noise = SampleNoise(c_.train.batch_size, c_.train.sequence_length, c_.model);
     const FreeEnergy f = [&] {
       const PrecisionScope precision(c_.train.precision);
-      return SequenceFreeEnergy(model_, batch.frames, batch.prev_actions, noise.narrow(1, shard_.begin, shard_.size()),
-                                so_);
+      return SequenceFreeEnergy(p_.model, batch.frames, batch.prev_actions,
+                                noise.narrow(1, shard_.begin, shard_.size()), so_);
     }();
     // The place loss, on this rank's windows only (its pairs: sequence_data.h, PairPlaces).
     const PlaceLoss place = c_.train.place.weight > 0 ? WindowPlaceLoss(f.last_mean, batch.ends, c_.train.place)
@@ -369,7 +364,7 @@ class TrainingLoop {
     (f.total + c_.train.place.weight * place.loss).backward();
     std::vector<double> losses = {f.total.item<double>(), f.kl.item<double>(), f.nll.item<double>(),
                                   place.loss.item<double>()};
-    comm_.AverageGradients(model_->parameters(), losses);
+    p_.comm.AverageGradients(p_.model->parameters(), losses);
     fe_ = losses[0], kl_ = losses[1], nll_ = losses[2], place_ = losses[3];
     if (!std::isfinite(fe_)) {
       if (next.valid()) next.wait();
@@ -379,9 +374,9 @@ class TrainingLoop {
                       progress_.step + 1, kl_, nll_, CheckpointPath(run_dir_).string(), progress_.step));
     }
     if (c_.train.optimizer.grad_clip > 0) {
-      torch::nn::utils::clip_grad_norm_(model_->parameters(), c_.train.optimizer.grad_clip);
+      torch::nn::utils::clip_grad_norm_(p_.model->parameters(), c_.train.optimizer.grad_clip);
     }
-    optimizer_.step();
+    p_.optimizer.step();
   }
 
   // A metrics row with the log window's means, and the progress line.
@@ -394,14 +389,14 @@ class TrainingLoop {
                 {"nll", window_.mean_nll()},
                 {"frames_per_s", fps},
                 {"data_wait_ms", 1000.0 * data_wait_s},
-                {"world_size", comm_.world().size}};
-    if (comm_.world().distributed()) {  // per step, over the log window
-      row["comm_ms"] = 1000.0 * comm_.traffic().seconds / window_.count;
-      row["allreduce_bytes"] = comm_.traffic().bytes / window_.count;
-      comm_.ResetTraffic();
+                {"world_size", p_.comm.world().size}};
+    if (p_.comm.world().distributed()) {  // per step, over the log window
+      row["comm_ms"] = 1000.0 * p_.comm.traffic().seconds / window_.count;
+      row["allreduce_bytes"] = p_.comm.traffic().bytes / window_.count;
+      p_.comm.ResetTraffic();
     }
     if (c_.train.place.weight > 0) row["place"] = window_.mean_place();
-    metrics_.Add(row);
+    p_.metrics.Add(row);
     const double eta = double(total_steps_ - progress_.step) * window_.seconds / window_.count;
     const std::string line = fmt::format(
         "step {:>6}/{} [{}] epoch {} | F {:.1f} (kl {:.2f}, nll {:.1f}) | {:.0f} frames/s | ETA {}", progress_.step,
@@ -413,12 +408,7 @@ class TrainingLoop {
 
   const TrainConfig& c_;
   const fs::path run_dir_;
-  StateSpaceModel& model_;
-  torch::optim::Adam& optimizer_;
-  WindowSampler& sampler_;
-  const std::vector<Batch>& val_batches_;
-  MetricsLog& metrics_;
-  Communicator& comm_;
+  const LoopParts p_;
   Progress progress_;
   TrainSummary summary_;
   const Shard shard_;
