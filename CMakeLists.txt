@@ -34,6 +34,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Ceres 2 REQUIRED)  # the robust back end (lib/latentslam/slam/robust_pose_graph.h)
+# hnswlib: header only, for the approximate view-cell search (lib/latentslam/slam/cell_index.h).
+find_path(HNSWLIB_INCLUDE_DIR hnswlib/hnswlib.h REQUIRED)
 
 if(LSLAM_FUZZ)
   # The readers of untrusted input under libFuzzer and AddressSanitizer (docs/robustness.md):

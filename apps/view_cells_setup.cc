@@ -31,6 +31,18 @@ void ApplyCalibration(SlamConfig& config, const config::Document& doc, const inf
   if (!used.empty()) spdlog::info("view cells: {} from the model's calibration", fmt::join(used, ", "));
 }
 
+infer::PosteriorBackend BackendOf(PosteriorStep step) {
+  switch (step) {
+    case PosteriorStep::kNativeBf16:
+      return infer::PosteriorBackend::kNativeBf16;
+    case PosteriorStep::kLibtorch:
+      return infer::PosteriorBackend::kLibtorch;
+    case PosteriorStep::kNative:
+      break;
+  }
+  return infer::PosteriorBackend::kNative;
+}
+
 }  // namespace
 
 ViewCellsSetup MakeViewCells(SlamConfig& config, const config::Document& doc, const std::string& model,
@@ -48,9 +60,7 @@ ViewCellsSetup MakeViewCells(SlamConfig& config, const config::Document& doc, co
     return s;
   }
   s.model = model.empty() ? infer::DefaultModelPath() : model;
-  s.posterior = std::make_unique<infer::PosteriorFilter>(
-      s.model, config.view_cells.posterior == PosteriorStep::kLibtorch ? infer::PosteriorBackend::kLibtorch
-                                                                       : infer::PosteriorBackend::kNative);
+  s.posterior = std::make_unique<infer::PosteriorFilter>(s.model, BackendOf(config.view_cells.posterior));
   if (!action_names.empty()) {
     try {
       s.posterior->CheckActions(action_names, source);

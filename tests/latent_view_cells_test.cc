@@ -134,5 +134,38 @@ TEST(LatentViewCellsTest, MatchesBruteForceOverManyCells) {
   }
 }
 
+// The graph index (cell_index.h) with ef above the number of cells makes the exact search's
+// decisions on a flight-like sequence: 150 places visited three times with noise, so frames both
+// make cells and match them; cells restored from a map (--load-map) are searched too.
+TEST(LatentViewCellsTest, TheGraphSearchMakesTheExactSearchsCells) {
+  constexpr int kDim = 16;
+  Random rng(21);
+  std::vector<std::vector<float>> places(150, std::vector<float>(kDim));
+  for (auto& place : places) {
+    for (auto& x : place) x = float(rng.Normal());
+  }
+  FixedProvider exact_p(kDim), graph_p(kDim);
+  LatentViewCellOptions exact_o = Options(0.05), graph_o = Options(0.05);
+  graph_o.index.search = CellSearch::kHnsw;
+  graph_o.index.hnsw_ef = 100000;
+  LatentViewCells exact(exact_o, exact_p), graph(graph_o, graph_p);
+  exact.Restore(places[0].data()), graph.Restore(places[0].data());
+  int matched = 0;
+  for (int k = 0; k < 450; ++k) {
+    for (int i = 0; i < kDim; ++i)
+      exact_p.d[size_t(i)] = places[size_t(k % 150)][size_t(i)] + 0.1f * float(rng.Normal());
+    graph_p.d = exact_p.d;
+    const ViewCellMatch e = exact.Observe({}), g = graph.Observe({});
+    ASSERT_EQ(g.cell, e.cell) << "frame " << k;
+    ASSERT_EQ(g.created, e.created) << "frame " << k;
+    ASSERT_EQ(g.best_cell, e.best_cell) << "frame " << k;
+    EXPECT_NEAR(g.best_distance, e.best_distance, 1e-5) << "frame " << k;
+    matched += e.created ? 0 : 1;
+  }
+  EXPECT_EQ(graph.size(), exact.size());
+  EXPECT_GT(matched, 100);  // revisits matched, not only new cells
+  EXPECT_GT(exact.size(), 100);
+}
+
 }  // namespace
 }  // namespace lslam

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <memory>
 
 #include "flight_fixtures.h"
 #include "latentslam/infer/posterior_filter.h"
@@ -60,6 +61,32 @@ TEST(NativeStepCheckTest, TheShippedModelsNativeStepIsWithinFp32Rounding) {
   EXPECT_TRUE(a.agrees()) << "the native step is " << a.worst_ratio << " times the fp32 rounding bound off";
   EXPECT_GT(a.largest, 0.1) << "descriptors this small would make the comparison empty";
   EXPECT_EQ(PosteriorFilter(DefaultModelPath()).info().backend, "native");
+}
+
+// The bf16 native step (the encoder's inputs, weights and activations in bf16) on the same 400
+// frames: within bf16's rounding bound (the same rule with bf16's roundings added), and much
+// farther from libtorch than the fp32 step is, so the test sees bf16 arithmetic, not fp32 run
+// under another name. Skipped where oneDNN has no bf16 convolution for the CPU (it needs AVX-512).
+TEST(NativeStepCheckTest, TheShippedModelsBf16StepIsWithinBf16RoundingAndNotFp32s) {
+  ShippedModel m;
+  const PosteriorWeights w = m.weights();
+  std::unique_ptr<NativePosterior> bf16;
+  try {
+    bf16 = std::make_unique<NativePosterior>(w, NativePrecision::kBf16);
+  } catch (const std::exception& e) {
+    GTEST_SKIP() << "no bf16 kernels on this CPU: " << e.what();
+  }
+  const auto [frames, actions] = SampleSteps(m.filter, 400);
+  const StepAgreement a = CompareSteps(m.step, m.initial, *bf16, w, frames, actions);
+  ::testing::Test::RecordProperty("worst_ratio", std::to_string(a.worst_ratio));
+  ::testing::Test::RecordProperty("worst_cosine_distance", std::to_string(a.worst_cosine_distance));
+  EXPECT_EQ(a.steps, 400);
+  EXPECT_TRUE(a.agrees()) << "the bf16 step is " << a.worst_ratio << " times the bf16 rounding bound off";
+  // The same outputs judged as if the step were fp32: bf16's 2^-8 is 65,536 times fp32's 2^-24.
+  NativePosterior fp32(w);
+  const StepAgreement as_fp32 = CompareSteps(m.step, m.initial, fp32, w, frames, actions);
+  EXPECT_GT(a.worst_difference, 100 * as_fp32.worst_difference) << "bf16 rounds far more than fp32";
+  EXPECT_EQ(PosteriorFilter(DefaultModelPath(), PosteriorBackend::kNativeBf16).info().backend, "native_bf16");
 }
 
 // A native step that computes something else fails the same rule: a slope, a kernel flipped, two

@@ -14,6 +14,7 @@ PACKAGES=(
   libopencv-dev           # image ops, video and camera input, PNG output
   libeigen3-dev           # SLAM core linear algebra
   libceres-dev            # the robust pose-graph back end (lib/latentslam/slam/robust_pose_graph.h)
+  libhnswlib-dev          # the approximate view-cell search, header only (lib/latentslam/slam/cell_index.h)
   libhdf5-dev             # flight files (C++ API)
   libbz2-dev liblz4-dev   # compressed chunks of ROS bags (lslam-import bag)
   libspdlog-dev libcli11-dev nlohmann-json3-dev

@@ -15,3 +15,7 @@ lslam_warnings(slam_core_bench)
 add_executable(peak_bench peak_bench.cc)
 target_link_libraries(peak_bench PRIVATE benchmark::benchmark)
 lslam_warnings(peak_bench)
+# Not a Google Benchmark: the bf16 native step's descriptors against fp32's over whole flights.
+add_executable(descriptor_precision descriptor_precision.cc)
+target_link_libraries(descriptor_precision PRIVATE latentslam_infer latentslam_io)
+lslam_warnings(descriptor_precision)

@@ -1,7 +1,8 @@
 // The onboard posterior step through lslam-run's PosteriorFilter: preprocessing a frame (area
 // resize to 64x64, normalise), the LSTM + posterior step, and copying the mean out. Args: frame
 // width (height 3/4 of it), threads, backend (0: native oneDNN step, 1: libtorch's frozen,
-// optimised TorchScript step). BM_PosteriorPreprocess times the preprocessing alone.
+// optimised TorchScript step, 2: the native step with its encoder in bf16). BM_PosteriorPreprocess times the
+// preprocessing alone.
 #include <benchmark/benchmark.h>
 
 #include <vector>
@@ -14,8 +15,9 @@ namespace {
 
 void BM_PosteriorEncode(benchmark::State& state) {
   SetTorchThreads(int(state.range(1)));
-  PosteriorFilter filter(DefaultModelPath(),
-                         state.range(2) == 0 ? PosteriorBackend::kNative : PosteriorBackend::kLibtorch);
+  const PosteriorBackend backends[] = {PosteriorBackend::kNative, PosteriorBackend::kLibtorch,
+                                       PosteriorBackend::kNativeBf16};
+  PosteriorFilter filter(DefaultModelPath(), backends[state.range(2)]);
   const int w = int(state.range(0)), h = w * 3 / 4;
   std::vector<uint8_t> rgb(size_t(w) * size_t(h) * 3);
   for (size_t i = 0; i < rgb.size(); ++i) rgb[i] = uint8_t((i * 2654435761u) >> 13);
@@ -31,6 +33,7 @@ BENCHMARK(BM_PosteriorEncode)
     ->Args({160, 2, 0})
     ->Args({160, 1, 1})
     ->Args({160, 2, 1})
+    ->Args({160, 1, 2})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
 

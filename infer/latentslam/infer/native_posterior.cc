@@ -14,6 +14,7 @@ namespace {
 using dnnl::memory;
 using Tag = memory::format_tag;
 constexpr auto kF32 = memory::data_type::f32;
+constexpr auto kBf16 = memory::data_type::bf16;
 
 std::string Shape(const std::string& name, size_t got, size_t want) {
   return name + " holds " + std::to_string(got) + " values where the shapes need " + std::to_string(want);
@@ -35,6 +36,7 @@ struct NativePosterior::Impl {
   dnnl::stream stream{engine};
   int S = 0, D = 0, A = 0, R = 0, H = 0;
   float min_std = 0;
+  NativePrecision precision = NativePrecision::kFp32;
   std::vector<float> frame;     // 3 x S x S, what input() returns
   std::vector<float> lstm_in;   // [s, a, h]: the LSTM cell's input and previous output
   std::vector<float> gates;     // 4R: i, f, g, o as torch.lstm_cell orders them
@@ -65,10 +67,11 @@ struct NativePosterior::Impl {
     return attr;
   }
 
-  // y = W x + b (then the leaky ReLU, if any) from `src` into `dst`; W given [out, in...] as `wtag`.
+  // y = W x + b (then the leaky ReLU, if any) from `src` into `dst`; W given [out, in...] as `wtag`,
+  // kept in the source's type (bf16 weights for a bf16 source).
   void InnerProduct(std::vector<Call>& calls, const memory& src, const memory& dst, memory::dims wdims, Tag wtag,
                     const float* w, const float* b, std::optional<float> slope) {
-    const memory::desc wany(wdims, kF32, Tag::any);
+    const memory::desc wany(wdims, src.get_desc().data_type(), Tag::any);
     const memory::desc bias({wdims[0]}, kF32, Tag::x);
     const dnnl::inner_product_forward::desc d(dnnl::prop_kind::forward_inference, src.get_desc(), wany, bias,
                                               dst.get_desc());
@@ -82,8 +85,11 @@ struct NativePosterior::Impl {
   }
 };
 
-NativePosterior::NativePosterior(const PosteriorWeights& w) : impl_(std::make_unique<Impl>()) {
+NativePosterior::NativePosterior(const PosteriorWeights& w, NativePrecision precision)
+    : impl_(std::make_unique<Impl>()) {
   Impl& d = *impl_;
+  d.precision = precision;
+  const auto encoder_type = precision == NativePrecision::kBf16 ? kBf16 : kF32;
   d.S = w.image_size, d.D = w.latent_size, d.A = w.action_size, d.R = w.recurrent_size, d.H = w.hidden;
   d.min_std = float(w.min_std);
   const size_t D = size_t(d.D), A = size_t(d.A), R = size_t(d.R), H = size_t(d.H);
@@ -128,11 +134,11 @@ NativePosterior::NativePosterior(const PosteriorWeights& w) : impl_(std::make_un
     Expect("conv" + std::to_string(i) + "_w", w.conv_w[i], size_t(out * in * 9));
     Expect("conv" + std::to_string(i) + "_b", w.conv_b[i], size_t(out));
     const memory::dims wdims = {out, in, 3, 3};
-    const dnnl::convolution_forward::desc cd(dnnl::prop_kind::forward_inference, dnnl::algorithm::convolution_direct,
-                                             memory::desc({1, in, side, side}, kF32, Tag::any),
-                                             memory::desc(wdims, kF32, Tag::any), memory::desc({out}, kF32, Tag::x),
-                                             memory::desc({1, out, side / 2, side / 2}, kF32, Tag::any), {2, 2}, {1, 1},
-                                             {1, 1});
+    const dnnl::convolution_forward::desc cd(
+        dnnl::prop_kind::forward_inference, dnnl::algorithm::convolution_direct,
+        memory::desc({1, in, side, side}, encoder_type, Tag::any), memory::desc(wdims, encoder_type, Tag::any),
+        memory::desc({out}, kF32, Tag::x), memory::desc({1, out, side / 2, side / 2}, encoder_type, Tag::any), {2, 2},
+        {1, 1}, {1, 1});
     const dnnl::convolution_forward::primitive_desc pd(cd, Impl::LeakyRelu(slope), d.engine);
     d.kernels.push_back(pd.impl_info_str());
     if (i == 0 && pd.src_desc() != user_frame.get_desc()) {
@@ -176,6 +182,8 @@ void NativePosterior::SetState(const float* s, const float* h, const float* c) {
   std::memcpy(d.lstm_in.data() + d.D + d.A, h, sizeof(float) * size_t(d.R));
   std::memcpy(d.c.data(), c, sizeof(float) * size_t(d.R));
 }
+
+NativePrecision NativePosterior::precision() const { return impl_->precision; }
 
 std::string NativePosterior::kernels() const {
   std::string s;

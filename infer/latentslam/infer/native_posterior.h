@@ -26,10 +26,18 @@ struct PosteriorWeights {
   std::vector<float> head_w, head_b;                              // [2D, hidden + R + D + A]
 };
 
+// The encoder's arithmetic (the five convolutions and the features layer, 94 % of the step's
+// multiply-adds): fp32, or bf16 inputs, weights and activations with fp32 sums (oneDNN's
+// avx512_core_bf16 kernels, twice fp32's multiply-adds per instruction). The LSTM cell and the
+// head stay fp32 either way.
+enum class NativePrecision { kFp32, kBf16 };
+inline const char* PrecisionName(NativePrecision p) { return p == NativePrecision::kBf16 ? "bf16" : "fp32"; }
+
 class NativePosterior {
  public:
-  // Throws std::invalid_argument when the shapes do not fit together.
-  explicit NativePosterior(const PosteriorWeights& weights);
+  // Throws std::invalid_argument when the shapes do not fit together, and dnnl::error when the
+  // CPU has no kernel for `precision` (bf16 needs AVX-512).
+  explicit NativePosterior(const PosteriorWeights& weights, NativePrecision precision = NativePrecision::kFp32);
   ~NativePosterior();
   NativePosterior(const NativePosterior&) = delete;
   NativePosterior& operator=(const NativePosterior&) = delete;
@@ -46,6 +54,7 @@ class NativePosterior {
   // (recurrent_size floats each), as the TorchScript step's state tuple holds them.
   void SetState(const float* s, const float* h, const float* c);
   std::string kernels() const;  // the oneDNN implementation of each layer, for logs
+  NativePrecision precision() const;
 
  private:
   struct Impl;

@@ -7,7 +7,21 @@
 namespace lslam::infer {
 namespace {
 
-constexpr double kU = 1.0 / double(1 << 24);  // fp32's unit roundoff, 2^-24
+constexpr double kU = 1.0 / double(1 << 24);     // fp32's unit roundoff, 2^-24
+constexpr double kBf16U = 1.0 / double(1 << 8);  // bf16's (8 significant bits), 2^-8
+
+// Where a step's encoder rounds beyond fp32's sums (native_posterior.h's NativePrecision): in
+// bf16 the frame, every weight and every convolution's output are rounded to bf16 once.
+struct Rounding {
+  double input = 0;     // the frame
+  double weights = 0;   // each convolution's and the features layer's weights
+  double outputs = kU;  // each convolution's output, after its leaky ReLU
+};
+
+Rounding RoundingOf(NativePrecision p) {
+  if (p == NativePrecision::kBf16) return {kBf16U, kBf16U, kBf16U};
+  return {};
+}
 // A floor under every error's sd: fp32 results below the normal range (2^-126) lose absolute
 // precision instead, at most 2^-149 per operation; 1e-30 covers any sum here many times over.
 constexpr double kUnderflow = 1e-30;
@@ -30,26 +44,31 @@ struct Bounded {
 
 torch::Tensor Hypot(const torch::Tensor& a, const torch::Tensor& b) { return (a * a + b * b).sqrt(); }
 
-// y = W x + b: the inputs' errors carried through W (independent: variances through W^2), and
-// the sum's own rounding, sqrt(n + 1) u (|W| |x| + |b|).
-Bounded Affine(const Bounded& x, const torch::Tensor& w, const torch::Tensor& b) {
+// y = W x + b: the inputs' errors carried through W (independent: variances through W^2), the
+// sum's own rounding, sqrt(n + 1) u (|W| |x| + |b|), and with weights rounded by `weights_u`
+// each product's independent error, weights_u sqrt(W^2 x^2).
+Bounded Affine(const Bounded& x, const torch::Tensor& w, const torch::Tensor& b, double weights_u) {
   const double local = std::sqrt(double(w.size(1) + 1)) * kU;
-  return {torch::linear(x.value, w, b), Hypot(torch::linear(x.sd.square(), w.square()).sqrt(),
-                                              local * torch::linear(x.value.abs(), w.abs(), b.abs()))};
+  const torch::Tensor carried = torch::linear(x.sd.square(), w.square()).sqrt();
+  const torch::Tensor rounded = weights_u * torch::linear(x.value.square(), w.square()).sqrt();
+  return {torch::linear(x.value, w, b),
+          Hypot(Hypot(carried, rounded), local * torch::linear(x.value.abs(), w.abs(), b.abs()))};
 }
 
-Bounded Convolution(const Bounded& x, const torch::Tensor& w, const torch::Tensor& b) {
+Bounded Convolution(const Bounded& x, const torch::Tensor& w, const torch::Tensor& b, double weights_u) {
   const double local = std::sqrt(double(w.size(1) * w.size(2) * w.size(3) + 1)) * kU;
   const auto conv = [](const torch::Tensor& in, const torch::Tensor& k, const torch::Tensor& bias) {
     return torch::conv2d(in, k, bias, /*stride=*/2, /*padding=*/1);
   };
-  return {conv(x.value, w, b),
-          Hypot(conv(x.sd.square(), w.square(), {}).sqrt(), local * conv(x.value.abs(), w.abs(), b.abs()))};
+  const torch::Tensor carried = conv(x.sd.square(), w.square(), {}).sqrt();
+  const torch::Tensor rounded = weights_u * conv(x.value.square(), w.square(), {}).sqrt();
+  return {conv(x.value, w, b), Hypot(Hypot(carried, rounded), local * conv(x.value.abs(), w.abs(), b.abs()))};
 }
 
-Bounded LeakyRelu(const Bounded& z, double slope) {
+// Its slope on the incoming error, and the result rounded once by `output_u`.
+Bounded LeakyRelu(const Bounded& z, double slope, double output_u = kU) {
   const torch::Tensor a = torch::leaky_relu(z.value, slope);
-  return {a, Hypot(torch::where(z.value > 0, z.sd, slope * z.sd), kU * a)};  // its slope; one rounded product
+  return {a, Hypot(torch::where(z.value > 0, z.sd, slope * z.sd), output_u * a)};
 }
 
 // An elementary function with derivative `slope` at x, within kFunctionUlps of its value `f`.
@@ -77,7 +96,7 @@ struct ExactStep {
 
 // The step as export.cc's TorchScript writes it, in fp64, with the error's sd beside every value.
 ExactStep StepExactly(const PosteriorWeights& w, const torch::Tensor& frame, const torch::Tensor& prev_action,
-                      const torch::Tensor& s, const torch::Tensor& h, const torch::Tensor& c) {
+                      const torch::Tensor& s, const torch::Tensor& h, const torch::Tensor& c, const Rounding& r) {
   const int64_t D = w.latent_size, A = w.action_size, R = w.recurrent_size, H = w.hidden;
   // LSTM cell from an exact state: gates = W_ih [s, a] + b_ih + W_hh h + b_hh (n + 2 terms).
   const torch::Tensor sa = torch::cat({s, prev_action}, 1).to(torch::kDouble), hd = h.to(torch::kDouble);
@@ -100,22 +119,23 @@ ExactStep StepExactly(const PosteriorWeights& w, const torch::Tensor& frame, con
   const Bounded h_new{
       h1, (tc.value.square() * out.sd.square() + out.value.square() * tc.sd.square() + (kU * h1).square()).sqrt()};
   // Encoder: stride-2 convolutions and the features layer, each with its leaky ReLU.
-  Bounded x{frame.to(torch::kDouble), torch::zeros_like(frame, torch::kDouble)};
+  const torch::Tensor pixels = frame.to(torch::kDouble);
+  Bounded x{pixels, r.input * pixels.abs()};
   int64_t in_channels = 3;
   for (size_t i = 0; i < w.channels.size(); ++i) {
     const int64_t out_channels = w.channels[i];
-    x = LeakyRelu(
-        Convolution(x, Exact(w.conv_w[i], {out_channels, in_channels, 3, 3}), Exact(w.conv_b[i], {out_channels})),
-        w.leaky_slope);
+    x = LeakyRelu(Convolution(x, Exact(w.conv_w[i], {out_channels, in_channels, 3, 3}),
+                              Exact(w.conv_b[i], {out_channels}), r.weights),
+                  w.leaky_slope, r.outputs);
     in_channels = out_channels;
   }
   x = {x.value.flatten(1), x.sd.flatten(1)};
-  const Bounded features =
-      LeakyRelu(Affine(x, Exact(w.features_w, {H, x.value.size(1)}), Exact(w.features_b, {H})), w.leaky_slope);
+  const Bounded features = LeakyRelu(
+      Affine(x, Exact(w.features_w, {H, x.value.size(1)}), Exact(w.features_b, {H}), r.weights), w.leaky_slope);
   // Head on [features, h, s, a]: s and a are exact.
   const Bounded head_in{torch::cat({features.value, h_new.value, sa}, 1),
                         torch::cat({features.sd, h_new.sd, torch::zeros_like(sa)}, 1)};
-  const Bounded head = Affine(head_in, Exact(w.head_w, {2 * D, H + R + D + A}), Exact(w.head_b, {2 * D}));
+  const Bounded head = Affine(head_in, Exact(w.head_w, {2 * D, H + R + D + A}), Exact(w.head_b, {2 * D}), 0.0);
   const Bounded raw = Slice(head, D, 2 * D);
   // std = softplus(raw) + min_std: softplus's derivative is sigmoid(raw); one rounded sum.
   const Bounded soft = Function(raw, torch::softplus(raw.value), torch::sigmoid(raw.value));
@@ -123,12 +143,12 @@ ExactStep StepExactly(const PosteriorWeights& w, const torch::Tensor& frame, con
   return {Slice(head, 0, D), {stddev, Hypot(soft.sd, kU * stddev)}};
 }
 
-// The largest |a - b| / (kSigmas sqrt(2) sd): a and b are one fp32 evaluation each, independent,
-// so their difference has sd sqrt(2) sd.
-double Ratio(const float* a, const torch::Tensor& b, const Bounded& exact) {
+// The largest |a - b| / (kSigmas hypot(sd_a, sd_b)): a (the native step, its error sd_a) and b
+// (libtorch's fp32 step, sd_b) are independent evaluations; two fp32 ones differ by sqrt(2) sd.
+double Ratio(const float* a, const torch::Tensor& b, const Bounded& exact_a, const Bounded& exact_b) {
   const torch::Tensor mine = torch::from_blob(const_cast<float*>(a), b.sizes(), torch::kFloat).to(torch::kDouble);
   const torch::Tensor difference = (mine - b.to(torch::kDouble)).abs();
-  return (difference / (kSigmas * std::sqrt(2.0) * exact.sd).clamp_min(kUnderflow)).max().item<double>();
+  return (difference / (kSigmas * Hypot(exact_a.sd, exact_b.sd)).clamp_min(kUnderflow)).max().item<double>();
 }
 
 }  // namespace
@@ -171,9 +191,12 @@ StepAgreement CompareSteps(torch::jit::Method& step, const c10::IValue& initial_
     const auto out = step({frame, action, state}).toTuple();
     const torch::Tensor their_mean = out->elements()[0].toTensor().contiguous();
     const torch::Tensor their_std = out->elements()[1].toTensor().contiguous();
-    const ExactStep exact = StepExactly(w, frame, action, s, h, c);
-    result.worst_ratio =
-        std::max({result.worst_ratio, Ratio(mean, their_mean, exact.mean), Ratio(native.std(), their_std, exact.std)});
+    const ExactStep reference = StepExactly(w, frame, action, s, h, c, Rounding{});
+    const ExactStep mine = native.precision() == NativePrecision::kFp32
+                               ? reference
+                               : StepExactly(w, frame, action, s, h, c, RoundingOf(native.precision()));
+    result.worst_ratio = std::max({result.worst_ratio, Ratio(mean, their_mean, mine.mean, reference.mean),
+                                   Ratio(native.std(), their_std, mine.std, reference.std)});
     const torch::Tensor a =
         torch::from_blob(const_cast<float*>(mean), their_mean.sizes(), torch::kFloat).to(torch::kDouble);
     const torch::Tensor b = their_mean.to(torch::kDouble);

@@ -24,6 +24,12 @@
 // The two steps' errors are independent, so their difference has sd sqrt(2) sd_k. The state
 // both start from is exact (the same floats), so only this step's rounding counts.
 //
+// A bf16 native step (NativePrecision::kBf16) is judged by the same rule with its own sd: the
+// frame, each weight of the convolutions and the features layer and each convolution's output are
+// rounded to bf16 once (unit roundoff 2^-8), the sums stay fp32, so a layer adds the weights'
+// independent errors 2^-8 sqrt(W^2 x^2) and its output's rounding 2^-8 |y|; the difference from
+// libtorch's fp32 step has sd hypot(sd_bf16, sd_fp32).
+//
 // Measured (tests/native_step_check_test.cc, docs/robustness.md): on the shipped model over 400
 // frames of a flight (25,600 outputs), the worst difference is 0.26-0.44 sd with oneDNN limited to
 // SSE4.1, AVX or AVX2, OpenBLAS as Nehalem or Haswell and ATen's kernels at default or AVX2:

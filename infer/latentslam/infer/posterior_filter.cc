@@ -33,10 +33,12 @@ struct PosteriorFilter::Impl {
   // of adaptive_avg_pool2d, for the frame size they were made for.
   int window_height = -1, window_width = -1;
   std::vector<int> row_begin, row_end, col_begin, col_end;
+  std::vector<uint32_t> rows_sum, prefix;  // PrepareInput's per-row buffers: width x 3, (width + 1) x 3
 
   std::unique_ptr<NativePosterior> native;  // set when the native backend runs the steps
-  // Builds `native` from the module's weights and keeps it when its steps agree with `step`'s.
-  bool UseNative();
+  // Builds `native` from the module's weights (its encoder in bf16 if asked and the CPU can) and
+  // keeps it when its steps agree with `step`'s.
+  bool UseNative(bool bf16);
   void PrepareInput(const FrameView& f, float* out);  // the frame, preprocessed, into out (3 x S x S)
 };
 
@@ -118,8 +120,8 @@ PosteriorFilter::PosteriorFilter(const std::string& path, PosteriorBackend backe
   d.mean.resize(size_t(d.info.latent_size));
   d.stddev.assign(size_t(d.info.latent_size), 0.0f);
   d.info.backend = "libtorch";
-  if (backend == PosteriorBackend::kNative && d.UseNative()) {
-    d.info.backend = "native";
+  if (backend != PosteriorBackend::kLibtorch && d.UseNative(backend == PosteriorBackend::kNativeBf16)) {
+    d.info.backend = d.native->precision() == NativePrecision::kBf16 ? "native_bf16" : "native";
     d.step.reset();  // the TorchScript module is not needed any more: free it
     d.module = torch::jit::Module();
     return;
@@ -138,12 +140,20 @@ PosteriorFilter::PosteriorFilter(const std::string& path, PosteriorBackend backe
   }
 }
 
-bool PosteriorFilter::Impl::UseNative() {
+bool PosteriorFilter::Impl::UseNative(bool bf16) {
   PosteriorWeights weights;
   try {
     weights = ReadPosteriorWeights(module, info.metadata.at("config").at("model"), info.image_size, info.latent_size,
                                    info.action_size);
-    native = std::make_unique<NativePosterior>(weights);
+    if (bf16) {
+      try {
+        native = std::make_unique<NativePosterior>(weights, NativePrecision::kBf16);
+      } catch (const std::exception& e) {  // dnnl::error: no bf16 primitive here
+        spdlog::warn("{}: this CPU has no bf16 kernels for the native step ({}); running it in fp32", info.path,
+                     FirstLine(e.what()));
+      }
+    }
+    if (!native) native = std::make_unique<NativePosterior>(weights);
   } catch (const std::exception& e) {
     spdlog::warn("{}: not the posterior the native backend implements ({}); running it through libtorch", info.path,
                  FirstLine(e.what()));
@@ -158,16 +168,17 @@ bool PosteriorFilter::Impl::UseNative() {
   const StepAgreement agreement = CompareSteps(*step, initial, *native, weights, frames, prev_actions);
   if (!agreement.agrees()) {
     spdlog::warn(
-        "{}: the native backend's step differs from libtorch's by {:.3g}, {:.3g} times what fp32 rounding "
+        "{}: the native backend's step differs from libtorch's by {:.3g}, {:.3g} times what {} rounding "
         "explains; running it through libtorch",
-        info.path, agreement.worst_difference, agreement.worst_ratio);
+        info.path, agreement.worst_difference, agreement.worst_ratio, PrecisionName(native->precision()));
     native.reset();
     return false;
   }
   spdlog::debug(
-      "{}: native step (largest difference from libtorch {:.2g}, {:.2g} of the fp32 rounding bound), "
+      "{}: native step (largest difference from libtorch {:.2g}, {:.2g} of the {} rounding bound), "
       "oneDNN kernels: {}",
-      info.path, agreement.worst_difference, agreement.worst_ratio, native->kernels());
+      info.path, agreement.worst_difference, agreement.worst_ratio, PrecisionName(native->precision()),
+      native->kernels());
   return true;
 }
 
@@ -212,28 +223,41 @@ void Windows(int n, int s, std::vector<int>& begin, std::vector<int>& end) {
 void PosteriorFilter::Impl::PrepareInput(const FrameView& f, float* out) {
   // The preprocessing contract (lib/latentslam/io/model_metadata.h): area resize (the windows of
   // adaptive_avg_pool2d), scale to [0, 1], normalise: straight from the interleaved uint8 frame
-  // into the channel-major input, in one pass. (Through libtorch, converting, permuting and
-  // pooling a 160x120 frame took about 0.3 ms; this takes a few hundredths.)
+  // into the channel-major input. Each output's window sum is an integer, exact in any order: per
+  // output row, the window's input rows are added column by column (one vectorised pass per row),
+  // then prefix sums along the row give every column window's sum as one difference.
   const int side = int(info.image_size);
   if (f.height != window_height || f.width != window_width) {
     Windows(f.height, side, row_begin, row_end);
     Windows(f.width, side, col_begin, col_end);
     window_height = f.height, window_width = f.width;
+    rows_sum.assign(size_t(f.width) * 3, 0);
+    prefix.assign((size_t(f.width) + 1) * 3, 0);
   }
   const float scale = float(1.0 / (255.0 * pixel_std)), shift = float(pixel_mean / pixel_std);
-  const size_t plane = size_t(side) * size_t(side);
+  const size_t plane = size_t(side) * size_t(side), row_values = size_t(f.width) * 3;
+  // Not aliased (uint8_t may alias anything, which would keep the row sums from vectorising).
+  uint32_t* __restrict acc = rows_sum.data();
+  uint32_t* __restrict pre = prefix.data();
   for (int y = 0; y < side; ++y) {
     const int r0 = row_begin[size_t(y)], r1 = row_end[size_t(y)];
+    std::fill(acc, acc + row_values, 0u);
+    for (int r = r0; r < r1; ++r) {
+      const uint8_t* __restrict p = f.rgb + size_t(r) * row_values;
+      for (size_t i = 0; i < row_values; ++i) acc[i] += p[i];
+    }
+    uint32_t run[3] = {0, 0, 0};  // pre[3c + ch]: the sum of columns < c
+    for (size_t c = 0; c < size_t(f.width); ++c) {
+      for (size_t ch = 0; ch < 3; ++ch) pre[3 * c + 3 + ch] = run[ch] += acc[3 * c + ch];
+    }
     for (int x = 0; x < side; ++x) {
       const int c0 = col_begin[size_t(x)], c1 = col_end[size_t(x)];
-      uint32_t sum[3] = {0, 0, 0};
-      for (int r = r0; r < r1; ++r) {
-        const uint8_t* p = f.rgb + (size_t(r) * size_t(f.width) + size_t(c0)) * 3;
-        for (int c = c0; c < c1; ++c, p += 3) sum[0] += p[0], sum[1] += p[1], sum[2] += p[2];
-      }
       const float inv = 1.0f / float((r1 - r0) * (c1 - c0));
       const size_t at = size_t(y) * size_t(side) + size_t(x);
-      for (int ch = 0; ch < 3; ++ch) out[size_t(ch) * plane + at] = float(sum[ch]) * inv * scale - shift;
+      for (int ch = 0; ch < 3; ++ch) {
+        const uint32_t sum = pre[size_t(c1) * 3 + size_t(ch)] - pre[size_t(c0) * 3 + size_t(ch)];
+        out[size_t(ch) * plane + at] = float(sum) * inv * scale - shift;
+      }
     }
   }
 }

@@ -14,12 +14,13 @@
 namespace lslam::infer {
 
 // How a step runs: oneDNN primitives built from the archive's weights (native_posterior.h,
-// checked against libtorch at load), or the archive's TorchScript code through libtorch.
-enum class PosteriorBackend { kNative, kLibtorch };
+// checked against libtorch at load; kNativeBf16 with the encoder in bf16), or the archive's
+// TorchScript code through libtorch.
+enum class PosteriorBackend { kNative, kNativeBf16, kLibtorch };
 
 struct ModelInfo {
   std::string path;
-  std::string backend;  // "native" or "libtorch": what Encode runs
+  std::string backend;  // "native", "native_bf16" or "libtorch": what Encode runs
   int image_size = 0;
   int latent_size = 0;
   int action_size = 0;
@@ -37,7 +38,8 @@ class PosteriorFilter : public DescriptorProvider {
   // or the filter methods, or its metadata disagrees with what the model computes.
   // kNative falls back to libtorch, with a warning, when the archive's parameters are not the
   // posterior native_posterior.h implements or its step disagrees with libtorch's by more than
-  // fp32 rounding explains (native_step_check.h).
+  // fp32 rounding explains (native_step_check.h); kNativeBf16 the same with bf16's rounding, and
+  // to the fp32 native step where the CPU has no bf16 kernels.
   explicit PosteriorFilter(const std::string& model_path, PosteriorBackend backend = PosteriorBackend::kNative);
   ~PosteriorFilter() override;
 

@@ -1,6 +1,7 @@
 # The onboard core: no file I/O, no plotting.
 lslam_layer(slam
   action_motion_model.cc
+  cell_index.cc
   closure_gate.cc
   dead_reckoning.cc
   experience_map.cc
@@ -18,3 +19,4 @@ lslam_layer(slam
   visual_odometry.cc
 )
 target_link_libraries(latentslam_slam PUBLIC latentslam_util PRIVATE opencv_imgproc Ceres::ceres)
+target_include_directories(latentslam_slam SYSTEM PRIVATE ${HNSWLIB_INCLUDE_DIR})

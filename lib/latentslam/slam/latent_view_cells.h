@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "latentslam/slam/cell_index.h"
 #include "latentslam/slam/descriptor_provider.h"
 #include "latentslam/slam/view_cells.h"
 
@@ -25,6 +26,8 @@ struct LatentViewCellOptions {
   // learns little from it, and every blank wall looks alike (docs/RESULTS.md). The first frame
   // of a run is always a view: the map starts there. 0: off.
   double max_uncertainty = 0.125;
+  // How the nearest cell is found: exact by default.
+  CellSearchOptions index;
 };
 
 class LatentViewCells : public ViewCells {
@@ -36,9 +39,9 @@ class LatentViewCells : public ViewCells {
   // The same for a descriptor computed elsewhere (`descriptor_size()` floats).
   ViewCellMatch ObserveDescriptor(const float* descriptor);
 
-  int size() const override { return count_; }
+  int size() const override { return cells_.size(); }
   int descriptor_size() const override { return dim_; }
-  const float* descriptor(int id) const override { return cells_.data() + size_t(id) * size_t(dim_); }
+  const float* descriptor(int id) const override { return cells_.row(id); }
   void Restore(const float* descriptor) override;
 
   // Pre-allocates room for `cells` cells.
@@ -48,12 +51,10 @@ class LatentViewCells : public ViewCells {
   LatentViewCellOptions options_;
   DescriptorProvider& provider_;
   int dim_;
-  int count_ = 0;
-  int64_t observed_ = 0;       // descriptors seen, for messages
-  bool viewed_ = false;        // a frame of this run has been a view
-  std::vector<float> cells_;   // count_ x dim_, unit rows
-  std::vector<float> query_;   // dim_
-  std::vector<float> scores_;  // count_
+  int64_t observed_ = 0;      // descriptors seen, for messages
+  bool viewed_ = false;       // a frame of this run has been a view
+  CellIndex cells_;           // unit rows
+  std::vector<float> query_;  // dim_
 };
 
 }  // namespace lslam

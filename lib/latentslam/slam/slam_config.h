@@ -19,9 +19,11 @@ namespace lslam {
 // Which view cells run, and the options of both kinds. The config keys stay flat under
 // view_cells (latent_threshold, template_threshold, template_width, ...).
 // How the latent cells' posterior step runs: native (oneDNN primitives from the archive's
-// weights, checked against libtorch at load) or libtorch (the archive's TorchScript code).
-enum class PosteriorStep { kNative, kLibtorch };
+// weights, checked against libtorch at load), native_bf16 (the same with the encoder in bf16,
+// where the CPU has bf16 kernels; docs/BENCHMARKS.md) or libtorch (the archive's TorchScript code).
+enum class PosteriorStep { kNative, kNativeBf16, kLibtorch };
 inline const config::Names<PosteriorStep> kPosteriorStepNames = {{PosteriorStep::kNative, "native"},
+                                                                 {PosteriorStep::kNativeBf16, "native_bf16"},
                                                                  {PosteriorStep::kLibtorch, "libtorch"}};
 
 struct ViewCellConfig {
@@ -45,6 +47,10 @@ void VisitFields(V& v, ViewCellConfig& o) {
   v("posterior", o.posterior, kPosteriorStepNames);
   v("latent_threshold", o.latent.threshold, config::Between(0, 2));
   v("latent_max_uncertainty", o.latent.max_uncertainty, config::Between(0, 1e6));
+  v("latent_search", o.latent.index.search, kCellSearchNames);
+  v("latent_hnsw_m", o.latent.index.hnsw_m, config::Between(2, 256));
+  v("latent_hnsw_ef_construction", o.latent.index.hnsw_ef_construction, config::Between(1, 100000));
+  v("latent_hnsw_ef", o.latent.index.hnsw_ef, config::Between(1, 100000000));
   v("template_threshold", o.templates.threshold, config::Between(0, 1));
   v("template_width", o.templates.width, config::Between(1, 1024));
   v("template_height", o.templates.height, config::Between(1, 1024));
