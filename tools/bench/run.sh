@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs the benchmarks side by side with their alternatives and writes JSON results and a Markdown
-# summary into OUT (default bench-output/). Build first (tools/build.sh). About 6-7 minutes here.
+# summary into OUT (default bench-output/). Build first (tools/build.sh). About 21 minutes here, 8
+# of them building the 1e6-cell graph index of view_cells_bench.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${LSLAM_BUILD_DIR:-$root/build}
@@ -33,9 +34,9 @@ done
 "$root/tools/bench/scaling.sh" "$out" > /dev/null 2>&1
 
 # The whole runtime per frame on lab-test (seed 100), 1 thread, latent view cells: the native
-# posterior step and the libtorch one.
+# posterior step, the same with its encoder in bf16, and the libtorch one.
 [ -f "$out/lab-test.h5" ] || "$build/apps/lslam-synth" --log-level warn --preset lab-test --out "$out/lab-test.h5"
-for backend in native libtorch; do
+for backend in native native_bf16 libtorch; do
   rm -rf "$out/run-$backend"
   "$build/apps/lslam-run" --log-level warn --flight "$out/lab-test.h5" --set view_cells.posterior=$backend \
     --out "$out/run-$backend"
@@ -70,11 +71,14 @@ bench() { grep -A12 "\"name\": \"$2\"" "$1" | grep -o '"real_time": *[0-9.e+-]*'
   done
   echo "| posterior step ms (160x120 frame incl. preprocessing, 1 thread), native | $(bench "$out/posterior_bench.json" "BM_PosteriorEncode/160/1/0/min_time:2.000") | Python jit $(num "$out/python_reference_1.json" jit_step_ms_p50), optimised $(num "$out/python_reference_1.json" jit_optimized_step_ms_p50), eager $(num "$out/python_reference_1.json" eager_step_ms_p50) (64x64 input, no preprocessing) |"
   echo "| posterior step ms, the same through libtorch | $(bench "$out/posterior_bench.json" "BM_PosteriorEncode/160/1/1/min_time:2.000") | |"
+  echo "| posterior step ms, native with the encoder in bf16 | $(bench "$out/posterior_bench.json" "BM_PosteriorEncode/160/1/2/min_time:2.000") | |"
   echo "| preprocessing alone ms (160x120 -> 3x64x64) | $(bench "$out/posterior_bench.json" "BM_PosteriorPreprocess/min_time:1.000") | |"
   echo "| lslam-run total ms per frame p50 / p95 / max, lab-test, 1 thread, native | $(latency "$out/run-native") | libtorch step: $(latency "$out/run-libtorch") |"
+  echo "| the same, native step with its encoder in bf16 | $(latency "$out/run-native_bf16") | |"
   echo "| one core's fp32 peak, GFLOP/s (12 AVX-512 FMA chains) | $(grep -o '"GFLOP/s": *[0-9.e+-]*' "$out/peak_bench.json" | head -n 1 | sed 's/.*: *//' | awk '{printf "%.1f", $1}') | |"
   echo "| render ms per 160x120 frame | $(bench "$out/render_bench.json" "BM_RenderLabTest/160/min_time:3.000") | |"
   echo "| latent match ms at 1e6 cells | $(bench "$out/view_cells_bench.json" "BM_LatentMatch/1000000") | |"
+  echo "| nearest of 1e6 cells (64-d) ms: exact / HNSW graph, ef 64 / ef 256 | $(bench "$out/view_cells_bench.json" "BM_CellSearch/1000000/0") / $(bench "$out/view_cells_bench.json" "BM_CellSearch/1000000/64") / $(bench "$out/view_cells_bench.json" "BM_CellSearch/1000000/256") | recall@1 of revisits in view_cells_bench.json |"
   echo "| pose-cell step ms, 21x21x36 | $(bench "$out/slam_core_bench.json" "BM_PoseCellsStep/21") | |"
   echo "| relaxation ms per iteration, 1e5 experiences | $(bench "$out/slam_core_bench.json" "BM_ExperienceMapRelax/100000") | |"
   echo "| peak RSS KiB, lslam-run 10,000 / 1,000 frames | $rss_run / $rss_run_1k | |"

@@ -20,3 +20,8 @@ lslam_layer(slam
 )
 target_link_libraries(latentslam_slam PUBLIC latentslam_util PRIVATE opencv_imgproc Ceres::ceres)
 target_include_directories(latentslam_slam SYSTEM PRIVATE ${HNSWLIB_INCLUDE_DIR})
+# hnswlib 0.6.2's SSE prefetches read one link past a list's end (a harmless prefetch address,
+# hnswlib issues #107 and #578), which ASan reports; its own sanitizer builds turn them off too.
+if(LSLAM_SANITIZE MATCHES "address")
+  set_source_files_properties(cell_index.cc PROPERTIES COMPILE_DEFINITIONS NO_MANUAL_VECTORIZATION)
+endif()
