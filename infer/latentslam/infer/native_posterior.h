@@ -26,8 +26,8 @@ struct PosteriorWeights {
   std::vector<float> head_w, head_b;                              // [2D, hidden + R + D + A]
 };
 
-// The encoder's arithmetic (the five convolutions and the features layer, 94 % of the step's
-// multiply-adds): fp32, or bf16 inputs, weights and activations with fp32 sums (oneDNN's
+// The encoder's arithmetic (the five convolutions and the features layer, 95 % of the shipped
+// model's multiply-adds per step): fp32, or bf16 inputs, weights and activations with fp32 sums (oneDNN's
 // avx512_core_bf16 kernels, twice fp32's multiply-adds per instruction). The LSTM cell and the
 // head stay fp32 either way.
 enum class NativePrecision { kFp32, kBf16 };

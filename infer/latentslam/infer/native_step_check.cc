@@ -22,6 +22,7 @@ Rounding RoundingOf(NativePrecision p) {
   if (p == NativePrecision::kBf16) return {kBf16U, kBf16U, kBf16U};
   return {};
 }
+
 // A floor under every error's sd: fp32 results below the normal range (2^-126) lose absolute
 // precision instead, at most 2^-149 per operation; 1e-30 covers any sum here many times over.
 constexpr double kUnderflow = 1e-30;

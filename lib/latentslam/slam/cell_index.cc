@@ -4,8 +4,6 @@
 
 #include <Eigen/Core>
 
-#include <algorithm>
-
 namespace lslam {
 
 // hnswlib's inner-product space: distance 1 - <a, b>, the cosine distance of unit vectors. The
@@ -19,8 +17,8 @@ struct CellIndex::Graph {
   hnswlib::HierarchicalNSW<float> hnsw;
 };
 
-CellIndex::CellIndex(int dim, const CellSearchOptions& options) : dim_(dim), options_(options) {
-  if (options_.search == CellSearch::kHnsw) graph_ = std::make_unique<Graph>(dim_, options_, 1024);
+CellIndex::CellIndex(int dim, const CellSearchOptions& options) : dim_(dim) {
+  if (options.search == CellSearch::kHnsw) graph_ = std::make_unique<Graph>(dim_, options, 1024);
 }
 
 CellIndex::~CellIndex() = default;
@@ -35,7 +33,6 @@ void CellIndex::Reserve(int cells) {
 }
 
 void CellIndex::SetSearchEf(int ef) {
-  options_.hnsw_ef = ef;
   if (graph_) graph_->hnsw.setEf(size_t(ef));
 }
 

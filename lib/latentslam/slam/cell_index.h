@@ -1,6 +1,6 @@
 // The latent view cells' store of unit descriptors and the search for the cell nearest a query in
 // cosine distance. Exact: every cell, one matrix-vector product over a contiguous row-major
-// matrix (4 x dim bytes per cell; 16-18 ms at 1e6 cells, docs/BENCHMARKS.md). Approximate: a
+// matrix (4 x dim bytes per cell; about 20 ms at 1e6 cells of 64 floats, docs/BENCHMARKS.md). Approximate: a
 // hierarchical navigable small-world graph (Malkov & Yashunin, "Efficient and robust approximate
 // nearest neighbor search using Hierarchical Navigable Small World graphs", IEEE TPAMI 2018;
 // Debian's hnswlib), built as cells are added, for maps of 1e6 cells and more: it visits a few
@@ -51,7 +51,6 @@ class CellIndex {
  private:
   struct Graph;
   int dim_;
-  CellSearchOptions options_;
   int count_ = 0;
   std::vector<float> rows_;    // exact search: count_ x dim_
   std::vector<float> scores_;  // exact search: count_
