@@ -74,6 +74,7 @@ TEST(ComputeFormatTest, ChannelsLastComputesTheSameFreeEnergyAndGradients) {
 }
 
 TEST(ComputeFormatTest, Bf16RunsTheLayersInBfloat16AndTheLossInFloat) {
+  if (!testing::Bf16ConvolutionRuns()) GTEST_SKIP() << "oneDNN limited below AVX-512 has no bf16 convolution here";
   const auto x = torch::randn({2, 3, 8, 8});
   auto conv = torch::nn::Conv2d(torch::nn::Conv2dOptions(3, 4, 3));
   {

@@ -17,6 +17,7 @@
 #include "latentslam/infer/posterior_filter.h"
 #include "latentslam/train/checkpoint.h"
 #include "latentslam/train/sequence_data.h"
+#include "small_model.h"
 
 namespace lslam::train {
 namespace {
@@ -137,8 +138,10 @@ TEST_F(TrainerTest, ResumeContinuesWhereItStopped) {
 // autocast close to it, and its export is a float32 model the onboard filter runs natively.
 TEST_F(TrainerTest, TheComputeFormatsTrainTheSameModel) {
   std::map<std::string, double> validation;
+  const bool bf16_runs = testing::Bf16ConvolutionRuns();  // small_model.h: not under an ISA limit
   for (const std::string v : {"channels_last fp32", "contiguous fp32", "channels_last bf16"}) {
     const std::string layout = v.substr(0, v.find(' ')), precision = v.substr(v.find(' ') + 1);
+    if (precision == "bf16" && !bf16_runs) break;
     const fs::path run = dir_ / (layout + "-" + precision);
     const auto r = testing::RunCommand(Train("--out " + run.string() + " --set train.memory_format=" + layout +
                                              " --set train.precision=" + precision));
@@ -148,6 +151,7 @@ TEST_F(TrainerTest, TheComputeFormatsTrainTheSameModel) {
   }
   const double fp32 = validation["channels_last fp32"];
   EXPECT_NEAR(validation["contiguous fp32"], fp32, 1e-3 * fp32);
+  if (!bf16_runs) GTEST_SKIP() << "fp32 formats checked; oneDNN limited below AVX-512 has no bf16 convolution here";
   EXPECT_NE(validation["channels_last bf16"], fp32);
   EXPECT_NEAR(validation["channels_last bf16"], fp32, 0.05 * fp32);
   auto m = torch::jit::load((dir_ / "channels_last-bf16" / "model.pt").string());
