@@ -38,6 +38,17 @@ CellSearchOptions Graph(int ef) {
   return o;
 }
 
+// `n` random unit cells, added to both indexes in the same order.
+std::vector<std::vector<float>> AddToBoth(Random& rng, int n, CellIndex& exact, CellIndex& graph) {
+  std::vector<std::vector<float>> cells;
+  for (int i = 0; i < n; ++i) {
+    cells.push_back(UnitVector(rng));
+    exact.Add(cells.back().data());
+    graph.Add(cells.back().data());
+  }
+  return cells;
+}
+
 TEST(CellIndexTest, ExactSearchFindsTheLargestCosine) {
   CellIndex index(3, {});
   EXPECT_EQ(index.Find(std::vector<float>{1, 0, 0}.data()).cell, -1);  // no cell yet
@@ -57,12 +68,7 @@ TEST(CellIndexTest, ExactSearchFindsTheLargestCosine) {
 TEST(CellIndexTest, TheGraphSearchWithEfAtLeastTheCellsIsExact) {
   Random rng(7);
   CellIndex exact(kDim, {}), graph(kDim, Graph(4096));
-  std::vector<std::vector<float>> cells;
-  for (int i = 0; i < 3000; ++i) {
-    cells.push_back(UnitVector(rng));
-    exact.Add(cells.back().data());
-    graph.Add(cells.back().data());
-  }
+  const std::vector<std::vector<float>> cells = AddToBoth(rng, 3000, exact, graph);
   ASSERT_EQ(graph.size(), 3000);
   for (int i : {0, 1023, 1024, 2999}) {
     EXPECT_EQ(std::memcmp(graph.row(i), cells[size_t(i)].data(), sizeof(float) * kDim), 0) << "cell " << i;
@@ -81,12 +87,7 @@ TEST(CellIndexTest, TheGraphSearchWithEfAtLeastTheCellsIsExact) {
 TEST(CellIndexTest, AnApproximateSearchReturnsARealCellNoNearerThanTheNearest) {
   Random rng(11);
   CellIndex exact(kDim, {}), graph(kDim, Graph(1));
-  std::vector<std::vector<float>> cells;
-  for (int i = 0; i < 2000; ++i) {
-    cells.push_back(UnitVector(rng));
-    exact.Add(cells.back().data());
-    graph.Add(cells.back().data());
-  }
+  const std::vector<std::vector<float>> cells = AddToBoth(rng, 2000, exact, graph);
   for (int k = 0; k < 200; ++k) {
     const std::vector<float> q = Query(rng, cells, k);
     const CellIndex::Nearest e = exact.Find(q.data()), g = graph.Find(q.data());
