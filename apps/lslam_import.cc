@@ -1,7 +1,8 @@
 // lslam-import: real recordings in as flights (format v1). `px4`: a PX4 flight controller's
 // ULog (odometry, commands, resets) with the camera from a video or an image folder, aligned by
 // time; `euroc` and `tum`: public datasets in the EuRoC ASL and TUM RGB-D layouts; `bag`: a ROS 1
-// bag's camera and odometry topics (where the ROS 1 message packages are installed).
+// bag's camera and odometry topics (where the ROS 1 message packages are installed); `frames`: a
+// video or an image folder alone, a stretch of it, as unlabelled training data.
 #include <spdlog/spdlog.h>
 
 #include "app.h"
@@ -23,6 +24,7 @@ namespace {
 struct ImportFlags {
   std::string ulog, video, crop, images, out, actions = "auto";
   double offset = 0, fps = 10;
+  int64_t first = 0, last = -1;
   bool list = false, crop_given = false;
   std::string root, camera = "cam0";
 #ifdef LSLAM_HAVE_ROS
@@ -61,6 +63,25 @@ int ImportDataset(const ImportFlags& f, bool euroc, bool check) {
   return check ? lslam::kExitOk : Import(*source, d.tracks, 0.0, f.out);
 }
 
+// The frames of --video or --images, odometry and commands absent.
+std::unique_ptr<lslam::FrameSource> OpenCamera(const ImportFlags& f) {
+  const std::optional<cv::Rect> crop_rect = f.crop_given ? std::optional(lslam::ParseCrop(f.crop)) : std::nullopt;
+  return !f.video.empty() ? lslam::OpenVideoSource(f.video, crop_rect, f.fps)
+                          : lslam::OpenImageFolderSource(f.images, "", f.fps);
+}
+
+int ImportFrames(const ImportFlags& f, bool check) {
+  if (int(!f.video.empty()) + int(!f.images.empty()) != 1) {
+    throw lslam::ConfigError("frames: give exactly one of --video or --images");
+  }
+  const auto source = OpenCamera(f);
+  if (check) return lslam::kExitOk;
+  const lslam::ImportSummary s = lslam::ImportFrames(*source, f.first, f.last, f.out);
+  spdlog::info("wrote {}: {} frames at {:.2f} ... {:.2f} s, no odometry and no commands (the `none` action)", f.out,
+               s.frames, s.first_s, s.last_s);
+  return lslam::kExitOk;
+}
+
 int ImportPx4(const ImportFlags& f, bool check) {
   const lslam::ULogFile log(f.ulog);
   if (f.list) {
@@ -85,15 +106,11 @@ int ImportPx4(const ImportFlags& f, bool check) {
       "samples; read from {}",
       f.ulog, tracks.odometry.t.size(), tracks.odometry.t.back(), tracks.odometry_resets.size(),
       fmt::join(tracks.action_names, ", "), tracks.actions.t.size(), tracks.groundtruth.t.size(), tracks.source);
-  const std::optional<cv::Rect> crop_rect = f.crop_given ? std::optional(lslam::ParseCrop(f.crop)) : std::nullopt;
   std::unique_ptr<lslam::FrameSource> source;
 #ifdef LSLAM_HAVE_ROS
   if (from_bag) source = lslam::ros1::OpenBagImages(f.bag, f.topics.image);
 #endif
-  if (!source) {
-    source = !f.video.empty() ? lslam::OpenVideoSource(f.video, crop_rect, f.fps)
-                              : lslam::OpenImageFolderSource(f.images, "", f.fps);
-  }
+  if (!source) source = OpenCamera(f);
   return check ? lslam::kExitOk : Import(*source, tracks, f.offset, f.out);
 }
 
@@ -136,6 +153,19 @@ int main(int argc, char** argv) {
   tum->add_option("--root", f.root, "the sequence folder")->required()->check(CLI::ExistingDirectory);
   tum->add_option("--out", f.out, "flight file to write (atomically)")->required();
 
+  auto* frames_cmd = lslam::app::AddSubcommand(
+      app, flags, "frames", "a video or an image folder alone (no odometry, no commands): unlabelled training data");
+  auto* camera = frames_cmd->add_option_group("camera", "the frames");
+  camera->add_option("--video", f.video, "video file")->check(CLI::ExistingFile);
+  camera->add_option("--images", f.images, "folder of .png/.jpg frames in name order")->check(CLI::ExistingDirectory);
+  auto* frames_crop = frames_cmd->add_option("--crop", f.crop, "x,y,w,h: use this rectangle of each video frame");
+  frames_cmd->add_option("--fps", f.fps, "frame rate of --images, or of a video whose container gives none")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 10000.0));
+  frames_cmd->add_option("--first", f.first, "the first frame to keep (0-based)")->capture_default_str();
+  frames_cmd->add_option("--last", f.last, "the last frame to keep (inclusive; -1: to the end)")->capture_default_str();
+  frames_cmd->add_option("--out", f.out, "flight file to write (atomically)")->required();
+
 #ifdef LSLAM_HAVE_ROS
   auto* bag_cmd = lslam::app::AddSubcommand(app, flags, "bag",
                                             "a ROS 1 bag: sensor_msgs/Image or CompressedImage, nav_msgs/Odometry or "
@@ -153,11 +183,12 @@ int main(int argc, char** argv) {
     if (!flags.config.empty() || !flags.sets.empty()) {
       throw lslam::ConfigError("--config/--set: lslam-import has no config; its flags say everything");
     }
-    f.crop_given = crop_opt->count() > 0;
+    f.crop_given = crop_opt->count() + frames_crop->count() > 0;
 #ifdef LSLAM_HAVE_ROS
     if (*bag_cmd) return ImportBag(f, flags.check);
 #endif
     if (*euroc || *tum) return ImportDataset(f, bool(*euroc), flags.check);
+    if (*frames_cmd) return ImportFrames(f, flags.check);
     return ImportPx4(f, flags.check);
   });
 }

@@ -148,10 +148,49 @@ TEST(FlightImportTest, Px4LogsPlusTheDroneClipBecomeFlightsThatLslamRunMaps) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// lslam-import frames: a stretch of real frames alone, held at the origin without commands, as
+// lslam-train takes unlabelled video; a range with no frame is refused and writes nothing.
+TEST(FlightImportTest, FramesAloneBecomeAFlightWithoutOdometryOrCommands) {
+  LSLAM_SKIP_UNLESS_EXISTS(Real("corridor/query"));
+  const fs::path dir = Dir(), out = dir / "frames.h5";
+  auto r = testing::RunCommand(App("import") + " frames --images " + Real("corridor/query") +
+                               " --first 40 --last 54 --fps 5 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const FlightReader flight(out);
+  ASSERT_EQ(flight.size(), 15u) << "frames 40 ... 54";
+  EXPECT_EQ(flight.width(), 160);
+  EXPECT_FALSE(HasCommands(flight.tracks()));
+  EXPECT_NEAR(flight.tracks().timestamps.front(), 8.0, 1e-9) << "frame 40 at 5 fps";
+  EXPECT_NEAR(flight.tracks().timestamps.back(), 10.8, 1e-9);
+  EXPECT_EQ(flight.tracks().odometry.cwiseAbs().maxCoeff(), 0.0f) << "held at the origin";
+  // The same frame as the folder's frame 40.
+  auto folder = OpenImageFolderSource(Real("corridor/query"), "", 5);
+  Frame f;
+  for (int i = 0; i <= 40; ++i) ASSERT_TRUE(folder->Next(f));
+  cv::Mat first(flight.height(), flight.width(), CV_8UC3);
+  flight.ReadFrames(0, 1, first.ptr<uint8_t>());
+  EXPECT_EQ(cv::norm(first, f.rgb, cv::NORM_INF), 0.0);
+
+  const fs::path none = dir / "none.h5";
+  r = testing::RunCommand(App("import") + " frames --images " + Real("corridor/query") + " --first 111 --out " +
+                          none.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--first 111: the recording has no frame from there on"), std::string::npos) << r.output;
+  r = testing::RunCommand(App("import") + " frames --images " + Real("corridor/query") + " --first 9 --last 3 --out " +
+                          none.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--first 9 --last 3: not a range of frames"), std::string::npos) << r.output;
+  r = testing::RunCommand(App("import") + " frames --out " + none.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("exactly one of --video or --images"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(none));
+}
+
 TEST(FlightImportTest, UsageErrorsExit2) {
   auto r = testing::RunCommand(App("import") + " --help");
   EXPECT_EQ(r.status, 0) << r.output;
-  for (const char* sub : {"px4", "euroc", "tum"}) EXPECT_NE(r.output.find(sub), std::string::npos) << r.output;
+  for (const char* sub : {"px4", "euroc", "tum", "frames"})
+    EXPECT_NE(r.output.find(sub), std::string::npos) << r.output;
   r = testing::RunCommand(App("import"));
   EXPECT_EQ(r.status, 2) << "a subcommand is required: " << r.output;
   r = testing::RunCommand(App("import") + " tum --root /tmp --no-such-flag");

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <utility>
 
 #include "latentslam/util/errors.h"
 
@@ -48,7 +49,56 @@ Eigen::VectorXf Hold(const TimedSeries& s, double t) {
   return s.values.row(long(it - s.t.begin()) - 1).transpose();
 }
 
+// The frames of `inner` whose index is within [first, last] (last < 0: no end). Any() reads
+// the first of them ahead, so that an empty range is told apart before anything is written.
+class FrameRange : public FrameSource {
+ public:
+  FrameRange(FrameSource& inner, int64_t first, int64_t last) : inner_(inner), first_(first), last_(last) {}
+  bool Any() {
+    ahead_ = Read(first_frame_);
+    return ahead_;
+  }
+  bool Next(Frame& frame) override {
+    if (!ahead_) return Read(frame);
+    ahead_ = false;
+    std::swap(frame, first_frame_);
+    return true;
+  }
+  double frame_rate_hz() const override { return inner_.frame_rate_hz(); }
+  std::string label() const override { return inner_.label(); }
+
+ private:
+  bool Read(Frame& frame) {
+    while (inner_.Next(frame)) {
+      if (last_ >= 0 && frame.index > last_) return false;
+      if (frame.index >= first_) return true;
+    }
+    return false;
+  }
+  FrameSource& inner_;
+  int64_t first_, last_;
+  bool ahead_ = false;
+  Frame first_frame_;
+};
+
 }  // namespace
+
+ImportSummary ImportFrames(FrameSource& frames, int64_t first, int64_t last, const std::filesystem::path& out,
+                           int compression_level) {
+  if (first < 0 || (last >= 0 && last < first)) {
+    throw ConfigError(fmt::format("--first {} --last {}: not a range of frames (0 <= first <= last)", first, last));
+  }
+  // Two samples at the origin spanning any frame's time: every frame is held there.
+  TimedTracks still;
+  still.source = frames.label() + " (no odometry)";
+  still.odometry.t = {-1e9, 1e9};
+  still.odometry.values = RowMatrixXf::Zero(2, 4);
+  FrameRange range(frames, first, last);
+  if (!range.Any()) {
+    throw ConfigError(fmt::format("{}: --first {}: the recording has no frame from there on", frames.label(), first));
+  }
+  return ImportFlight(range, still, 0.0, out, compression_level);
+}
 
 ImportSummary ImportFlight(FrameSource& frames, const TimedTracks& tracks, double offset_s,
                            const std::filesystem::path& out, int compression_level) {

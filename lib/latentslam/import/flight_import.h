@@ -27,4 +27,12 @@ struct ImportSummary {
 ImportSummary ImportFlight(FrameSource& frames, const TimedTracks& tracks, double offset_s,
                            const std::filesystem::path& out, int compression_level = 4);
 
+// Frames alone (a video, an image folder: a recording without odometry or commands): frames
+// `first` ... `last` (indices, inclusive; `last` < 0: to the end) written with the odometry held
+// at the origin, the one kNoCommandsAction column and no ground truth. Such a flight trains the
+// free energy beside commanded flights (the place loss finds no pair in it, docs/training.md).
+// Throws ConfigError when the range is empty or starts past the source's last frame.
+ImportSummary ImportFrames(FrameSource& frames, int64_t first, int64_t last, const std::filesystem::path& out,
+                           int compression_level = 4);
+
 }  // namespace lslam
