@@ -283,6 +283,70 @@ TEST(ExperienceMapTest, LeastSquaresClosesTheSquareOnTheClosingFrame) {
   EXPECT_EQ(ShapeError(map.experiences(), sq.truth, 1.05), closed);
 }
 
+// The drifted square flown to its closing frame with a least-squares window of `window`.
+ExperienceMap ClosedSquare(int window) {
+  const Square sq;
+  ExperienceMapOptions options;
+  options.gate.closure_gate_m = 0;
+  options.least_squares_iterations = 10;
+  options.least_squares_window = window;
+  ExperienceMap map(options, PoseCellGrid{});
+  for (int i = 0; i <= 40; ++i) map.Step(Drifted(sq.motion[i]), i % 40, Cells(sq.truth[i]));
+  return map;
+}
+
+// How far the closing link's two ends are from where the link puts them (m).
+double ClosureMisfit(const ExperienceMap& map, const std::vector<Experience>& e) {
+  const ExperienceLink& closing = map.links().back();
+  const Motion now = Between(e[closing.from].pose, e[closing.to].pose), said = LinkStep(closing);
+  return std::hypot(now.forward_m - said.forward_m, now.left_m - said.left_m);
+}
+
+// A window holding every experience but the anchor is the whole solve, to the bit.
+TEST(ExperienceMapTest, AWindowOverTheWholeGraphIsTheWholeSolve) {
+  const ExperienceMap whole = ClosedSquare(0), windowed = ClosedSquare(39);
+  ASSERT_TRUE(whole.links().back().loop_closure);
+  ASSERT_EQ(whole.experiences().size(), 40u);
+  for (size_t i = 0; i < 40; ++i) {
+    EXPECT_EQ(windowed.experiences()[i].pose.x, whole.experiences()[i].pose.x) << i;
+    EXPECT_EQ(windowed.experiences()[i].pose.y, whole.experiences()[i].pose.y) << i;
+    EXPECT_EQ(windowed.experiences()[i].pose.yaw, whole.experiences()[i].pose.yaw) << i;
+  }
+}
+
+// A window of 10 round the closure 39 -> 0 frees experiences 30-39 (graph_window.h: not past
+// the anchor, 0): only they move, the rest keep their odometry poses, and the closure's misfit
+// goes into the window's links.
+TEST(ExperienceMapTest, AWindowedSolveMovesOnlyTheExperiencesNearTheClosure) {
+  const ExperienceMap windowed = ClosedSquare(10);
+  // The same flight unsolved: relaxation off, so every pose is the odometry's.
+  const Square sq;
+  ExperienceMapOptions options;
+  options.gate.closure_gate_m = 0;
+  options.least_squares_iterations = 1;
+  ExperienceMap unsolved(options, PoseCellGrid{});
+  for (int i = 0; i < 40; ++i) unsolved.Step(Drifted(sq.motion[i]), i, Cells(sq.truth[i]));
+  const std::vector<Experience> before = unsolved.experiences();
+  ASSERT_EQ(windowed.experiences().size(), before.size());
+  const auto& after = windowed.experiences();
+  for (int i = 0; i < 40; ++i) {
+    const bool free = i >= 30;
+    const double moved = Distance(after[size_t(i)].pose, before[size_t(i)].pose);
+    if (free) {
+      EXPECT_GT(moved, 0.01) << i;
+    } else {
+      EXPECT_EQ(after[size_t(i)].pose.x, before[size_t(i)].pose.x) << i;
+      EXPECT_EQ(after[size_t(i)].pose.y, before[size_t(i)].pose.y) << i;
+    }
+  }
+  const double misfit_before = ClosureMisfit(windowed, before), misfit_after = ClosureMisfit(windowed, after);
+  EXPECT_GT(misfit_before, 1.0);
+  // Its weight (a 0.1 m link) against the window's ten 1 m links: it keeps about 0.1 / (0.1 + 10)
+  // of the misfit at the optimum, well inside a tenth.
+  EXPECT_LT(misfit_after, 0.1 * misfit_before) << misfit_after << " of " << misfit_before;
+  EXPECT_LT(ShapeError(after, sq.truth, 1.05), ShapeError(before, sq.truth, 1.05));
+}
+
 // Least-squares weights: an odometry link by 1 / its length (at most 1 / 5 cm), a closure as a
 // link of least_squares_closure_m; 0 weighs every link alike.
 TEST(ExperienceMapTest, LinksWeighByHowFarTheyCanBeTrusted) {

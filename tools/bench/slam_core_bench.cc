@@ -31,19 +31,23 @@ void BM_PoseCellsStep(benchmark::State& state) {
 }
 BENCHMARK(BM_PoseCellsStep)->Arg(11)->Arg(21)->Arg(31)->Arg(41)->Unit(benchmark::kMillisecond);
 
-// `iterate` (one relaxation iteration) timed on a map of a chain of state.range(0) experiences
-// 0.5 m apart with a loop link back every 100.
-template <class Iterate>
-void OnALoopedChain(benchmark::State& state, Iterate iterate, const ExperienceMapOptions& options = {}) {
-  const int n = int(state.range(0));
-  std::vector<Experience> exps(static_cast<size_t>(n));
-  std::vector<ExperienceLink> links;
+// A chain of n experiences 0.5 m apart (placed a few cm off) with a loop link back every 100.
+void LoopedChain(int n, std::vector<Experience>& exps, std::vector<ExperienceLink>& links) {
   for (int i = 0; i < n; ++i) {
     exps[size_t(i)].view_cell = i;
     exps[size_t(i)].pose = {0.5 * i + 0.01 * (i % 7), 0.02 * (i % 5), 0.0};
     if (i > 0) links.push_back({i - 1, i, 0.5, 0.0, 0.0, false});
     if (i >= 100 && i % 100 == 0) links.push_back({i, i - 100, 50.0, 3.14159, 0.0, true});
   }
+}
+
+// `iterate` (one relaxation iteration) timed on LoopedChain(state.range(0)).
+template <class Iterate>
+void OnALoopedChain(benchmark::State& state, Iterate iterate, const ExperienceMapOptions& options = {}) {
+  const int n = int(state.range(0));
+  std::vector<Experience> exps(static_cast<size_t>(n));
+  std::vector<ExperienceLink> links;
+  LoopedChain(n, exps, links);
   ExperienceMap map(options, PoseCellGrid{});
   map.Restore(exps, links);
   for (auto _ : state) iterate(map);
@@ -75,6 +79,33 @@ void BM_ExperienceMapCeres(benchmark::State& state) {
       state, [](ExperienceMap& map) { map.SolveLeastSquares(1); }, options);
 }
 BENCHMARK(BM_ExperienceMapCeres)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+
+// A closing frame's whole solve (up to 10 Gauss-Newton iterations, from the map as built) at the
+// end of the looped chain of state.range(0) experiences, in a window of state.range(1) (0: the
+// whole graph; least_squares_window). The map is restored before each, untimed.
+void BM_ExperienceMapClosureSolve(benchmark::State& state) {
+  ExperienceMapOptions options;
+  options.least_squares_window = int(state.range(1));
+  const int n = int(state.range(0));
+  std::vector<Experience> exps(static_cast<size_t>(n));
+  std::vector<ExperienceLink> links;
+  LoopedChain(n, exps, links);
+  ExperienceMap map(options, PoseCellGrid{});
+  for (auto _ : state) {
+    state.PauseTiming();
+    map.Restore(exps, links);
+    state.ResumeTiming();
+    map.SolveLeastSquares(options.least_squares_iterations);
+  }
+}
+BENCHMARK(BM_ExperienceMapClosureSolve)
+    ->Args({1000, 0})
+    ->Args({10000, 0})
+    ->Args({100000, 0})
+    ->Args({10000, 1000})
+    ->Args({100000, 1000})
+    ->Args({100000, 3000})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace lslam

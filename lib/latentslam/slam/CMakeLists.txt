@@ -6,6 +6,7 @@ lslam_layer(slam
   dead_reckoning.cc
   experience_map.cc
   frame_loop.cc
+  graph_window.cc
   latent_view_cells.cc
   map_track.cc
   odometry_filter.cc

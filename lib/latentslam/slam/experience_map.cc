@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "latentslam/slam/graph_window.h"
 #include "latentslam/slam/robust_pose_graph.h"
 
 namespace lslam {
@@ -207,19 +208,51 @@ void ExperienceMap::Relax(int loops) {
 }
 
 void ExperienceMap::SolveLeastSquares(int iterations) {
+  const int n = int(experiences_.size());
+  const int window = options_.least_squares_window;
+  // The solve's poses: experience e is local_[e] (-1: not in it). Fixed ones first, then free.
+  solve_ids_.clear();
+  int fixed = 1;
+  if (window <= 0 || window >= n - 1 || links_.empty()) {
+    for (int e = 0; e < n; ++e) solve_ids_.push_back(e);
+  } else {
+    const std::vector<int> free = NearestExperiences(experiences_, links_, int(links_.size()) - 1, window);
+    local_.assign(size_t(n), -1);
+    for (const int e : free) local_[size_t(e)] = 0;  // marks free
+    // The window's boundary: experiences outside it linked to one inside, held still.
+    for (const int e : free) {
+      const Experience& x = experiences_[size_t(e)];
+      for (int l = x.first_link_out; l >= 0; l = links_[size_t(l)].next_out) AddBoundary(links_[size_t(l)].to);
+      for (int l = x.first_link_in; l >= 0; l = links_[size_t(l)].next_in) AddBoundary(links_[size_t(l)].from);
+    }
+    fixed = std::max(1, int(solve_ids_.size()));
+    solve_ids_.insert(solve_ids_.end(), free.begin(), free.end());
+  }
+  const bool whole = int(solve_ids_.size()) == n;
+  if (!whole) {
+    for (size_t i = 0; i < solve_ids_.size(); ++i) local_[size_t(solve_ids_[i])] = int(i);
+  }
+  auto local = [&](int e) { return whole ? e : local_[size_t(e)]; };
   poses_.clear();
   graph_.clear();
-  for (const Experience& e : experiences_) poses_.push_back(e.pose);
+  for (const int e : solve_ids_) poses_.push_back(experiences_[size_t(e)].pose);
   for (const ExperienceLink& l : links_) {
-    graph_.push_back(
-        {l.from, l.to, LinkStep(l), LinkWeight(l), l.loop_closure ? options_.least_squares_closure_loss_m : 0});
+    const int a = local(l.from), b = local(l.to);
+    if (a < 0 || b < 0 || (a < fixed && b < fixed)) continue;  // outside, or between two held still
+    graph_.push_back({a, b, LinkStep(l), LinkWeight(l), l.loop_closure ? options_.least_squares_closure_loss_m : 0});
   }
   if (options_.least_squares_solver == GraphSolver::kCeres) {
-    OptimisePoseGraphRobust(poses_, graph_, iterations);
+    OptimisePoseGraphRobust(poses_, graph_, iterations, fixed);
   } else {
-    OptimisePoseGraph(poses_, graph_, iterations);
+    OptimisePoseGraph(poses_, graph_, iterations, fixed);
   }
-  for (size_t i = 0; i < experiences_.size(); ++i) experiences_[i].pose = poses_[i];
+  for (size_t i = size_t(fixed); i < solve_ids_.size(); ++i) experiences_[size_t(solve_ids_[i])].pose = poses_[i];
+}
+
+void ExperienceMap::AddBoundary(int e) {
+  if (local_[size_t(e)] != -1) return;
+  local_[size_t(e)] = 1;  // marks boundary
+  solve_ids_.push_back(e);
 }
 
 double ExperienceMap::LinkWeight(const ExperienceLink& link) const {

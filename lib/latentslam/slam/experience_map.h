@@ -52,6 +52,10 @@ struct ExperienceMapOptions {
   // those of the fourth session (docs/RESULTS.md, ninth session).
   GraphSolver least_squares_solver = GraphSolver::kGaussNewton;
   double least_squares_closure_loss_m = 0;
+  // Above 0, a closure's solve moves at most this many experiences, those nearest the closing
+  // link (graph_window.h), and holds the rest still: its cost is bounded by the window instead of
+  // growing with the map. 0 solves the whole graph.
+  int least_squares_window = 0;
   // Experiences follow the platform: a new experience (linked by odometry) once the odometry since
   // the current one exceeds new_experience_m metres or new_experience_deg degrees of turn, so every
   // stretch flown has nodes even while the view and the pose cells recall one old experience (as
@@ -78,6 +82,7 @@ void VisitFields(V& v, ExperienceMapOptions& o) {
   v("least_squares_closure_m", o.least_squares_closure_m, config::Between(0, 100));
   v("least_squares_solver", o.least_squares_solver, kGraphSolverNames);
   v("least_squares_closure_loss_m", o.least_squares_closure_loss_m, config::Between(0, 100));
+  v("least_squares_window", o.least_squares_window, config::Between(0, 100000000));
   v("new_experience_m", o.new_experience_m, config::Between(0, 1000));
   v("new_experience_deg", o.new_experience_deg, config::Between(0, 360));
   VisitFields(v, o.gate);  // its keys sit beside these (experience_map.closure_gate_m, ...)
@@ -105,7 +110,8 @@ class ExperienceMap {
   // `loops` passes of relaxation over every link (OpenRatSLAM's iterate).
   void Relax(int loops);
   // The least-squares fit of every experience's pose to the links (the first stays put), up to
-  // `iterations` iterations of least_squares_solver.
+  // `iterations` iterations of least_squares_solver; with least_squares_window, of the window
+  // round the newest link (a closing frame's closure) only.
   void SolveLeastSquares(int iterations);
   // The weight of `link` in that fit (least_squares_closure_m).
   double LinkWeight(const ExperienceLink& link) const;
@@ -131,6 +137,8 @@ class ExperienceMap {
   bool Linked(int a, int b) const;
   // Has the platform flown past new_experience_m or new_experience_deg since current_?
   bool LeftCurrent() const;
+  // Adds experience e, outside a windowed solve's window and linked into it, as held still.
+  void AddBoundary(int e);
 
   ExperienceMapOptions options_;
   int dim_xy_ = 0;
@@ -148,6 +156,10 @@ class ExperienceMap {
   // SolveLeastSquares's copies of the graph, kept to reuse their memory.
   std::vector<Pose2> poses_;
   std::vector<PoseGraphLink> graph_;
+  // A windowed solve's experiences (held still first, then free) and each experience's place
+  // among them (-1: outside the window).
+  std::vector<int> solve_ids_;
+  std::vector<int> local_;
   // Experiences restored from a saved map (ids below this): this session's odometry did not place
   // them, so closures onto them are not gated (relocalisation stays RatSLAM's).
   int restored_ = 0;
