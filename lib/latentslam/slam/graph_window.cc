@@ -4,8 +4,8 @@
 
 namespace lslam {
 
-std::vector<int> NearestExperiences(const std::vector<Experience>& experiences, const std::vector<ExperienceLink>& links,
-                                    int seed, int budget) {
+std::vector<int> NearestExperiences(const std::vector<Experience>& experiences,
+                                    const std::vector<ExperienceLink>& links, int seed, int budget) {
   std::vector<int> found;
   if (seed < 0 || seed >= int(links.size()) || budget <= 0) return found;
   // Breadth-first from the link's ends. The anchor is neither taken nor gone through: it holds

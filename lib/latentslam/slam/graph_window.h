@@ -15,7 +15,7 @@ namespace lslam {
 // Up to `budget` experiences nearest to link `seed`'s two ends, breadth-first through the links
 // in either direction (the two ends first); experience 0, the map's anchor, is neither among
 // them nor gone through (beyond it the graph is pinned by it). Sorted by id.
-std::vector<int> NearestExperiences(const std::vector<Experience>& experiences, const std::vector<ExperienceLink>& links,
-                                    int seed, int budget);
+std::vector<int> NearestExperiences(const std::vector<Experience>& experiences,
+                                    const std::vector<ExperienceLink>& links, int seed, int budget);
 
 }  // namespace lslam
