@@ -314,37 +314,37 @@ TEST(ExperienceMapTest, AWindowOverTheWholeGraphIsTheWholeSolve) {
   }
 }
 
-// A window of 10 round the closure 39 -> 0 frees experiences 30-39 (graph_window.h: not past
-// the anchor, 0): only they move, the rest keep their odometry poses, and the closure's misfit
-// goes into the window's links.
+// A window of W round the closure 39 -> 0 frees experiences 40 - W ... 39 (graph_window.h: not
+// past the anchor, 0): only they move, the rest keep their odometry poses, and the closure's
+// misfit goes into the window's links. With W = 38 the window and its edge (0 and 1) are every
+// experience, in another order than the map's.
 TEST(ExperienceMapTest, AWindowedSolveMovesOnlyTheExperiencesNearTheClosure) {
-  const ExperienceMap windowed = ClosedSquare(10);
-  // The same flight unsolved: relaxation off, so every pose is the odometry's.
+  // The same flight unsolved (one frame short of the closure): every pose is the odometry's.
   const Square sq;
   ExperienceMapOptions options;
   options.gate.closure_gate_m = 0;
-  options.least_squares_iterations = 1;
   ExperienceMap unsolved(options, PoseCellGrid{});
   for (int i = 0; i < 40; ++i) unsolved.Step(Drifted(sq.motion[i]), i, Cells(sq.truth[i]));
   const std::vector<Experience> before = unsolved.experiences();
-  ASSERT_EQ(windowed.experiences().size(), before.size());
-  const auto& after = windowed.experiences();
-  for (int i = 0; i < 40; ++i) {
-    const bool free = i >= 30;
-    const double moved = Distance(after[size_t(i)].pose, before[size_t(i)].pose);
-    if (free) {
-      EXPECT_GT(moved, 0.01) << i;
-    } else {
-      EXPECT_EQ(after[size_t(i)].pose.x, before[size_t(i)].pose.x) << i;
-      EXPECT_EQ(after[size_t(i)].pose.y, before[size_t(i)].pose.y) << i;
+  for (const int window : {10, 38}) {
+    const ExperienceMap windowed = ClosedSquare(window);
+    ASSERT_EQ(windowed.experiences().size(), before.size());
+    const auto& after = windowed.experiences();
+    for (int i = 0; i < 40; ++i) {
+      const Pose2 &a = after[size_t(i)].pose, &b = before[size_t(i)].pose;
+      if (i >= 40 - window) {
+        EXPECT_TRUE(a.x != b.x || a.y != b.y || a.yaw != b.yaw) << window << ": " << i << " is free";
+      } else {
+        EXPECT_TRUE(a.x == b.x && a.y == b.y && a.yaw == b.yaw) << window << ": " << i << " is held still";
+      }
     }
+    // The closure weighs as a 0.1 m link against the window's 1 m links (at least ten): at the
+    // optimum it keeps about 0.1 / (0.1 + 10) of the misfit or less, well inside a tenth.
+    const double misfit_before = ClosureMisfit(windowed, before), misfit_after = ClosureMisfit(windowed, after);
+    EXPECT_GT(misfit_before, 1.0);
+    EXPECT_LT(misfit_after, 0.1 * misfit_before) << window << ": " << misfit_after << " of " << misfit_before;
+    EXPECT_LT(ShapeError(after, sq.truth, 1.05), ShapeError(before, sq.truth, 1.05)) << window;
   }
-  const double misfit_before = ClosureMisfit(windowed, before), misfit_after = ClosureMisfit(windowed, after);
-  EXPECT_GT(misfit_before, 1.0);
-  // Its weight (a 0.1 m link) against the window's ten 1 m links: it keeps about 0.1 / (0.1 + 10)
-  // of the misfit at the optimum, well inside a tenth.
-  EXPECT_LT(misfit_after, 0.1 * misfit_before) << misfit_after << " of " << misfit_before;
-  EXPECT_LT(ShapeError(after, sq.truth, 1.05), ShapeError(before, sq.truth, 1.05));
 }
 
 // Least-squares weights: an odometry link by 1 / its length (at most 1 / 5 cm), a closure as a

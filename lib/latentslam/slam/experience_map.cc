@@ -213,7 +213,8 @@ void ExperienceMap::SolveLeastSquares(int iterations) {
   // The solve's poses: experience e is local_[e] (-1: not in it). Fixed ones first, then free.
   solve_ids_.clear();
   int fixed = 1;
-  if (window <= 0 || window >= n - 1 || links_.empty()) {
+  const bool whole = window <= 0 || window >= n - 1 || links_.empty();
+  if (whole) {
     for (int e = 0; e < n; ++e) solve_ids_.push_back(e);
   } else {
     const std::vector<int> free = NearestExperiences(experiences_, links_, int(links_.size()) - 1, window);
@@ -228,7 +229,6 @@ void ExperienceMap::SolveLeastSquares(int iterations) {
     fixed = std::max(1, int(solve_ids_.size()));
     solve_ids_.insert(solve_ids_.end(), free.begin(), free.end());
   }
-  const bool whole = int(solve_ids_.size()) == n;
   if (!whole) {
     for (size_t i = 0; i < solve_ids_.size(); ++i) local_[size_t(solve_ids_[i])] = int(i);
   }
