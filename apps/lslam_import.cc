@@ -114,6 +114,23 @@ int ImportPx4(const ImportFlags& f, bool check) {
   return check ? lslam::kExitOk : Import(*source, tracks, f.offset, f.out);
 }
 
+// The camera's flags of a subcommand: --video or --images (in one option group), --crop, --fps.
+struct CameraOptions {
+  CLI::Option_group* group = nullptr;
+  CLI::Option* crop = nullptr;
+};
+CameraOptions AddCameraOptions(CLI::App* sub, const std::string& group, const std::string& what, ImportFlags& f) {
+  CameraOptions c;
+  c.group = sub->add_option_group(group, what);
+  c.group->add_option("--video", f.video, "video file")->check(CLI::ExistingFile);
+  c.group->add_option("--images", f.images, "folder of .png/.jpg frames in name order")->check(CLI::ExistingDirectory);
+  c.crop = sub->add_option("--crop", f.crop, "x,y,w,h: use this rectangle of each video frame");
+  sub->add_option("--fps", f.fps, "frame rate of --images, or of a video whose container gives none")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 10000.0));
+  return c;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -126,13 +143,8 @@ int main(int argc, char** argv) {
   auto* px4 = lslam::app::AddSubcommand(app, flags, "px4",
                                         "a PX4 ULog (.ulg) plus the camera: a video, an image folder or a bag topic");
   px4->add_option("--ulog", f.ulog, "the flight controller's log")->required()->check(CLI::ExistingFile);
-  auto* frames = px4->add_option_group("frames", "the camera");
-  frames->add_option("--video", f.video, "video file")->check(CLI::ExistingFile);
-  frames->add_option("--images", f.images, "folder of .png/.jpg frames in name order")->check(CLI::ExistingDirectory);
-  auto* crop_opt = px4->add_option("--crop", f.crop, "x,y,w,h: use this rectangle of each video frame");
-  px4->add_option("--fps", f.fps, "frame rate of --images, or of a video whose container gives none")
-      ->capture_default_str()
-      ->check(CLI::Range(0.01, 10000.0));
+  const CameraOptions px4_camera = AddCameraOptions(px4, "frames", "the camera", f);
+  auto* frames = px4_camera.group;
   px4->add_option("--offset", f.offset,
                   "seconds added to each frame's time to put it on the log's clock (0: the first frame at the "
                   "first vehicle_local_position sample)")
@@ -155,13 +167,7 @@ int main(int argc, char** argv) {
 
   auto* frames_cmd = lslam::app::AddSubcommand(
       app, flags, "frames", "a video or an image folder alone (no odometry, no commands): unlabelled training data");
-  auto* camera = frames_cmd->add_option_group("camera", "the frames");
-  camera->add_option("--video", f.video, "video file")->check(CLI::ExistingFile);
-  camera->add_option("--images", f.images, "folder of .png/.jpg frames in name order")->check(CLI::ExistingDirectory);
-  auto* frames_crop = frames_cmd->add_option("--crop", f.crop, "x,y,w,h: use this rectangle of each video frame");
-  frames_cmd->add_option("--fps", f.fps, "frame rate of --images, or of a video whose container gives none")
-      ->capture_default_str()
-      ->check(CLI::Range(0.01, 10000.0));
+  const CameraOptions frames_camera = AddCameraOptions(frames_cmd, "camera", "the frames", f);
   frames_cmd->add_option("--first", f.first, "the first frame to keep (0-based)")->capture_default_str();
   frames_cmd->add_option("--last", f.last, "the last frame to keep (inclusive; -1: to the end)")->capture_default_str();
   frames_cmd->add_option("--out", f.out, "flight file to write (atomically)")->required();
@@ -183,7 +189,7 @@ int main(int argc, char** argv) {
     if (!flags.config.empty() || !flags.sets.empty()) {
       throw lslam::ConfigError("--config/--set: lslam-import has no config; its flags say everything");
     }
-    f.crop_given = crop_opt->count() + frames_crop->count() > 0;
+    f.crop_given = px4_camera.crop->count() + frames_camera.crop->count() > 0;
 #ifdef LSLAM_HAVE_ROS
     if (*bag_cmd) return ImportBag(f, flags.check);
 #endif
