@@ -110,7 +110,7 @@ TEST(PlaceLossTest, TheLossIsTheMeanDistanceOfOnePlaceAndTheMeanHingeOfApart) {
 TEST(PlaceLossTest, TheSamplerPairsEachOddWindowWithTheOneBefore) {
   constexpr int kLength = 5;
   FlightFrames f;
-  f.images = torch::arange(60, torch::kFloat32).view({60, 1, 1, 1}).expand({60, 3, 2, 2}).contiguous();
+  f.frames = FrameStore(torch::arange(60, torch::kFloat32).view({60, 1, 1, 1}).expand({60, 3, 2, 2}).contiguous());
   f.prev_actions = torch::zeros({60, 4});
   f.place = TwoLaps();
   const std::vector<FlightFrames> flights = {f};

@@ -316,8 +316,9 @@ TEST_F(TrainerTest, AResumeMayChangeOnlyTheScheduleAndLogging) {
                              {(run / "config.json").string() + ": train.batch_size: cannot change on --resume (" +
                               CheckpointPath(run).string() + " has 8, now 4)"});
   std::ofstream(run / "config.json") << config;
-  r = testing::RunCommand(
-      Resume(run, "--set train.max_steps=15 --set train.log_every=3 --set train.checkpoint_every=7"));
+  r = testing::RunCommand(Resume(run,
+                                 "--set train.max_steps=15 --set train.log_every=3 --set train.checkpoint_every=7 "
+                                 "--set data.stream=true"));
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(Metrics(run).back()["step"], 15);
 }
@@ -423,6 +424,28 @@ std::map<std::string, torch::Tensor> Parameters(const fs::path& run) {
   std::map<std::string, torch::Tensor> out;
   for (const auto& p : model->named_parameters()) out[p.key()] = p.value().clone();
   return out;
+}
+
+// Flights streamed from their files (data.stream) train the same model as flights in memory:
+// the batches are the same tensors (SequenceDataTest.StreamedFramesAreTheFramesInMemory), so
+// every weight is equal after the same steps. One flight too, whose last frames validate.
+TEST_F(TrainerTest, StreamedFlightsTrainTheModelOfFlightsInMemory) {
+  const std::string two = (dir_ / "a.h5").string() + " " + (dir_ / "b.h5").string(), one = (dir_ / "a.h5").string();
+  for (const std::string& data : {two, one}) {
+    std::vector<fs::path> runs;
+    for (const std::string stream : {"false", "true"}) {
+      runs.push_back(dir_ / (std::to_string(data.size()) + "-" + stream));
+      const auto r = testing::RunCommand(App("train") + " --threads 1 --log-level warn --config " + LSLAM_SOURCE_DIR +
+                                         "/configs/train/tiny.json --data " + data + " --out " + runs.back().string() +
+                                         " --set train.max_steps=8 --set data.stream=" + stream);
+      ASSERT_EQ(r.status, 0) << r.output;
+    }
+    EXPECT_EQ(Json::parse(std::ifstream(runs[1] / "config.json"))["data"]["stream"], true);
+    const auto a = Parameters(runs[0]), b = Parameters(runs[1]);
+    ASSERT_EQ(a.size(), b.size());
+    for (const auto& [name, value] : a) EXPECT_TRUE(torch::equal(value, b.at(name))) << name << " with " << data;
+    EXPECT_EQ(LastValidation(Metrics(runs[0])), LastValidation(Metrics(runs[1]))) << data;
+  }
 }
 
 // Two ranks with the global batch B on the tiny flights, against one process with batch B. The

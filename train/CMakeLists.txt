@@ -6,6 +6,7 @@ add_library(latentslam_train SHARED
   latentslam/train/distributed.cc
   latentslam/train/export.cc
   latentslam/train/initial_weights.cc
+  latentslam/train/frame_store.cc
   latentslam/train/free_energy.cc
   latentslam/train/networks.cc
   latentslam/train/place_loss.cc

@@ -29,6 +29,11 @@ for t in 1 2; do
   done
   "$python" "$root/tools/bench/python_reference.py" $t "$model" > "$out/python_reference_$t.json"
 done
+# The default format with the flights streamed from disk (data.stream) instead of held in memory.
+rm -rf "$out/train-stream"
+"$build/apps/lslam-train" --log-level warn --threads 2 --data "$out"/lab-train-{1,2}.h5 --out "$out/train-stream" \
+  --set train.max_steps=10 --set train.log_every=5 --set train.observation_std=0.5 --set data.stream=true
+tail -n 2 "$out/train-stream/metrics.jsonl" | head -n 1 > "$out/cpp_train_2_stream.json"
 
 # Distributed training: 1 process x 2 threads vs 2 processes x 1 thread, and the projection.
 "$root/tools/bench/scaling.sh" "$out" > /dev/null 2>&1
@@ -51,13 +56,15 @@ print("%.3f / %.3f / %.3f (%.0f frames/s at p50)" % (t["p50"], t["p95"], t["max"
 # grows with frames), and training at the default batch on two lab flights.
 [ -f "$out/long.h5" ] || "$build/apps/lslam-synth" --log-level warn --preset lab-test --set frames=10000 --out "$out/long.h5"
 rss() { /usr/bin/time -f %M "$@" 2>&1 >/dev/null | tail -n 1; }
-rm -rf "$out/long-run" "$out/long-run-1k" "$out/rss-train"
+rm -rf "$out/long-run" "$out/long-run-1k" "$out/rss-train" "$out/rss-train-stream"
 rss_run=$(rss "$build/apps/lslam-run" --log-level off --flight "$out/long.h5" --out "$out/long-run")
 rss_run_1k=$(rss "$build/apps/lslam-run" --log-level off --max-frames 1000 --flight "$out/long.h5" --out "$out/long-run-1k")
 rss_train=$(rss "$build/apps/lslam-train" --log-level off --threads 2 --data "$out"/lab-train-{1,2}.h5 --out "$out/rss-train" \
   --set train.max_steps=3)
-printf '{"lslam_run_10000_frames_kib": %s, "lslam_run_1000_frames_kib": %s, "lslam_train_2_flights_kib": %s}\n' \
-  "$rss_run" "$rss_run_1k" "$rss_train" > "$out/memory.json"
+rss_train_stream=$(rss "$build/apps/lslam-train" --log-level off --threads 2 --data "$out"/lab-train-{1,2}.h5 \
+  --out "$out/rss-train-stream" --set train.max_steps=3 --set data.stream=true)
+printf '{"lslam_run_10000_frames_kib": %s, "lslam_run_1000_frames_kib": %s, "lslam_train_2_flights_kib": %s, "lslam_train_2_flights_streamed_kib": %s}\n' \
+  "$rss_run" "$rss_run_1k" "$rss_train" "$rss_train_stream" > "$out/memory.json"
 
 num() { grep -o "\"$2\": *[0-9.e+-]*" "$1" | head -n 1 | sed 's/.*: *//'; }
 bench() { grep -A12 "\"name\": \"$2\"" "$1" | grep -o '"real_time": *[0-9.e+-]*' | head -n 1 | sed 's/.*: *//'; }
@@ -69,6 +76,7 @@ bench() { grep -A12 "\"name\": \"$2\"" "$1" | grep -o '"real_time": *[0-9.e+-]*'
     echo "| training frames/s, $t thread(s): fp32 channels-last (C++ default) | $(num "$out/cpp_train_${t}_default.json" frames_per_s) | Python channels-last $(num "$out/python_reference_$t.json" train_frames_per_s_channels_last) |"
     echo "| training frames/s, $t thread(s): bf16 channels-last | $(num "$out/cpp_train_${t}_bf16.json" frames_per_s) | Python channels-last bf16 autocast $(num "$out/python_reference_$t.json" train_frames_per_s_channels_last_bf16) |"
   done
+  echo "| training frames/s, 2 threads, channels-last fp32, flights streamed (data.stream) | $(num "$out/cpp_train_2_stream.json" frames_per_s) | in memory: the default row above |"
   echo "| posterior step ms (160x120 frame incl. preprocessing, 1 thread), native | $(bench "$out/posterior_bench.json" "BM_PosteriorEncode/160/1/0/min_time:2.000") | Python jit $(num "$out/python_reference_1.json" jit_step_ms_p50), optimised $(num "$out/python_reference_1.json" jit_optimized_step_ms_p50), eager $(num "$out/python_reference_1.json" eager_step_ms_p50) (64x64 input, no preprocessing) |"
   echo "| posterior step ms, the same through libtorch | $(bench "$out/posterior_bench.json" "BM_PosteriorEncode/160/1/1/min_time:2.000") | |"
   echo "| posterior step ms, native with the encoder in bf16 | $(bench "$out/posterior_bench.json" "BM_PosteriorEncode/160/1/2/min_time:2.000") | |"
@@ -82,7 +90,7 @@ bench() { grep -A12 "\"name\": \"$2\"" "$1" | grep -o '"real_time": *[0-9.e+-]*'
   echo "| pose-cell step ms, 21x21x36 | $(bench "$out/slam_core_bench.json" "BM_PoseCellsStep/21") | |"
   echo "| relaxation ms per iteration, 1e5 experiences | $(bench "$out/slam_core_bench.json" "BM_ExperienceMapRelax/100000") | |"
   echo "| peak RSS KiB, lslam-run 10,000 / 1,000 frames | $rss_run / $rss_run_1k | |"
-  echo "| peak RSS KiB, lslam-train default batch, 2 flights | $rss_train | |"
+  echo "| peak RSS KiB, lslam-train default batch, 2 flights | $rss_train | streamed: $rss_train_stream |"
   echo
   echo "Parameters: Python reference $(num "$out/python_reference_1.json" parameters)."
   echo

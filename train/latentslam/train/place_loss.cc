@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "latentslam/slam/dead_reckoning.h"
 
@@ -13,9 +14,14 @@ PlaceFrame PlaceTrack::frame(size_t i) const {
   return f;
 }
 
-void PlaceTrack::Truncate(size_t frames) {
-  timestamps.resize(std::min(frames, timestamps.size()));
-  poses.resize(std::min(frames, poses.size()));
+PlaceTrack PlaceTrack::Slice(size_t first, size_t count) const {
+  PlaceTrack t{flight, {}, {}};
+  const auto part = [&](const auto& v) {
+    return std::decay_t<decltype(v)>(v.begin() + long(first), v.begin() + long(first + count));
+  };
+  t.timestamps = part(timestamps);
+  if (!poses.empty()) t.poses = part(poses);
+  return t;
 }
 
 PlaceTrack DeadReckonedTrack(size_t flight, const std::vector<double>& timestamps, const float* odometry,

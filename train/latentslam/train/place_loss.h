@@ -32,7 +32,7 @@ struct PlaceTrack {
   std::vector<Pose2> poses;
 
   PlaceFrame frame(size_t i) const;
-  void Truncate(size_t frames);  // keeps the first `frames`
+  PlaceTrack Slice(size_t first, size_t count) const;  // frames [first, first + count)
 };
 
 // Odometry [frames, 4] (x, y, z, yaw) dead-reckoned; odometry that never changes (a video

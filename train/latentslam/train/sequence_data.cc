@@ -8,27 +8,15 @@
 
 namespace lslam::train {
 
-torch::Tensor PreprocessFrames(const torch::Tensor& rgb_bhwc, const ModelOptions& m) {
-  const auto x = rgb_bhwc.permute({0, 3, 1, 2}).to(torch::kFloat32).div(255.0);
-  const auto resized = torch::adaptive_avg_pool2d(x, {m.image_size, m.image_size});
-  return resized.sub(m.pixel_mean).div(m.pixel_std).contiguous();
-}
-
-FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& m, size_t index) {
-  const FlightReader flight(path);
+FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& m, size_t index, bool stream) {
+  const auto reader = std::make_shared<const FlightReader>(path);
+  const FlightReader& flight = *reader;
   CheckFlightActions(flight, m);
   const auto& tracks = flight.tracks();
   const int64_t n = int64_t(flight.size());
   FlightFrames out;
   out.path = path;
-  out.images = torch::empty({n, 3, m.image_size, m.image_size});
-  constexpr int64_t kChunk = 64;  // read and resize a few frames at a time
-  auto raw = torch::empty({kChunk, flight.height(), flight.width(), 3}, torch::kUInt8);
-  for (int64_t first = 0; first < n; first += kChunk) {
-    const int64_t count = std::min(kChunk, n - first);
-    flight.ReadFrames(size_t(first), size_t(count), raw.data_ptr<uint8_t>());
-    out.images.narrow(0, first, count).copy_(PreprocessFrames(raw.narrow(0, 0, count), m));
-  }
+  out.frames = stream ? FrameStore::Stream(reader, m) : FrameStore::Load(flight, m);
   out.prev_actions = torch::zeros({n, int64_t(m.action_size)});  // a flight without commands: zeros
   if (HasCommands(tracks) && n > 1) {
     const auto actions =
@@ -55,7 +43,7 @@ void WindowSampler::StartEpoch(int epoch) {
   Random rng(seed_ * 0x100000001B3ull + uint64_t(epoch));
   plan_.clear();
   for (size_t f = 0; f < flights_.size(); ++f) {
-    const int64_t n = flights_[f].images.size(0);
+    const int64_t n = flights_[f].frames.size();
     if (n < length_) continue;
     for (int64_t start = rng.Int(0, length_ - 1); start + length_ <= n; start += length_) {
       plan_.emplace_back(f, start);
@@ -69,7 +57,7 @@ size_t WindowSampler::batches() const { return plan_.size() / size_t(batch_size_
 Batch WindowSampler::Assemble(const std::vector<std::pair<size_t, int64_t>>& windows) const {
   std::vector<torch::Tensor> frames, actions;
   for (const auto& [f, start] : windows) {
-    frames.push_back(flights_[f].images.narrow(0, start, length_));
+    frames.push_back(flights_[f].frames.Window(start, length_));
     actions.push_back(flights_[f].prev_actions.narrow(0, start, length_));
   }
   Batch b{torch::stack(frames), torch::stack(actions), {}};
@@ -101,7 +89,7 @@ Batch WindowSampler::Get(size_t index, size_t first, size_t count) const {
 std::vector<Batch> WindowSampler::FixedBatches(int max_windows) const {
   std::vector<std::pair<size_t, int64_t>> all;
   for (size_t f = 0; f < flights_.size(); ++f) {
-    for (int64_t s = 0; s + length_ <= flights_[f].images.size(0); s += length_) all.emplace_back(f, s);
+    for (int64_t s = 0; s + length_ <= flights_[f].frames.size(); s += length_) all.emplace_back(f, s);
   }
   if (int(all.size()) > max_windows) {  // spread the kept windows over all of them
     std::vector<std::pair<size_t, int64_t>> kept;

@@ -1,5 +1,5 @@
-// Training data: every flight's frames resized and normalised once into memory, and batches of
-// random windows of L consecutive steps drawn from them.
+// Training data: every flight's frames resized and normalised (in memory, or read per window:
+// frame_store.h), and batches of random windows of L consecutive steps drawn from them.
 #pragma once
 
 #include <torch/torch.h>
@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "latentslam/train/frame_store.h"
 #include "latentslam/train/place_loss.h"
 #include "latentslam/train/train_config.h"
 
@@ -15,19 +16,18 @@ namespace lslam::train {
 // One flight, ready for training.
 struct FlightFrames {
   std::string path;
-  torch::Tensor images;        // [N, 3, S, S] float, normalised
+  FrameStore frames;           // N frames [3, S, S] float, normalised
   torch::Tensor prev_actions;  // [N, A]: row t holds a_{t-1}, row 0 zeros
   PlaceTrack place;            // stamps and dead-reckoned poses, for the place loss
 };
 
-// Reads a flight (validated by FlightReader), resizes every frame to S x S by area averaging
-// (the same as the exported model's preprocessing) and normalises it. Throws DataError when
-// the flight's action count differs from the model's. `index` numbers the flight for the place
-// loss (flights are paired only with themselves).
-FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& model, size_t index = 0);
-
-// The same transformation for a batch of raw frames [B, H, W, 3] uint8 -> [B, 3, S, S].
-torch::Tensor PreprocessFrames(const torch::Tensor& rgb_bhwc, const ModelOptions& model);
+// Reads a flight (validated by FlightReader) and, unless `stream`, resizes every frame to S x S
+// by area averaging (the same as the exported model's preprocessing) and normalises it into
+// memory; streamed, each window is read and preprocessed when a batch needs it. Throws DataError
+// when the flight's action count differs from the model's. `index` numbers the flight for the
+// place loss (flights are paired only with themselves).
+FlightFrames LoadFlightFrames(const std::string& path, const ModelOptions& model, size_t index = 0,
+                              bool stream = false);
 
 struct Batch {
   torch::Tensor frames;          // [B, L, 3, S, S]

@@ -103,8 +103,9 @@ void CheckTrainingBudget(const TrainConfig& c, const config::Origin& origin) {
 
 const std::vector<std::string>& ResumableKeys() {
   static const std::vector<std::string> keys = {
-      "train.epochs",    "train.max_steps",     "train.patience",  "train.checkpoint_every",
-      "train.log_every", "train.memory_format", "train.precision", "train.memory_budget_gib"};
+      "train.epochs",           "train.max_steps",         "train.patience",
+      "train.checkpoint_every", "train.log_every",         "train.memory_format",
+      "train.precision",        "train.memory_budget_gib", "data.stream"};
   return keys;
 }
 

@@ -86,6 +86,7 @@ struct TrainOptions {
 
 struct DataOptions {
   std::vector<std::string> flights;  // flight files; --data on the command line sets this
+  bool stream = false;               // read each batch's frames from the files (frame_store.h)
 };
 
 struct TrainConfig {
@@ -153,6 +154,7 @@ void VisitFields(V& v, TrainOptions& o) {
 template <class V>
 void VisitFields(V& v, DataOptions& o) {
   v("flights", o.flights);
+  v("stream", o.stream);
 }
 
 template <class V>

@@ -142,14 +142,20 @@ Split LoadFlights(const TrainConfig& c) {
   if (c.train.val_fraction == 0) val = 0;
   val = std::min(val, n - 1);
   Split s;
+  int64_t frames = 0;
   for (size_t i = 0; i < n; ++i) {
-    (i + val < n ? s.train : s.validation).push_back(LoadFlightFrames(c.data.flights[i], c.model, i));
-    spdlog::info("{} {}: {} frames", i + val < n ? "train" : "validate", c.data.flights[i],
-                 (i + val < n ? s.train : s.validation).back().images.size(0));
+    auto& part = i + val < n ? s.train : s.validation;
+    part.push_back(LoadFlightFrames(c.data.flights[i], c.model, i, c.data.stream));
+    frames += part.back().frames.size();
+    spdlog::info("{} {}: {} frames", i + val < n ? "train" : "validate", c.data.flights[i], part.back().frames.size());
   }
+  const double gib = double(frames) * 3 * c.model.image_size * c.model.image_size * sizeof(float) / double(1 << 30);
+  spdlog::info(c.data.stream ? "{} frames ({:.2f} GiB preprocessed), streamed from their files"
+                             : "{} frames held in memory ({:.2f} GiB; data.stream reads them per batch instead)",
+               frames, gib);
   if (s.validation.empty()) {  // one flight: validate on its last 15 %
     FlightFrames& f = s.train.front();
-    const int64_t total = f.images.size(0);
+    const int64_t total = f.frames.size();
     if (total < 2 * int64_t(c.train.sequence_length)) {
       throw ConfigError("train.sequence_length: " + std::to_string(c.train.sequence_length) +
                         " frames: the one flight " + c.data.flights.front() + " has " + std::to_string(total) +
@@ -157,11 +163,12 @@ Split LoadFlights(const TrainConfig& c) {
                         "add flights");
     }
     const int64_t cut = total - std::max<int64_t>(c.train.sequence_length, total * 15 / 100);
-    s.validation.push_back({f.path + " (last frames)", f.images.narrow(0, cut, total - cut),
-                            f.prev_actions.narrow(0, cut, total - cut), PlaceTrack{}});
-    f.images = f.images.narrow(0, 0, cut);
+    s.validation.push_back({f.path + " (last frames)", f.frames.Slice(cut, total - cut),
+                            f.prev_actions.narrow(0, cut, total - cut),
+                            f.place.Slice(size_t(cut), size_t(total - cut))});
+    f.frames = f.frames.Slice(0, cut);
     f.prev_actions = f.prev_actions.narrow(0, 0, cut);
-    f.place.Truncate(size_t(cut));
+    f.place = f.place.Slice(0, size_t(cut));
     spdlog::warn("one flight only: validating on its last {} frames", total - cut);
   }
   return s;
