@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
     if (app::CheckOnly(flags, mapper.resolved())) return kExitOk;
     InstallStopHandlers();
     if (!p.out.empty()) mapper.StartOutputs(p.out);
-    const auto& posterior = mapper.cells().posterior;
+    const infer::PosteriorFilter* posterior = mapper.posterior();
     Publishers publishers(nh, pnh);
     ros1::SlamNode node(p, posterior ? size_t(posterior->info().action_size) : 0, MappingOf(mapper, p.out),
                         publishers.Outputs());

@@ -37,7 +37,10 @@ class Mapper {
 
   const nlohmann::json& resolved() const { return resolved_; }  // the resolved config (config.json)
   const SlamConfig& config() const { return config_; }
-  const ViewCellsSetup& cells() const { return cells_; }
+  // The latent cells' posterior (nullptr for templates) and its model file ("" for templates);
+  // the view cells themselves belong to the runtime.
+  const infer::PosteriorFilter* posterior() const { return cells_.posterior.get(); }
+  const std::string& model() const { return cells_.model; }
   const SlamRuntime& runtime() const { return *runtime_; }
   FrameLoop& loop() { return *loop_; }
 

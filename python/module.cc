@@ -209,7 +209,7 @@ class PySlam {
       const F32Array a = F32Array::ensure(action);
       if (!a || a.ndim() != 1) throw ConfigError("action: not a 1-d array of numbers");
       f.action.assign(a.data(), a.data() + a.shape(0));
-      const auto& posterior = mapper_->cells().posterior;
+      const infer::PosteriorFilter* posterior = mapper_->posterior();
       if (posterior && int(f.action.size()) != posterior->info().action_size) {
         throw ConfigError("action: " + std::to_string(f.action.size()) + " values, the model takes " +
                           std::to_string(posterior->info().action_size));
@@ -247,7 +247,7 @@ class PySlam {
   }
   int64_t frames() const { return frames_; }
   py::object config() const { return Json(mapper_->resolved()); }
-  std::string model() const { return mapper_->cells().model; }
+  std::string model() const { return mapper_->model(); }
 
  private:
   // A JSON document as Python objects.

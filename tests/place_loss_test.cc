@@ -72,6 +72,26 @@ TEST(PlaceLossTest, SamePlaceFramesAreTheOtherLaps) {
 
 // Hovering: 300 frames at one pose, one a second. Each frame is one place with every frame 10 s or
 // more away from it (at least 280 of them), of which 64 are kept, spread from the first to the last.
+// A slice (the one-flight validation cut) keeps its frames' times and poses and its flight; a
+// track without poses stays without; a slice past the end is refused.
+TEST(PlaceLossTest, ASliceOfATrackIsItsFrames) {
+  PlaceTrack laps = TwoLaps();
+  laps.flight = 3;
+  const PlaceTrack tail = laps.Slice(45, 15);
+  ASSERT_EQ(tail.timestamps.size(), 15u);
+  ASSERT_EQ(tail.poses.size(), 15u);
+  EXPECT_EQ(tail.flight, 3u);
+  EXPECT_EQ(tail.frame(0).timestamp, 45.0);
+  EXPECT_EQ(tail.frame(14).pose->x, 29.0);
+  EXPECT_EQ(laps.Slice(0, 60).timestamps, laps.timestamps);
+  EXPECT_TRUE(laps.Slice(60, 0).timestamps.empty());
+  PlaceTrack still = laps;
+  still.poses.clear();
+  EXPECT_FALSE(still.Slice(10, 5).frame(4).pose.has_value());
+  EXPECT_THROW(laps.Slice(50, 11), std::out_of_range);
+  EXPECT_THROW(laps.Slice(61, 0), std::out_of_range);
+}
+
 TEST(PlaceLossTest, AHoverKeepsAtMostSixtyFourPlacesPerFrame) {
   PlaceTrack t;
   for (int i = 0; i < 300; ++i) t.timestamps.push_back(i), t.poses.push_back({1, 2, 0});

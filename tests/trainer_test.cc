@@ -403,6 +403,34 @@ TEST_F(TrainerTest, ATrainingOverItsMemoryBudgetOrWithoutWindowsIsRefusedBeforeA
   EXPECT_FALSE(fs::exists(run));
 }
 
+// Streamed, each flight keeps a file open: under a hard limit below the flights (and a margin of
+// 64) the run is refused naming data.stream and the limit, before any output; a soft limit below
+// them is raised to the hard one.
+TEST_F(TrainerTest, AStreamedRunOverTheOpenFileLimitIsRefusedBeforeAnyOutput) {
+  std::string data;
+  for (int i = 0; i < 40; ++i) {
+    const fs::path copy = dir_ / ("copy-" + std::to_string(i) + ".h5");
+    fs::copy_file(dir_ / (i % 2 == 0 ? "a.h5" : "b.h5"), copy);
+    data += " " + copy.string();
+  }
+  const auto command = [&](const fs::path& run) {
+    return App("train") + " --threads 1 --log-level warn --config " + LSLAM_SOURCE_DIR + "/configs/train/tiny.json" +
+           " --set data.stream=true --set train.max_steps=2 --out " + run.string() + " --data" + data;
+  };
+  const fs::path refused = dir_ / "refused", raised = dir_ / "raised";
+  auto r = testing::RunCommand("ulimit -n 80 && " + command(refused));
+  EXPECT_EQ(r.status, 2) << r.output;
+  testing::ExpectOneLineWith(ErrorLine(r), {"lslam-train: error: data.stream: 40 flights keep 40 files open, above "
+                                            "the open-file limit 80 (ulimit -n"});
+  EXPECT_FALSE(fs::exists(refused));
+  if (testing::RunCommand("test \"$(ulimit -Hn)\" = unlimited || test \"$(ulimit -Hn)\" -ge 200").status != 0) {
+    GTEST_SKIP() << "the hard open-file limit is below 200: the raise is not checked";
+  }
+  r = testing::RunCommand("ulimit -Sn 50 && " + command(raised));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(raised / "model.pt"));
+}
+
 // ---- Distributed training under the real torchrun (Debian's python3-torch) ----
 
 // torchrun launching `ranks` processes on this machine, on a port of their own (CTest runs tests
@@ -435,10 +463,12 @@ TEST_F(TrainerTest, StreamedFlightsTrainTheModelOfFlightsInMemory) {
     std::vector<fs::path> runs;
     for (const std::string stream : {"false", "true"}) {
       runs.push_back(dir_ / (std::to_string(data.size()) + "-" + stream));
-      const auto r = testing::RunCommand(App("train") + " --threads 1 --log-level warn --config " + LSLAM_SOURCE_DIR +
+      const auto r = testing::RunCommand(App("train") + " --threads 1 --log-level info --config " + LSLAM_SOURCE_DIR +
                                          "/configs/train/tiny.json --data " + data + " --out " + runs.back().string() +
                                          " --set train.max_steps=8 --set data.stream=" + stream);
       ASSERT_EQ(r.status, 0) << r.output;
+      EXPECT_NE(r.output.find(stream == "true" ? "streamed from their files" : "held in memory"), std::string::npos)
+          << r.output;
     }
     EXPECT_EQ(Json::parse(std::ifstream(runs[1] / "config.json"))["data"]["stream"], true);
     const auto a = Parameters(runs[0]), b = Parameters(runs[1]);

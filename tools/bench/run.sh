@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs the benchmarks side by side with their alternatives and writes JSON results and a Markdown
-# summary into OUT (default bench-output/). Build first (tools/build.sh). About 21 minutes here, 8
+# summary into OUT (default bench-output/). Build first (tools/build.sh). About 22 minutes here, 8
 # of them building the 1e6-cell graph index of view_cells_bench.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)

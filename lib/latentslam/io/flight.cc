@@ -411,7 +411,11 @@ FlightReader::FlightReader(const fs::path& path, TrialRead trial_read) try : imp
     TrialReadInChildProcess(path, TrialReadSeconds(double(fs::file_size(path, ec))));
   }
   try {
-    d.file.openFile(path.string(), H5F_ACC_RDONLY);
+    // No chunk cache: every read takes whole frames (one chunk each) that the next read does not
+    // take again, and a cache of 1 MiB per open flight is what data.stream paid per flight.
+    H5::FileAccPropList access;
+    access.setCache(0, 0, 0, 1.0);
+    d.file.openFile(path.string(), H5F_ACC_RDONLY, access);
   } catch (const H5::Exception& e) {
     Fail(path, "", "cannot open as HDF5, truncated or damaged (" + std::string(e.getCDetailMsg()) + ")");
   }

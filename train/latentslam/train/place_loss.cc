@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <type_traits>
 
 #include "latentslam/slam/dead_reckoning.h"
@@ -15,6 +17,10 @@ PlaceFrame PlaceTrack::frame(size_t i) const {
 }
 
 PlaceTrack PlaceTrack::Slice(size_t first, size_t count) const {
+  if (first > timestamps.size() || count > timestamps.size() - first) {
+    throw std::out_of_range("PlaceTrack::Slice: frames " + std::to_string(first) + " + " + std::to_string(count) +
+                            " of " + std::to_string(timestamps.size()));
+  }
   PlaceTrack t{flight, {}, {}};
   const auto part = [&](const auto& v) {
     return std::decay_t<decltype(v)>(v.begin() + long(first), v.begin() + long(first + count));

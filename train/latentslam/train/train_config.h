@@ -194,8 +194,8 @@ TrainingMemory EstimateTrainingMemory(const TrainConfig& c);
 void CheckTrainingBudget(const TrainConfig& c, const config::Origin& origin);
 
 // The keys a resumed run may change: how far it runs, how often it logs and checkpoints, how a
-// step computes (not what), the memory budget. Every other key (the model, the data, the batch,
-// the optimiser, the seed, ...) is the run's.
+// step computes (not what), the memory budget, where the frames are read from (data.stream).
+// Every other key (the model, the flights, the batch, the optimiser, the seed, ...) is the run's.
 const std::vector<std::string>& ResumableKeys();
 
 // Throws ConfigError "<where the new value came from>: <key path>: cannot change on --resume
