@@ -120,6 +120,7 @@ int TrainRun(const TrainFlags& f, const lslam::app::CommonFlags& flags, const ls
     lslam::train::CheckFlightActions(flight, config.model);
     if (!lslam::HasCommands(flight.tracks())) spdlog::info("{}: no commands; trained on zeros", path);
   }
+  lslam::train::CheckOpenFiles(config);
   spdlog::info("libtorch intra-op threads: {}; idle threads wait by {}", lslam::infer::TorchThreads(),
                lslam::infer::OpenMpWaiting());
   if (lslam::app::CheckOnly(flags, config)) return lslam::kExitOk;

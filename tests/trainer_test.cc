@@ -423,6 +423,9 @@ TEST_F(TrainerTest, AStreamedRunOverTheOpenFileLimitIsRefusedBeforeAnyOutput) {
   testing::ExpectOneLineWith(ErrorLine(r), {"lslam-train: error: data.stream: 40 flights keep 40 files open, above "
                                             "the open-file limit 80 (ulimit -n"});
   EXPECT_FALSE(fs::exists(refused));
+  r = testing::RunCommand("ulimit -n 80 && " + command(refused) + " --check");
+  EXPECT_EQ(r.status, 2) << r.output;
+  testing::ExpectOneLineWith(ErrorLine(r), {"data.stream: 40 flights keep 40 files open"});
   if (testing::RunCommand("test \"$(ulimit -Hn)\" = unlimited || test \"$(ulimit -Hn)\" -ge 200").status != 0) {
     GTEST_SKIP() << "the hard open-file limit is below 200: the raise is not checked";
   }

@@ -476,27 +476,6 @@ void CheckBatchesFit(const TrainConfig& c, const WindowSampler& sampler) {
                     " (after the validation split); lower train.batch_size or train.sequence_length, or add flights");
 }
 
-// Streamed, every flight keeps its file open for the whole run: the soft open-file limit is raised
-// to the hard one, and a run with more flights than that (less a margin for libraries, logs and
-// checkpoints) is refused naming the limit.
-void CheckOpenFiles(const TrainConfig& c) {
-  if (!c.data.stream) return;
-  constexpr rlim_t kMargin = 64;
-  rlimit limit{};
-  if (getrlimit(RLIMIT_NOFILE, &limit) != 0) return;
-  const rlim_t needed = rlim_t(c.data.flights.size()) + kMargin;
-  if (limit.rlim_cur != RLIM_INFINITY && limit.rlim_cur < needed) {
-    limit.rlim_cur = limit.rlim_max;
-    if (setrlimit(RLIMIT_NOFILE, &limit) != 0) getrlimit(RLIMIT_NOFILE, &limit);
-  }
-  if (limit.rlim_cur != RLIM_INFINITY && limit.rlim_cur < needed) {
-    throw ConfigError(
-        fmt::format("data.stream: {} flights keep {} files open, above the open-file limit {} (ulimit -n, hard limit "
-                    "included; {} are kept for the rest): raise it, or train them in memory (data.stream false)",
-                    c.data.flights.size(), c.data.flights.size(), limit.rlim_cur, kMargin));
-  }
-}
-
 // A checkpoint's progress, checked against this run's batches per epoch (step = epoch x batches +
 // batch), loaded into `model` and `optimizer`.
 Progress ResumeFrom(const fs::path& checkpoint, const fs::path& run_dir, int64_t per_epoch, StateSpaceModel& model,
@@ -539,6 +518,24 @@ void JoinRanks(const TrainConfig& c, const World& world, const Progress& progres
 }
 
 }  // namespace
+
+void CheckOpenFiles(const TrainConfig& c) {
+  if (!c.data.stream) return;
+  constexpr rlim_t kMargin = 64;
+  rlimit limit{};
+  if (getrlimit(RLIMIT_NOFILE, &limit) != 0) return;
+  const rlim_t needed = rlim_t(c.data.flights.size()) + kMargin;
+  if (limit.rlim_cur != RLIM_INFINITY && limit.rlim_cur < needed) {
+    limit.rlim_cur = limit.rlim_max;
+    if (setrlimit(RLIMIT_NOFILE, &limit) != 0) getrlimit(RLIMIT_NOFILE, &limit);
+  }
+  if (limit.rlim_cur != RLIM_INFINITY && limit.rlim_cur < needed) {
+    throw ConfigError(
+        fmt::format("data.stream: {} flights keep {} files open, above the open-file limit {} (ulimit -n, hard limit "
+                    "included; {} are kept for the rest): raise it, or train them in memory (data.stream false)",
+                    c.data.flights.size(), c.data.flights.size(), limit.rlim_cur, kMargin));
+  }
+}
 
 TrainSummary Train(const TrainConfig& c, const fs::path& run_dir, bool resume_requested, const World& world,
                    std::chrono::milliseconds timeout) {

@@ -35,6 +35,12 @@ struct TrainSummary {
 TrainSummary Train(const TrainConfig& config, const std::filesystem::path& run_dir, bool resume,
                    const World& world = {}, std::chrono::milliseconds timeout = std::chrono::minutes(5));
 
+// With data.stream every flight keeps its file open for the whole run: raises the soft open-file
+// limit to the hard one, and throws ConfigError naming data.stream and the limit when the flights
+// (plus a margin of 64 for libraries, logs and checkpoints) are more. Train checks it first;
+// lslam-train --check too. Nothing without data.stream.
+void CheckOpenFiles(const TrainConfig& config);
+
 // (ExportCheckpoint is in export.h, CheckpointPath in checkpoint.h.)
 
 }  // namespace lslam::train
