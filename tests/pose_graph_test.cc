@@ -104,5 +104,37 @@ TEST(PoseGraphTest, FixedPosesAndUnlinkedPosesStay) {
   EXPECT_EQ(OptimisePoseGraph(poses, {}, 20), 0) << "no links, nothing to do";
 }
 
+// A map keeps one solver for every closure, its graph growing in between: each solve must give
+// what a fresh solver gives, bit for bit, whatever the one before left in its buffers.
+TEST(PoseGraphTest, ASolverReusedOnOtherGraphsGivesWhatAFreshOneGives) {
+  PoseGraphSolver reused;
+  for (const int laps : {3, 1, 2}) {
+    for (const int fixed : {1, 6}) {
+      Square sq;
+      std::vector<PoseGraphLink> links;
+      std::vector<Pose2> start{Pose2{}};
+      for (int lap = 0; lap < laps; ++lap) {  // laps of the square, 10 % long, closing each lap
+        for (size_t l = 0; l + 1 < sq.links.size(); ++l) {
+          const int to = int(start.size());
+          links.push_back({to - 1, to, sq.links[l].step});
+          links.back().step.forward_m *= 1.1;
+          start.push_back(Apply(start.back(), links.back().step));
+        }
+        links.push_back({int(start.size()) - 1, 16 * lap, sq.links.back().step});
+      }
+      std::vector<Pose2> a = start, b = start;
+      const int ia = reused.Optimise(a, links, 20, fixed);
+      const int ib = OptimisePoseGraph(b, links, 20, fixed);
+      EXPECT_EQ(ia, ib);
+      for (size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].x, b[i].x) << laps << " laps, pose " << i;
+        EXPECT_EQ(a[i].y, b[i].y) << laps << " laps, pose " << i;
+        EXPECT_EQ(a[i].yaw, b[i].yaw) << laps << " laps, pose " << i;
+      }
+      EXPECT_LT(WorstLink(a, links), 0.05) << "and it is a fit";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace lslam

@@ -99,6 +99,7 @@ void BM_ExperienceMapClosureSolve(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ExperienceMapClosureSolve)
+    ->Args({300, 0})
     ->Args({1000, 0})
     ->Args({10000, 0})
     ->Args({100000, 0})

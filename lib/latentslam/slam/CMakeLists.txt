@@ -1,6 +1,7 @@
 # The onboard core: no file I/O, no plotting.
 lslam_layer(slam
   action_motion_model.cc
+  block_cholesky.cc
   cell_index.cc
   closure_gate.cc
   dead_reckoning.cc

@@ -244,7 +244,7 @@ void ExperienceMap::SolveLeastSquares(int iterations) {
   if (options_.least_squares_solver == GraphSolver::kCeres) {
     OptimisePoseGraphRobust(poses_, graph_, iterations, fixed);
   } else {
-    OptimisePoseGraph(poses_, graph_, iterations, fixed);
+    solver_.Optimise(poses_, graph_, iterations, fixed);
   }
   for (size_t i = size_t(fixed); i < solve_ids_.size(); ++i) experiences_[size_t(solve_ids_[i])].pose = poses_[i];
 }

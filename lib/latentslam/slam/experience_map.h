@@ -156,6 +156,7 @@ class ExperienceMap {
   // SolveLeastSquares's copies of the graph, kept to reuse their memory.
   std::vector<Pose2> poses_;
   std::vector<PoseGraphLink> graph_;
+  PoseGraphSolver solver_;
   // A windowed solve's experiences (held still first, then free) and each experience's place
   // among them (-1: outside the window).
   std::vector<int> solve_ids_;
