@@ -21,7 +21,8 @@ struct BlockSystem {
   std::vector<Eigen::Matrix3d> blocks;
   Eigen::MatrixXd dense;
 
-  BlockSystem(int n, const std::vector<std::pair<int, int>>& edges, Random& rng) : dense(Eigen::MatrixXd::Identity(3 * n, 3 * n)) {
+  BlockSystem(int n, const std::vector<std::pair<int, int>>& edges, Random& rng)
+      : dense(Eigen::MatrixXd::Identity(3 * n, 3 * n)) {
     std::vector<std::set<int>> columns(static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) columns[size_t(i)].insert(i);
     for (const auto& [i, j] : edges) {

@@ -115,7 +115,8 @@ int PoseGraphSolver::Optimise(std::vector<Pose2>& poses, const std::vector<PoseG
         step_.segment<3>(column(ends[i])) -= ji.transpose() * w.asDiagonal() * e;
         for (int j = 0; j < 2; ++j) {
           if (ends[j] < fixed) continue;
-          h_[size_t(blocks_[k][size_t(2 * i + j)])] += ji.transpose() * w.asDiagonal() * *jacobians[j];
+          const int block = blocks_[k][size_t(2 * i) + size_t(j)];
+          h_[size_t(block)] += ji.transpose() * w.asDiagonal() * *jacobians[j];
         }
       }
     }
