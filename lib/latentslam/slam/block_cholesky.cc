@@ -1,8 +1,34 @@
 #include "latentslam/slam/block_cholesky.h"
 
-#include <Eigen/Cholesky>
+#include <cmath>
 
 namespace lslam {
+namespace {
+
+// The Cholesky factor of a 3x3 block (its lower triangle read) and that factor's inverse, written
+// out: Eigen's general LLT and triangular solve cost more than the arithmetic on blocks this small.
+// False unless the block is positive definite.
+bool Cholesky3(const Eigen::Matrix3d& a, Eigen::Matrix3d& l, Eigen::Matrix3d& inverse) {
+  const double d0 = a(0, 0);
+  if (!(d0 > 0)) return false;
+  const double l00 = std::sqrt(d0);
+  const double l10 = a(1, 0) / l00, l20 = a(2, 0) / l00;
+  const double d1 = a(1, 1) - l10 * l10;
+  if (!(d1 > 0)) return false;
+  const double l11 = std::sqrt(d1);
+  const double l21 = (a(2, 1) - l20 * l10) / l11;
+  const double d2 = a(2, 2) - l20 * l20 - l21 * l21;
+  if (!(d2 > 0)) return false;
+  const double l22 = std::sqrt(d2);
+  l << l00, 0, 0, l10, l11, 0, l20, l21, l22;
+  const double m00 = 1 / l00, m11 = 1 / l11, m22 = 1 / l22;
+  const double m10 = -l10 * m00 * m11, m21 = -l21 * m11 * m22;
+  const double m20 = -(l20 * m00 + l21 * m10) * m22;
+  inverse << m00, 0, 0, m10, m11, 0, m20, m21, m22;
+  return true;
+}
+
+}  // namespace
 
 void BlockCholesky::Analyse(const std::vector<int>& first, const std::vector<int>& rows) {
   first_ = first;
@@ -85,10 +111,7 @@ bool BlockCholesky::Factorise(const std::vector<Eigen::Matrix3d>& blocks) {
       d.noalias() -= lki * lki.transpose();
       l_[size_t(slot)] = lki;
     }
-    const Eigen::LLT<Eigen::Matrix3d> llt(d);
-    if (llt.info() != Eigen::Success) return false;
-    l_[size_t(l_first_[size_t(k)])] = llt.matrixL();
-    l_diagonal_inverse_[size_t(k)] = llt.matrixL().solve(Eigen::Matrix3d::Identity());
+    if (!Cholesky3(d, l_[size_t(l_first_[size_t(k)])], l_diagonal_inverse_[size_t(k)])) return false;
   }
   return true;
 }

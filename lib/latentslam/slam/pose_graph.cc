@@ -111,12 +111,12 @@ int PoseGraphSolver::Optimise(std::vector<Pose2>& poses, const std::vector<PoseG
       const Eigen::Matrix3d* jacobians[2] = {&ja, &jb};
       for (int i = 0; i < 2; ++i) {
         if (ends[i] < fixed) continue;
-        const Eigen::Matrix3d& ji = *jacobians[i];
-        step_.segment<3>(column(ends[i])) -= ji.transpose() * w.asDiagonal() * e;
+        const Eigen::Matrix3d jw = jacobians[i]->transpose() * w.asDiagonal();
+        step_.segment<3>(column(ends[i])).noalias() -= jw * e;
         for (int j = 0; j < 2; ++j) {
           if (ends[j] < fixed) continue;
           const int block = blocks_[k][size_t(2 * i) + size_t(j)];
-          h_[size_t(block)] += ji.transpose() * w.asDiagonal() * *jacobians[j];
+          h_[size_t(block)].noalias() += jw * *jacobians[j];
         }
       }
     }
