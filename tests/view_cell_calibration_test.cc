@@ -81,6 +81,25 @@ TEST(ViewCellCalibrationTest, TheUncertaintyLimitRefusesTheLeastCertainFraction)
   EXPECT_EQ(c.revisits, 20) << "still places the run could have recognised";
 }
 
+// A second, short recording the model is far less sure of (real video beside synthetic flights:
+// 4 frames at 0.51 ... 0.54, no ground truth). One quantile over all 44 frames keeps
+// ceil(0.95 x 44) = 42 and so refuses 2 of its 4; each recording's own quantile keeps all 4
+// (ceil(0.95 x 4) = 4), and the first recording's frames all lie below that limit.
+TEST(ViewCellCalibrationTest, TheUncertaintyLimitKeepsMostOfEveryRecording) {
+  CalibrationRecording unsure = TwoLaps(0.05, 0);
+  unsure.name = "unsure";
+  unsure.descriptors.conservativeResize(4, Eigen::NoChange);
+  unsure.timestamps.resize(4);
+  unsure.groundtruth.clear();
+  unsure.uncertainty = {0.51f, 0.52f, 0.53f, 0.54f};
+  CalibrationRule rule;
+  rule.refused_fraction = 0.05;
+  const ViewCellCalibration c = CalibrateViewCells({TwoLaps(0.05, 0), unsure}, rule, EvalOptions{});
+  EXPECT_FLOAT_EQ(float(c.latent_max_uncertainty), 0.54f) << "the unsure recording's last frame";
+  EXPECT_EQ(c.frames, 44);
+  EXPECT_EQ(c.scored, 30) << "none of the first recording's frames is refused";
+}
+
 // Given values are kept as given and measured on the recordings: at the widest threshold (2, the
 // largest cosine distance) every scored match is accepted, 20 true of 30; with the limit between
 // lap 1's uncertainties (0.01 ... 0.20) and lap 2's (0.21 ... 0.40), lap 2 is no view, and only

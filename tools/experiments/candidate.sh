@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # A candidate model on the tuning data only (docs/RESULTS.md, "Descriptor levers"): calibrates it
-# on the tuning flights lab-tune-1 ... -5 (lslam-train calibrate), maps each with the calibrated
+# on the tuning flights lab-tune-1 ... -5 and the real recordings' tuning parts (lslam-train
+# calibrate; the real parts only bound the uncertainty limit), maps each flight with the calibrated
 # copy and scores it (lslam-eval), then runs tools/experiments/real.sh with it and prints the
 # tuning parts of the real table. The evaluation parts are left out of the print on purpose: a
 # model is chosen on the tuning parts (they are in DIR/real/real.md for the record).
@@ -26,7 +27,21 @@ for i in 1 2 3 4 5; do
   f=$flights/lab-tune-$i.h5
   [ -f "$f" ] || { "$bin/lslam-synth" --log-level warn --preset "lab-tune-$i" --out "$f.tmp" && mv "$f.tmp" "$f"; }
 done
-"$bin/lslam-train" calibrate --model "$model" --flights "$flights"/lab-tune-{1..5}.h5 --out "$out/calibrated.pt" \
+# The real recordings' tuning parts count for the uncertainty limit too (no recording may lose more
+# than 5 % of its frames to it); they have no ground truth here, so the threshold stays the lab's.
+real=${LSLAM_REAL_DATA:-$root/../shared/data/real}
+tuning=("$flights"/lab-tune-{1..5}.h5)
+if [ -d "$real/drone-clip" ] && [ -d "$real/tum-fr1-rpy" ] && [ -d "$real/corridor" ]; then
+  mkdir -p "$out/real-tuning"
+  "$bin/lslam-import" --log-level error frames --video "$real/drone-clip/dataset_drone.mp4" --crop 160,174,291,218 \
+    --last 75 --out "$out/real-tuning/clip.h5"
+  "$bin/lslam-import" --log-level error frames --images "$real/tum-fr1-rpy/rgb" --last 169 --out "$out/real-tuning/tum.h5"
+  "$bin/lslam-import" --log-level error frames --images "$real/corridor/query" --last 54 --out "$out/real-tuning/corridor.h5"
+  tuning+=("$out"/real-tuning/{clip,tum,corridor}.h5)
+else
+  echo "real data not found at $real: calibrating on the lab flights only" >&2
+fi
+"$bin/lslam-train" calibrate --model "$model" --flights "${tuning[@]}" --out "$out/calibrated.pt" \
   2>&1 | grep "calibrated on" | sed 's/^\[[^]]*\] info //' > "$out/calibration.txt"
 for i in 1 2 3 4 5; do
   "$bin/lslam-run" --log-level error --flight "$flights/lab-tune-$i.h5" --model "$out/calibrated.pt" --out "$out/run-$i"

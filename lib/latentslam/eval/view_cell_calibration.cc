@@ -23,7 +23,7 @@ double UncertaintyLimit(std::vector<float> u, double refused) {
 ViewCellCalibration CalibrateViewCells(const std::vector<CalibrationRecording>& recordings, const CalibrationRule& rule,
                                        const EvalOptions& eval) {
   ViewCellCalibration c;
-  std::vector<float> all;
+  double limit = 0;  // the highest of the recordings' own quantiles
   for (const CalibrationRecording& r : recordings) {
     const size_t n = size_t(r.descriptors.rows());
     if (r.uncertainty.size() != n || r.timestamps.size() != n ||
@@ -31,12 +31,11 @@ ViewCellCalibration CalibrateViewCells(const std::vector<CalibrationRecording>& 
       throw std::invalid_argument(r.name +
                                   ": descriptors, uncertainties, timestamps and ground truth differ in length");
     }
-    all.insert(all.end(), r.uncertainty.begin(), r.uncertainty.end());
+    if (n > 0) limit = std::max(limit, UncertaintyLimit(r.uncertainty, rule.refused_fraction));
+    c.frames += int(n);
   }
-  if (all.empty()) throw std::invalid_argument("calibration: no frames");
-  c.frames = int(all.size());
-  c.latent_max_uncertainty = rule.given_max_uncertainty ? *rule.given_max_uncertainty
-                                                        : UncertaintyLimit(std::move(all), rule.refused_fraction);
+  if (c.frames == 0) throw std::invalid_argument("calibration: no frames");
+  c.latent_max_uncertainty = rule.given_max_uncertainty ? *rule.given_max_uncertainty : limit;
 
   std::vector<std::pair<double, bool>> scored;  // (distance to the nearest earlier view, true)
   for (const CalibrationRecording& r : recordings) {

@@ -2,8 +2,10 @@
 // recordings, by one rule (docs/evaluation.md, "Calibration"), so that they travel with the model
 // (its metadata, lib/latentslam/io/model_metadata.h) instead of being re-tuned by hand:
 //   - the uncertainty limit is the (1 - refused_fraction) quantile of the frames' uncertainty
-//     (the mean of the posterior's std) over every tuning frame: the least certain
-//     refused_fraction of them are no view;
+//     (the mean of the posterior's std) in each tuning recording, the highest of them: no
+//     recording loses more than refused_fraction of its frames to the limit, however uncertain
+//     the model is of its images compared with the others' (real video beside synthetic
+//     flights: one pooled quantile let a model refuse nearly every frame of a real recording);
 //   - each frame with ground truth is matched to its nearest earlier frame of the same recording
 //     (a view, older than exclude_recent_s) by cosine distance; a match is true when the two
 //     ground-truth poses are within match_radius_m and match_heading_deg (the evaluation's own
@@ -37,7 +39,7 @@ struct CalibrationRecording {
 };
 
 struct CalibrationRule {
-  double refused_fraction = 0.05;  // of the tuning frames, the least certain: no view
+  double refused_fraction = 0.05;  // of each tuning recording's frames, at most: no view
   double min_precision = 0.5;      // of the nearest-earlier-frame matches at the threshold
   // Given values, used instead of the two choices above (a wider search chose them, such as
   // tools/experiments/tune.sh with the back end behind the view cells); the recordings still
