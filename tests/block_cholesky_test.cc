@@ -89,7 +89,7 @@ TEST(BlockCholeskyTest, SolvesRingsWithChordsAsTheDenseFactorisationDoes) {
   }
 }
 
-TEST(BlockCholeskyTest, AChainNeedsNoFillAndAFullMatrixIsDense) {
+TEST(BlockCholeskyTest, SolvesAChainAndAFullMatrix) {
   Random rng(12);
   BlockCholesky factor;
   std::vector<std::pair<int, int>> chain, all;
