@@ -27,8 +27,9 @@ for i in 1 2 3 4 5; do
   f=$flights/lab-tune-$i.h5
   [ -f "$f" ] || { "$bin/lslam-synth" --log-level warn --preset "lab-tune-$i" --out "$f.tmp" && mv "$f.tmp" "$f"; }
 done
-# The real recordings' tuning parts count for the uncertainty limit too (no recording may lose more
-# than 5 % of its frames to it); they have no ground truth here, so the threshold stays the lab's.
+# The real recordings' tuning parts (real.sh's split: clip frames 0-75, TUM 0-17 s, corridor
+# queries 0-54) count for the uncertainty limit too (no recording may lose more than 5 % of its
+# frames to it); they have no ground truth here, so the threshold stays the lab's.
 real=${LSLAM_REAL_DATA:-$root/../shared/data/real}
 tuning=("$flights"/lab-tune-{1..5}.h5)
 if [ -d "$real/drone-clip" ] && [ -d "$real/tum-fr1-rpy" ] && [ -d "$real/corridor" ]; then

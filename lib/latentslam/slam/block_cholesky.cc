@@ -36,7 +36,10 @@ void BlockCholesky::Analyse(const std::vector<int>& first, const std::vector<int
   n_ = int(first.size()) - 1;
   const size_t n = size_t(n_);
   // The elimination tree (Liu's algorithm, with path compression through `ancestor`).
-  std::vector<int> parent(n, -1), ancestor(n, -1);
+  std::vector<int>& parent = parent_;
+  std::vector<int>& ancestor = ancestor_;
+  parent.assign(n, -1);
+  ancestor.assign(n, -1);
   for (int k = 0; k < n_; ++k) {
     for (int p = first[size_t(k)]; p < first[size_t(k) + 1]; ++p) {
       for (int i = rows[size_t(p)]; i != -1 && i < k;) {
@@ -49,8 +52,14 @@ void BlockCholesky::Analyse(const std::vector<int>& first, const std::vector<int
   }
   // Row k's pattern: the nodes reached from column k's upper entries up the tree, each path
   // stacked so that a node comes after the nodes below it.
-  std::vector<int> mark(n, -1), path(n), stack(n);
-  std::vector<int> count(n, 1);  // blocks per column of L, its diagonal included
+  std::vector<int>& mark = mark_;
+  std::vector<int>& path = path_;
+  std::vector<int>& stack = stack_;
+  std::vector<int>& count = count_;  // blocks per column of L, its diagonal included
+  mark.assign(n, -1);
+  path.resize(n);
+  stack.resize(n);
+  count.assign(n, 1);
   row_first_.assign(n + 1, 0);
   row_columns_.clear();
   for (int k = 0; k < n_; ++k) {
@@ -74,7 +83,8 @@ void BlockCholesky::Analyse(const std::vector<int>& first, const std::vector<int
   l_first_.assign(n + 1, 0);
   for (size_t j = 0; j < n; ++j) l_first_[j + 1] = l_first_[j] + count[j];
   l_rows_.assign(size_t(l_first_[n]), 0);
-  std::vector<int> next(l_first_.begin(), l_first_.end() - 1);
+  std::vector<int>& next = next_;
+  next.assign(l_first_.begin(), l_first_.end() - 1);
   for (int k = 0; k < n_; ++k) l_rows_[size_t(next[size_t(k)]++)] = k;  // the diagonal first
   row_slots_.resize(row_columns_.size());
   for (int k = 0; k < n_; ++k) {

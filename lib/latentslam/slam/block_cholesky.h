@@ -37,6 +37,8 @@ class BlockCholesky {
   std::vector<int> row_columns_;
   std::vector<int> row_slots_;
   std::vector<Eigen::Matrix3d> work_;  // one block per row
+  // Analyse's scratch, kept so that a solve on a graph no larger than the last allocates nothing.
+  std::vector<int> parent_, ancestor_, mark_, path_, stack_, count_, next_;
 };
 
 }  // namespace lslam
