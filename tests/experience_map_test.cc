@@ -283,16 +283,34 @@ TEST(ExperienceMapTest, LeastSquaresClosesTheSquareOnTheClosingFrame) {
   EXPECT_EQ(ShapeError(map.experiences(), sq.truth, 1.05), closed);
 }
 
-// The drifted square flown to its closing frame with a least-squares window of `window`.
-ExperienceMap ClosedSquare(int window) {
+// The drifted square flown to its closing frame after `tail` metres of straight flight, with a
+// least-squares window of `window` that grows while its edge moves more than `settle_m` (0: a
+// window of fixed size). With frames = 40 the flight stops one frame short of the closure.
+ExperienceMap ClosedSquare(int window, double settle_m = 0, int tail = 0, int frames = 41) {
   const Square sq;
   ExperienceMapOptions options;
   options.gate.closure_gate_m = 0;
   options.least_squares_iterations = 10;
   options.least_squares_window = window;
+  options.least_squares_window_settle_m = settle_m;
   ExperienceMap map(options, PoseCellGrid{});
-  for (int i = 0; i <= 40; ++i) map.Step(Drifted(sq.motion[i]), i % 40, Cells(sq.truth[i]));
+  Pose2 flown;
+  for (int i = 0; i < tail; ++i) {  // view cells of their own, far below the square in the grid
+    flown = Apply(flown, Motion{1.0, 0.0, 0.0});
+    map.Step(Drifted(Motion{1.0, 0.0, 0.0}), 1000 + i, Cells({flown.x, flown.y - 5.0, 0.0}));
+  }
+  for (int i = 0; i < frames; ++i) map.Step(Drifted(sq.motion[i]), i % 40, Cells(sq.truth[i]));
   return map;
+}
+
+// The most any coordinate of any experience differs between two maps (m, or rad of heading).
+double LargestDifference(const std::vector<Experience>& a, const std::vector<Experience>& b) {
+  double d = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    d = std::max({d, std::abs(a[i].pose.x - b[i].pose.x), std::abs(a[i].pose.y - b[i].pose.y),
+                  std::abs(WrapAngle(a[i].pose.yaw - b[i].pose.yaw))});
+  }
+  return d;
 }
 
 // How far the closing link's two ends are from where the link puts them (m).
@@ -345,6 +363,41 @@ TEST(ExperienceMapTest, AWindowedSolveMovesOnlyTheExperiencesNearTheClosure) {
     EXPECT_LT(misfit_after, 0.1 * misfit_before) << window << ": " << misfit_after << " of " << misfit_before;
     EXPECT_LT(ShapeError(after, sq.truth, 1.05), ShapeError(before, sq.truth, 1.05)) << window;
   }
+}
+
+// The square's closure pulls round the whole loop: a window of 10 that grows until a 4x larger
+// one moves it by no more than 1 mm ends where the whole solve does (10, 40, then the whole). Both stop once a Gauss-Newton step moves no
+// pose by more than 1 mm, which near the optimum (quadratic convergence) leaves each within about
+// that of it, so within 2 mm of each other. A window held at 10 leaves the far side of the loop
+// where odometry put it, decimetres from the fit.
+TEST(ExperienceMapTest, AGrowingWindowReachesRoundTheWholeLoop) {
+  const ExperienceMap whole = ClosedSquare(0), grown = ClosedSquare(10, 0.001), held = ClosedSquare(10, 0);
+  ASSERT_TRUE(whole.links().back().loop_closure);
+  ASSERT_EQ(grown.experiences().size(), whole.experiences().size());
+  EXPECT_LE(LargestDifference(grown.experiences(), whole.experiences()), 0.002);
+  EXPECT_GT(LargestDifference(held.experiences(), whole.experiences()), 0.1);
+}
+
+// After 700 m of straight flight the square closes onto its own first experience: the tail is a
+// chain hanging off the loop, whose links the fit keeps exact wherever the loop goes, so the
+// closure moves nothing of it. The window grows until a larger one changes nothing: 10, 40, 160
+// experiences (the loop and 120 of the tail), then 640 (the loop and 600 of the tail), which
+// moves the 160 by nothing. So the tail's first 50 experiences are never solved and keep their
+// odometry poses to the bit, and every experience ends within 2 mm of the whole solve's (as above).
+TEST(ExperienceMapTest, AGrowingWindowStopsWhereTheClosureStopsPulling) {
+  const int tail = 700;
+  const ExperienceMap before = ClosedSquare(0, 0, tail, 40), whole = ClosedSquare(0, 0, tail),
+                      grown = ClosedSquare(10, 0.001, tail);
+  ASSERT_TRUE(whole.links().back().loop_closure);
+  ASSERT_EQ(whole.experiences().size(), size_t(tail + 40));
+  ASSERT_EQ(grown.experiences().size(), whole.experiences().size());
+  EXPECT_LE(LargestDifference(grown.experiences(), whole.experiences()), 0.002);
+  for (int i = 0; i < 50; ++i) {
+    const Pose2 &a = grown.experiences()[size_t(i)].pose, &b = before.experiences()[size_t(i)].pose;
+    EXPECT_TRUE(a.x == b.x && a.y == b.y && a.yaw == b.yaw) << i << " was solved";
+  }
+  // The loop itself did move: the closure's misfit went into it.
+  EXPECT_GT(LargestDifference(grown.experiences(), before.experiences()), 0.5);
 }
 
 // Least-squares weights: an odometry link by 1 / its length (at most 1 / 5 cm), a closure as a

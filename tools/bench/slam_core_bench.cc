@@ -108,6 +108,38 @@ BENCHMARK(BM_ExperienceMapClosureSolve)
     ->Args({100000, 3000})
     ->Unit(benchmark::kMillisecond);
 
+// A closing frame's solve on a map already at its least-squares fit, as every closure but the
+// first finds it: the looped chain of state.range(0) experiences, solved (untimed), then a new
+// closure from the newest experience onto the one 200 back (100 m of flight) that disagrees with
+// the map by 0.2 m. In a window of state.range(1) (0: the whole graph) that grows until its edge
+// moves less than state.range(2) micrometres (0: the window stays; least_squares_window_settle_m).
+void BM_ExperienceMapCloseALoop(benchmark::State& state) {
+  const int n = int(state.range(0));
+  std::vector<Experience> exps(static_cast<size_t>(n));
+  std::vector<ExperienceLink> links;
+  LoopedChain(n, exps, links);
+  ExperienceMap fitted(ExperienceMapOptions{}, PoseCellGrid{});
+  fitted.Restore(exps, links);
+  fitted.SolveLeastSquares(100);
+  links.push_back({n - 1, n - 201, 100.2, 3.14159, 0.0, true});
+  ExperienceMapOptions options;
+  options.least_squares_window = int(state.range(1));
+  options.least_squares_window_settle_m = 1e-6 * double(state.range(2));
+  ExperienceMap map(options, PoseCellGrid{});
+  for (auto _ : state) {
+    state.PauseTiming();
+    map.Restore(fitted.experiences(), links);
+    state.ResumeTiming();
+    map.SolveLeastSquares(options.least_squares_iterations);
+  }
+}
+BENCHMARK(BM_ExperienceMapCloseALoop)
+    ->Args({10000, 0, 0})
+    ->Args({100000, 0, 0})
+    ->Args({100000, 300, 0})
+    ->Args({100000, 300, 1000})
+    ->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace lslam
 

@@ -209,44 +209,83 @@ void ExperienceMap::Relax(int loops) {
 
 void ExperienceMap::SolveLeastSquares(int iterations) {
   const int n = int(experiences_.size());
-  const int window = options_.least_squares_window;
-  // The solve's poses: experience e is local_[e] (-1: not in it). Fixed ones first, then free.
-  solve_ids_.clear();
-  int fixed = 1;
-  const bool whole = window <= 0 || window >= n - 1 || links_.empty();
-  if (whole) {
-    for (int e = 0; e < n; ++e) solve_ids_.push_back(e);
-  } else {
-    const std::vector<int> free = NearestExperiences(experiences_, links_, int(links_.size()) - 1, window);
-    local_.assign(size_t(n), -1);
-    for (const int e : free) local_[size_t(e)] = 0;  // marks free
-    // The window's boundary: experiences outside it linked to one inside, held still.
-    for (const int e : free) {
-      const Experience& x = experiences_[size_t(e)];
-      for (int l = x.first_link_out; l >= 0; l = links_[size_t(l)].next_out) AddBoundary(links_[size_t(l)].to);
-      for (int l = x.first_link_in; l >= 0; l = links_[size_t(l)].next_in) AddBoundary(links_[size_t(l)].from);
+  inner_.clear();
+  for (int window = options_.least_squares_window;; window *= 4) {
+    if (window <= 0 || window >= n - 1 || links_.empty()) {
+      SolveWhole(iterations);
+      return;
     }
-    fixed = std::max(1, int(solve_ids_.size()));
-    solve_ids_.insert(solve_ids_.end(), free.begin(), free.end());
+    // The first window's solve is checked against one 4x larger; the larger one is kept once it
+    // moves the smaller one's experiences no more than least_squares_window_settle_m.
+    const bool checked = !inner_.empty();
+    const double moved = SolveWindow(window, iterations);
+    if (options_.least_squares_window_settle_m <= 0 || (checked && moved <= options_.least_squares_window_settle_m)) {
+      return;
+    }
   }
-  if (!whole) {
-    for (size_t i = 0; i < solve_ids_.size(); ++i) local_[size_t(solve_ids_[i])] = int(i);
+}
+
+void ExperienceMap::SolveWhole(int iterations) {
+  poses_.clear();
+  graph_.clear();
+  for (const Experience& e : experiences_) poses_.push_back(e.pose);
+  for (const ExperienceLink& l : links_) AddToSolve(l, l.from, l.to);
+  Fit(iterations, 1);
+  for (size_t i = 1; i < poses_.size(); ++i) experiences_[i].pose = poses_[i];
+}
+
+double ExperienceMap::SolveWindow(int window, int iterations) {
+  const std::vector<int> free = NearestExperiences(experiences_, links_, int(links_.size()) - 1, window);
+  // The solve's poses: experience e is local_[e] (-1: not in it), those held still first.
+  local_.resize(experiences_.size(), -1);
+  for (const int e : free) local_[size_t(e)] = 0;  // marks free
+  // The window's boundary: experiences outside it linked to one inside, held still.
+  solve_ids_.clear();
+  for (const int e : free) {
+    const Experience& x = experiences_[size_t(e)];
+    for (int l = x.first_link_out; l >= 0; l = links_[size_t(l)].next_out) AddBoundary(links_[size_t(l)].to);
+    for (int l = x.first_link_in; l >= 0; l = links_[size_t(l)].next_in) AddBoundary(links_[size_t(l)].from);
   }
-  auto local = [&](int e) { return whole ? e : local_[size_t(e)]; };
+  const int fixed = std::max(1, int(solve_ids_.size()));
+  solve_ids_.insert(solve_ids_.end(), free.begin(), free.end());
+  for (size_t i = 0; i < solve_ids_.size(); ++i) local_[size_t(solve_ids_[i])] = int(i);
   poses_.clear();
   graph_.clear();
   for (const int e : solve_ids_) poses_.push_back(experiences_[size_t(e)].pose);
-  for (const ExperienceLink& l : links_) {
-    const int a = local(l.from), b = local(l.to);
-    if (a < 0 || b < 0 || (a < fixed && b < fixed)) continue;  // outside, or between two held still
-    graph_.push_back({a, b, LinkStep(l), LinkWeight(l), l.loop_closure ? options_.least_squares_closure_loss_m : 0});
+  // Each link with a free end once: out of a free experience, or into one from the boundary.
+  for (const int e : free) {
+    const Experience& x = experiences_[size_t(e)];
+    for (int l = x.first_link_out; l >= 0; l = links_[size_t(l)].next_out) {
+      AddToSolve(links_[size_t(l)], local_[size_t(e)], local_[size_t(links_[size_t(l)].to)]);
+    }
+    for (int l = x.first_link_in; l >= 0; l = links_[size_t(l)].next_in) {
+      const int from = local_[size_t(links_[size_t(l)].from)];
+      if (from < fixed) AddToSolve(links_[size_t(l)], from, local_[size_t(e)]);
+    }
   }
+  Fit(iterations, fixed);
+  double moved = 0;  // the most an experience of inner_ moved (m, or rad of heading)
+  for (const int e : inner_) {
+    const Pose2& was = experiences_[size_t(e)].pose;
+    const Pose2& now = poses_[size_t(local_[size_t(e)])];
+    moved = std::max({moved, std::abs(now.x - was.x), std::abs(now.y - was.y), std::abs(WrapAngle(now.yaw - was.yaw))});
+  }
+  for (size_t i = size_t(fixed); i < solve_ids_.size(); ++i) experiences_[size_t(solve_ids_[i])].pose = poses_[i];
+  for (const int e : solve_ids_) local_[size_t(e)] = -1;
+  inner_ = free;
+  return moved;
+}
+
+void ExperienceMap::AddToSolve(const ExperienceLink& link, int from, int to) {
+  graph_.push_back({from, to, LinkStep(link), LinkWeight(link), link.loop_closure ? options_.least_squares_closure_loss_m : 0});
+}
+
+void ExperienceMap::Fit(int iterations, int fixed) {
   if (options_.least_squares_solver == GraphSolver::kCeres) {
     OptimisePoseGraphRobust(poses_, graph_, iterations, fixed);
   } else {
     solver_.Optimise(poses_, graph_, iterations, fixed);
   }
-  for (size_t i = size_t(fixed); i < solve_ids_.size(); ++i) experiences_[size_t(solve_ids_[i])].pose = poses_[i];
 }
 
 void ExperienceMap::AddBoundary(int e) {

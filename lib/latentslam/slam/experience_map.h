@@ -52,10 +52,16 @@ struct ExperienceMapOptions {
   // those of the fourth session (docs/RESULTS.md, ninth session).
   GraphSolver least_squares_solver = GraphSolver::kGaussNewton;
   double least_squares_closure_loss_m = 0;
-  // Above 0, a closure's solve moves at most this many experiences, those nearest the closing
-  // link (graph_window.h), and holds the rest still: its cost is bounded by the window instead of
-  // growing with the map. 0 solves the whole graph.
+  // Above 0, a closure's solve moves at first only this many experiences, those nearest the
+  // closing link (graph_window.h), and holds the rest still: its cost is bounded by the window
+  // instead of growing with the map. 0 solves the whole graph.
   int least_squares_window = 0;
+  // Above 0, the window grows until a larger one no longer changes its solve: the solve is done
+  // again, from there, in a window 4x larger, while that moves an experience of the smaller
+  // window by more than this (metres, or radians of heading; the solver's own step tolerance is
+  // 0.001), up to the whole graph. A closure's pull then reaches as far as it moves the map (a
+  // long drifted loop: round all of it), and no farther. 0 keeps the window at its size.
+  double least_squares_window_settle_m = 0.001;
   // Experiences follow the platform: a new experience (linked by odometry) once the odometry since
   // the current one exceeds new_experience_m metres or new_experience_deg degrees of turn, so every
   // stretch flown has nodes even while the view and the pose cells recall one old experience (as
@@ -83,6 +89,7 @@ void VisitFields(V& v, ExperienceMapOptions& o) {
   v("least_squares_solver", o.least_squares_solver, kGraphSolverNames);
   v("least_squares_closure_loss_m", o.least_squares_closure_loss_m, config::Between(0, 100));
   v("least_squares_window", o.least_squares_window, config::Between(0, 100000000));
+  v("least_squares_window_settle_m", o.least_squares_window_settle_m, config::Between(0, 100));
   v("new_experience_m", o.new_experience_m, config::Between(0, 1000));
   v("new_experience_deg", o.new_experience_deg, config::Between(0, 360));
   VisitFields(v, o.gate);  // its keys sit beside these (experience_map.closure_gate_m, ...)
@@ -111,7 +118,7 @@ class ExperienceMap {
   void Relax(int loops);
   // The least-squares fit of every experience's pose to the links (the first stays put), up to
   // `iterations` iterations of least_squares_solver; with least_squares_window, of the window
-  // round the newest link (a closing frame's closure) only.
+  // round the newest link (a closing frame's closure) only, grown while it does not settle.
   void SolveLeastSquares(int iterations);
   // The weight of `link` in that fit (least_squares_closure_m).
   double LinkWeight(const ExperienceLink& link) const;
@@ -137,6 +144,15 @@ class ExperienceMap {
   bool Linked(int a, int b) const;
   // Has the platform flown past new_experience_m or new_experience_deg since current_?
   bool LeftCurrent() const;
+  // SolveLeastSquares over every experience, or over a window of `window` round the newest link;
+  // the latter returns the most it moved an experience of inner_ (m, or rad of heading), then
+  // makes its own free experiences inner_.
+  void SolveWhole(int iterations);
+  double SolveWindow(int window, int iterations);
+  // Adds `link` to graph_ between the solve's poses `from` and `to`.
+  void AddToSolve(const ExperienceLink& link, int from, int to);
+  // Fits poses_ to graph_ with least_squares_solver, poses below `fixed` held still.
+  void Fit(int iterations, int fixed);
   // Adds experience e, outside a windowed solve's window and linked into it, as held still.
   void AddBoundary(int e);
 
@@ -157,10 +173,11 @@ class ExperienceMap {
   std::vector<Pose2> poses_;
   std::vector<PoseGraphLink> graph_;
   PoseGraphSolver solver_;
-  // A windowed solve's experiences (held still first, then free) and each experience's place
-  // among them (-1: outside the window).
+  // A windowed solve's experiences (held still first, then free), each experience's place among
+  // them (-1: outside the window; all -1 between solves) and the previous window's free ones.
   std::vector<int> solve_ids_;
   std::vector<int> local_;
+  std::vector<int> inner_;
   // Experiences restored from a saved map (ids below this): this session's odometry did not place
   // them, so closures onto them are not gated (relocalisation stays RatSLAM's).
   int restored_ = 0;
