@@ -365,11 +365,11 @@ TEST(ExperienceMapTest, AWindowedSolveMovesOnlyTheExperiencesNearTheClosure) {
   }
 }
 
-// The square's closure pulls round the whole loop: a window of 10 that grows until a 4x larger
-// one moves it by no more than 1 mm ends where the whole solve does (10, 40, then the whole). Both stop once a Gauss-Newton step moves no
-// pose by more than 1 mm, which near the optimum (quadratic convergence) leaves each within about
-// that of it, so within 2 mm of each other. A window held at 10 leaves the far side of the loop
-// where odometry put it, decimetres from the fit.
+// The square's closure pulls round the whole loop: a window of 10 that grows until one twice as
+// large moves it by no more than 1 mm ends where the whole solve does (10, 20, then the whole).
+// Both stop once a Gauss-Newton step moves no pose by more than 1 mm, which near the optimum
+// (quadratic convergence) leaves each within about that of it, so within 2 mm of each other. A
+// window held at 10 leaves the far side of the loop where odometry put it, decimetres from the fit.
 TEST(ExperienceMapTest, AGrowingWindowReachesRoundTheWholeLoop) {
   const ExperienceMap whole = ClosedSquare(0), grown = ClosedSquare(10, 0.001), held = ClosedSquare(10, 0);
   ASSERT_TRUE(whole.links().back().loop_closure);
@@ -380,10 +380,10 @@ TEST(ExperienceMapTest, AGrowingWindowReachesRoundTheWholeLoop) {
 
 // After 700 m of straight flight the square closes onto its own first experience: the tail is a
 // chain hanging off the loop, whose links the fit keeps exact wherever the loop goes, so the
-// closure moves nothing of it. The window grows until a larger one changes nothing: 10, 40, 160
-// experiences (the loop and 120 of the tail), then 640 (the loop and 600 of the tail), which
-// moves the 160 by nothing. So the tail's first 50 experiences are never solved and keep their
-// odometry poses to the bit, and every experience ends within 2 mm of the whole solve's (as above).
+// closure moves nothing of it. The window grows until a larger one changes nothing: 10, 20, 40,
+// 80 experiences (the loop and 40 of the tail), then 160, which moves the 80 by nothing. So the
+// tail's first 50 experiences are never solved and keep their odometry poses to the bit, and
+// every experience ends within 2 mm of the whole solve's (as above).
 TEST(ExperienceMapTest, AGrowingWindowStopsWhereTheClosureStopsPulling) {
   const int tail = 700;
   const ExperienceMap before = ClosedSquare(0, 0, tail, 40), whole = ClosedSquare(0, 0, tail),

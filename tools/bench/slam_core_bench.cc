@@ -80,16 +80,15 @@ void BM_ExperienceMapCeres(benchmark::State& state) {
 }
 BENCHMARK(BM_ExperienceMapCeres)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 
-// A closing frame's whole solve (up to 10 Gauss-Newton iterations, from the map as built) at the
-// end of the looped chain of state.range(0) experiences, in a window of state.range(1) (0: the
-// whole graph; least_squares_window). The map is restored before each, untimed.
-void BM_ExperienceMapClosureSolve(benchmark::State& state) {
+// Times a closing frame's solve (up to 10 Gauss-Newton iterations) of the map `exps`, `links`, in
+// a window of state.range(1) round the last link (0: the whole graph; least_squares_window) that
+// grows until one twice as large moves it by no more than state.range(2) micrometres (0: the
+// window stays; least_squares_window_settle_m). The map is restored before each, untimed.
+void TimeClosureSolve(benchmark::State& state, const std::vector<Experience>& exps,
+                      const std::vector<ExperienceLink>& links) {
   ExperienceMapOptions options;
   options.least_squares_window = int(state.range(1));
-  const int n = int(state.range(0));
-  std::vector<Experience> exps(static_cast<size_t>(n));
-  std::vector<ExperienceLink> links;
-  LoopedChain(n, exps, links);
+  options.least_squares_window_settle_m = 1e-6 * double(state.range(2));
   ExperienceMap map(options, PoseCellGrid{});
   for (auto _ : state) {
     state.PauseTiming();
@@ -98,21 +97,28 @@ void BM_ExperienceMapClosureSolve(benchmark::State& state) {
     map.SolveLeastSquares(options.least_squares_iterations);
   }
 }
+
+// The looped chain of state.range(0) experiences as built: every link disagrees with the poses
+// by centimetres, so the solve moves the whole graph (a growing window ends as the whole graph).
+void BM_ExperienceMapClosureSolve(benchmark::State& state) {
+  std::vector<Experience> exps(static_cast<size_t>(state.range(0)));
+  std::vector<ExperienceLink> links;
+  LoopedChain(int(state.range(0)), exps, links);
+  TimeClosureSolve(state, exps, links);
+}
 BENCHMARK(BM_ExperienceMapClosureSolve)
-    ->Args({300, 0})
-    ->Args({1000, 0})
-    ->Args({10000, 0})
-    ->Args({100000, 0})
-    ->Args({10000, 1000})
-    ->Args({100000, 1000})
-    ->Args({100000, 3000})
+    ->Args({300, 0, 0})
+    ->Args({1000, 0, 0})
+    ->Args({10000, 0, 0})
+    ->Args({100000, 0, 0})
+    ->Args({10000, 1000, 0})
+    ->Args({100000, 1000, 0})
+    ->Args({100000, 3000, 0})
     ->Unit(benchmark::kMillisecond);
 
-// A closing frame's solve on a map already at its least-squares fit, as every closure but the
-// first finds it: the looped chain of state.range(0) experiences, solved (untimed), then a new
-// closure from the newest experience onto the one 200 back (100 m of flight) that disagrees with
-// the map by 0.2 m. In a window of state.range(1) (0: the whole graph) that grows until its edge
-// moves less than state.range(2) micrometres (0: the window stays; least_squares_window_settle_m).
+// A closure on a map already at its least-squares fit, as every closure but the first finds it:
+// the looped chain of state.range(0) experiences, solved (untimed), then a new closure from the
+// newest experience onto the one 200 back (100 m of flight) that disagrees with the map by 0.2 m.
 void BM_ExperienceMapCloseALoop(benchmark::State& state) {
   const int n = int(state.range(0));
   std::vector<Experience> exps(static_cast<size_t>(n));
@@ -122,22 +128,14 @@ void BM_ExperienceMapCloseALoop(benchmark::State& state) {
   fitted.Restore(exps, links);
   fitted.SolveLeastSquares(100);
   links.push_back({n - 1, n - 201, 100.2, 3.14159, 0.0, true});
-  ExperienceMapOptions options;
-  options.least_squares_window = int(state.range(1));
-  options.least_squares_window_settle_m = 1e-6 * double(state.range(2));
-  ExperienceMap map(options, PoseCellGrid{});
-  for (auto _ : state) {
-    state.PauseTiming();
-    map.Restore(fitted.experiences(), links);
-    state.ResumeTiming();
-    map.SolveLeastSquares(options.least_squares_iterations);
-  }
+  TimeClosureSolve(state, fitted.experiences(), links);
 }
 BENCHMARK(BM_ExperienceMapCloseALoop)
     ->Args({10000, 0, 0})
     ->Args({100000, 0, 0})
     ->Args({100000, 300, 0})
     ->Args({100000, 300, 1000})
+    ->Args({100000, 300, 10000})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

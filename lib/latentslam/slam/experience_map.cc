@@ -210,13 +210,15 @@ void ExperienceMap::Relax(int loops) {
 void ExperienceMap::SolveLeastSquares(int iterations) {
   const int n = int(experiences_.size());
   inner_.clear();
-  for (int window = options_.least_squares_window;; window *= 4) {
-    if (window <= 0 || window >= n - 1 || links_.empty()) {
+  for (int window = options_.least_squares_window;; window *= 2) {
+    // A window of more than half the map costs about what the whole graph does.
+    const bool grown = !inner_.empty() && 2 * window > n;
+    if (window <= 0 || window >= n - 1 || grown || links_.empty()) {
       SolveWhole(iterations);
       return;
     }
-    // The first window's solve is checked against one 4x larger; the larger one is kept once it
-    // moves the smaller one's experiences no more than least_squares_window_settle_m.
+    // The first window's solve is checked against one twice as large; the larger one is kept once
+    // it moves the smaller one's experiences no more than least_squares_window_settle_m.
     const bool checked = !inner_.empty();
     const double moved = SolveWindow(window, iterations);
     if (options_.least_squares_window_settle_m <= 0 || (checked && moved <= options_.least_squares_window_settle_m)) {
@@ -277,7 +279,8 @@ double ExperienceMap::SolveWindow(int window, int iterations) {
 }
 
 void ExperienceMap::AddToSolve(const ExperienceLink& link, int from, int to) {
-  graph_.push_back({from, to, LinkStep(link), LinkWeight(link), link.loop_closure ? options_.least_squares_closure_loss_m : 0});
+  graph_.push_back(
+      {from, to, LinkStep(link), LinkWeight(link), link.loop_closure ? options_.least_squares_closure_loss_m : 0});
 }
 
 void ExperienceMap::Fit(int iterations, int fixed) {

@@ -54,13 +54,16 @@ struct ExperienceMapOptions {
   double least_squares_closure_loss_m = 0;
   // Above 0, a closure's solve moves at first only this many experiences, those nearest the
   // closing link (graph_window.h), and holds the rest still: its cost is bounded by the window
-  // instead of growing with the map. 0 solves the whole graph.
+  // instead of growing with the map. 0 solves the whole graph. Off by default: on a map of
+  // many laps of one route every closure's correction reaches the whole graph, and the windows
+  // before it only add to the whole solve's cost (docs/BENCHMARKS.md, "A window that grows").
   int least_squares_window = 0;
   // Above 0, the window grows until a larger one no longer changes its solve: the solve is done
-  // again, from there, in a window 4x larger, while that moves an experience of the smaller
+  // again, from there, in a window twice as large, while that moves an experience of the smaller
   // window by more than this (metres, or radians of heading; the solver's own step tolerance is
-  // 0.001), up to the whole graph. A closure's pull then reaches as far as it moves the map (a
-  // long drifted loop: round all of it), and no farther. 0 keeps the window at its size.
+  // 0.001), up to the whole graph (solved as such once the window would hold more than half). A
+  // closure's pull then reaches as far as it moves the map (a long drifted loop: round all of
+  // it), and no farther. 0 keeps the window at its size.
   double least_squares_window_settle_m = 0.001;
   // Experiences follow the platform: a new experience (linked by odometry) once the odometry since
   // the current one exceeds new_experience_m metres or new_experience_deg degrees of turn, so every
