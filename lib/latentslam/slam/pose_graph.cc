@@ -3,12 +3,16 @@
 #include <Eigen/OrderingMethods>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace lslam {
 namespace {
 
 // A pose no link reaches would leave the system singular; a tiny damping keeps it in place.
 constexpr double kDamping = 1e-9;
+// A step that moved no pose by more than this (m, or rad) leaves the next iteration the last
+// iteration's factor of the normal matrix (a chord step: the gradient is new, the matrix not).
+constexpr double kRefactoriseAbove = 0.05;
 
 }  // namespace
 
@@ -86,9 +90,12 @@ int PoseGraphSolver::Optimise(std::vector<Pose2>& poses, const std::vector<PoseG
   const double w_yaw = yaw_weight_m * yaw_weight_m;
   step_.resize(3 * (n - fixed));
   int it = 0;
+  double last_step = std::numeric_limits<double>::infinity();
   while (it < iterations) {
     ++it;
-    std::fill(h_.begin(), h_.end(), Eigen::Matrix3d::Zero());
+    // After a step this small the normal matrix has barely changed: the last factor serves.
+    const bool factorise = last_step > kRefactoriseAbove;
+    if (factorise) std::fill(h_.begin(), h_.end(), Eigen::Matrix3d::Zero());
     step_.setZero();  // the gradient, until the solve turns it into the step
     for (size_t k = 0; k < links.size(); ++k) {
       const PoseGraphLink& l = links[k];
@@ -113,15 +120,17 @@ int PoseGraphSolver::Optimise(std::vector<Pose2>& poses, const std::vector<PoseG
         if (ends[i] < fixed) continue;
         const Eigen::Matrix3d jw = jacobians[i]->transpose() * w.asDiagonal();
         step_.segment<3>(column(ends[i])).noalias() -= jw * e;
-        for (int j = 0; j < 2; ++j) {
+        for (int j = 0; j < 2 && factorise; ++j) {
           if (ends[j] < fixed) continue;
           const int block = blocks_[k][size_t(2 * i) + size_t(j)];
           h_[size_t(block)].noalias() += jw * *jacobians[j];
         }
       }
     }
-    for (const int d : diagonal_) h_[size_t(d)].diagonal().array() += kDamping;
-    if (!factor_.Factorise(h_)) break;
+    if (factorise) {
+      for (const int d : diagonal_) h_[size_t(d)].diagonal().array() += kDamping;
+      if (!factor_.Factorise(h_)) break;
+    }
     factor_.Solve(step_);
     double largest = 0;
     for (int p = fixed; p < n; ++p) {
@@ -133,6 +142,7 @@ int PoseGraphSolver::Optimise(std::vector<Pose2>& poses, const std::vector<PoseG
       largest = std::max(largest, d.cwiseAbs().maxCoeff());
     }
     if (largest < 1e-3) break;
+    last_step = largest;
   }
   return it;
 }

@@ -31,7 +31,9 @@ struct PoseGraphLink {
 // on every loop closure). Each solve orders the free poses once, by approximate minimum degree
 // over the poses' graph (Amestoy, Davis and Duff 1996), so that a closure's fill stays near it,
 // and factorises the normal equations as 3x3 blocks in that order (block_cholesky.h); every
-// iteration adds each link's blocks straight into place.
+// iteration adds each link's blocks straight into place. After a step that moved no pose by more
+// than 5 cm (or 0.05 rad) the next iteration keeps the last factor and takes only a new gradient
+// (a chord step): most closures converge in 2-3 iterations, the last ones small.
 class PoseGraphSolver {
  public:
   // Moves `poses` to the least-squares fit of `links`, up to `iterations` Gauss-Newton steps (it
