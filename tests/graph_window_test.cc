@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "latentslam/slam/experience_map.h"
 
 namespace lslam {
@@ -37,6 +39,21 @@ TEST(GraphWindowTest, NearestExperiencesSpreadFromTheClosureAndStopAtTheAnchor) 
   EXPECT_EQ(NearestExperiences(e, l, 10, 3), (std::vector<int>{5, 10, 11}));
   EXPECT_TRUE(NearestExperiences(e, l, closure, 0).empty());
   EXPECT_TRUE(NearestExperiences(e, l, int(l.size()), 5).empty()) << "no such link";
+}
+
+// A growing window (ExperienceMap, least_squares_window_settle_m) compares a window with the
+// next larger one on the smaller one's experiences: each budget's window holds every smaller one.
+TEST(GraphWindowTest, ALargerBudgetHoldsEverySmallerWindow) {
+  const ExperienceMap map = RingWithSpur();
+  const auto& e = map.experiences();
+  const auto& l = map.links();
+  for (const int seed : {int(l.size()) - 1, 10, 4}) {
+    for (int budget = 1; budget < 12; ++budget) {
+      const std::vector<int> small = NearestExperiences(e, l, seed, budget);
+      const std::vector<int> large = NearestExperiences(e, l, seed, budget + 1);
+      EXPECT_TRUE(std::includes(large.begin(), large.end(), small.begin(), small.end())) << seed << ", " << budget;
+    }
+  }
 }
 
 }  // namespace

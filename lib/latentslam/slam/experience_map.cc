@@ -266,7 +266,9 @@ double ExperienceMap::SolveWindow(int window, int iterations) {
     }
   }
   Fit(iterations, fixed);
-  double moved = 0;  // the most an experience of inner_ moved (m, or rad of heading)
+  // The most an experience of inner_ moved (m, or rad of heading). inner_ is among `free`: the
+  // breadth-first order does not depend on the budget, so a larger window holds a smaller one.
+  double moved = 0;
   for (const int e : inner_) {
     const Pose2& was = experiences_[size_t(e)].pose;
     const Pose2& now = poses_[size_t(local_[size_t(e)])];
