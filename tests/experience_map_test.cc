@@ -367,8 +367,9 @@ TEST(ExperienceMapTest, AWindowedSolveMovesOnlyTheExperiencesNearTheClosure) {
 
 // The square's closure pulls round the whole loop: a window of 10 that grows until one twice as
 // large moves it by no more than 1 mm ends where the whole solve does (10, 20, then the whole).
-// Both stop once a Gauss-Newton step moves no pose by more than 1 mm, which near the optimum
-// (quadratic convergence) leaves each within about that of it, so within 2 mm of each other. A
+// Both stop once a Gauss-Newton (or chord) step moves no pose by more than 1 mm, which near the
+// optimum, where each step is far smaller than the last, leaves each within about that of it, so
+// within 2 mm of each other. A
 // window held at 10 leaves the far side of the loop where odometry put it, decimetres from the fit.
 TEST(ExperienceMapTest, AGrowingWindowReachesRoundTheWholeLoop) {
   const ExperienceMap whole = ClosedSquare(0), grown = ClosedSquare(10, 0.001), held = ClosedSquare(10, 0);

@@ -99,7 +99,7 @@ void TimeClosureSolve(benchmark::State& state, const std::vector<Experience>& ex
 }
 
 // The looped chain of state.range(0) experiences as built: every link disagrees with the poses
-// by centimetres, so the solve moves the whole graph (a growing window ends as the whole graph).
+// by centimetres, so the solve moves the whole graph.
 void BM_ExperienceMapClosureSolve(benchmark::State& state) {
   std::vector<Experience> exps(static_cast<size_t>(state.range(0)));
   std::vector<ExperienceLink> links;

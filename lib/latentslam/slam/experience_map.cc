@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "latentslam/slam/graph_window.h"
 #include "latentslam/slam/robust_pose_graph.h"
@@ -237,7 +238,7 @@ void ExperienceMap::SolveWhole(int iterations) {
 }
 
 double ExperienceMap::SolveWindow(int window, int iterations) {
-  const std::vector<int> free = NearestExperiences(experiences_, links_, int(links_.size()) - 1, window);
+  std::vector<int> free = NearestExperiences(experiences_, links_, int(links_.size()) - 1, window);
   // The solve's poses: experience e is local_[e] (-1: not in it), those held still first.
   local_.resize(experiences_.size(), -1);
   for (const int e : free) local_[size_t(e)] = 0;  // marks free
@@ -276,7 +277,7 @@ double ExperienceMap::SolveWindow(int window, int iterations) {
   }
   for (size_t i = size_t(fixed); i < solve_ids_.size(); ++i) experiences_[size_t(solve_ids_[i])].pose = poses_[i];
   for (const int e : solve_ids_) local_[size_t(e)] = -1;
-  inner_ = free;
+  inner_ = std::move(free);
   return moved;
 }
 
